@@ -1,0 +1,134 @@
+//! Per-particle state (method.md, "State"). Fluid columns and wall boundary particles are
+//! two archetypes, told apart by the `FluidColumn` and `WallParticle` markers. Every
+//! archetype lives in one table, so systems borrow its components as contiguous slices
+//! and a particle's index is its row in that table.
+
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+
+/// Marker of a fluid particle: one depth-averaged water column.
+#[derive(Component, Clone, Copy, Debug, Default)]
+pub struct FluidColumn;
+
+/// Marker of a wall boundary particle (E8).
+#[derive(Component, Clone, Copy, Debug, Default)]
+pub struct WallParticle;
+
+/// Horizontal position x (m); y = 0 in 1-D.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Position(pub DVec2);
+
+/// Depth-averaged velocity v (m/s).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Velocity(pub DVec2);
+
+/// Mass m (kg): constant for fluid columns, extrapolated for walls (E8).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Mass(pub f64);
+
+/// "Density" rho = rho_w d, mass per unit area (kg/m^D) (E2).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Density(pub f64);
+
+/// Smoothing length h (m) (E3).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct SmoothingLength(pub f64);
+
+/// The variable-h correction alpha (E4); 1 for walls.
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct Alpha(pub f64);
+
+impl Default for Alpha {
+    fn default() -> Self {
+        Self(1.0)
+    }
+}
+
+/// Acceleration dv/dt (m/s^2) (E5 plus source terms).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Acceleration(pub DVec2);
+
+/// E3 as a law of the particle: h = h0 (rho0 / rho)^(1/D) = scale * rho^(-1/D), capped at
+/// `max` (the dry-front cap; a capped particle takes alpha = 1).
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct SmoothingLaw {
+    /// h0 rho0^(1/D).
+    pub scale: f64,
+    /// Largest h the particle may take.
+    pub max: f64,
+}
+
+/// x^n and v^n, kept by the predictor for the corrector (E9).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepStart {
+    pub position: DVec2,
+    pub velocity: DVec2,
+}
+
+/// Lattice volume V of a wall particle (m^D): its mass is rho V (E8).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Volume(pub f64);
+
+/// The archetype of a fluid column.
+pub type FluidBundle = (
+    FluidColumn,
+    Position,
+    Velocity,
+    Mass,
+    Density,
+    SmoothingLength,
+    Alpha,
+    Acceleration,
+    SmoothingLaw,
+    StepStart,
+);
+
+/// The archetype of a wall boundary particle.
+pub type WallBundle = (
+    WallParticle,
+    Position,
+    Velocity,
+    Mass,
+    Density,
+    SmoothingLength,
+    Alpha,
+    Volume,
+);
+
+/// Everything a fluid column is spawned with.
+pub fn fluid_column(
+    position: DVec2,
+    velocity: DVec2,
+    mass: f64,
+    density: f64,
+    h: f64,
+    law: SmoothingLaw,
+) -> FluidBundle {
+    (
+        FluidColumn,
+        Position(position),
+        Velocity(velocity),
+        Mass(mass),
+        Density(density),
+        SmoothingLength(h),
+        Alpha(1.0),
+        Acceleration::default(),
+        law,
+        StepStart { position, velocity },
+    )
+}
+
+/// Everything a wall boundary particle is spawned with: depth, velocity and mass start at
+/// zero and are extrapolated from the fluid (E8).
+pub fn wall_particle(position: DVec2, h: f64, volume: f64) -> WallBundle {
+    (
+        WallParticle,
+        Position(position),
+        Velocity::default(),
+        Mass(0.0),
+        Density(0.0),
+        SmoothingLength(h),
+        Alpha(1.0),
+        Volume(volume),
+    )
+}

@@ -1,0 +1,329 @@
+//! Neighbour search for variable smoothing lengths.
+//!
+//! A pair (i, j) interacts when r_ij < max(2 h_i, 2 h_j): the gather of E2-E4 uses h_i, the
+//! scatter of E8 uses h_j and E5 uses both. At dry fronts h grows 10-100x, so one grid
+//! sized by the largest h would put the whole bulk in a few cells. Instead points are
+//! binned into levels by radius, level L holding radii in [R_min 2^L, R_min 2^(L+1)),
+//! and each level has its own cell-linked grid with cells one radius wide. A query
+//! visits, in each level, the cells within max(own radius, level radius): 3^D cells in
+//! the usual case, and never more cells than the query's own support covers.
+//!
+//! Lists are built with a skin (radius 2 h (1 + skin)) so that the density solve may
+//! change h within a step without a rebuild; it checks this and rebuilds when not.
+
+use glam::DVec2;
+use rayon::prelude::*;
+
+use crate::components::{Position, SmoothingLength};
+
+/// Particles per chunk of a neighbour list: the unit of parallel work.
+const CHUNK: usize = 256;
+
+/// A cell-linked grid over points with individual search radii.
+#[derive(Default, Debug)]
+pub struct PointGrid {
+    levels: Vec<Level>,
+    level_of: Vec<u8>,
+}
+
+#[derive(Default, Debug)]
+struct Level {
+    cell: f64,
+    origin: DVec2,
+    nx: usize,
+    ny: usize,
+    /// Points of cell c are entries cell_start[c]..cell_start[c + 1] below.
+    cell_start: Vec<u32>,
+    ids: Vec<u32>,
+    points: Vec<DVec2>,
+    radii: Vec<f64>,
+    lo: DVec2,
+    hi: DVec2,
+    count: usize,
+}
+
+impl PointGrid {
+    /// Bins `points` (with support radii `radii`) into the levels. Allocates only when the
+    /// grid grows.
+    pub fn rebuild(&mut self, points: impl Fn(usize) -> DVec2, radii: &[f64]) {
+        for level in &mut self.levels {
+            level.count = 0;
+            level.lo = DVec2::splat(f64::INFINITY);
+            level.hi = DVec2::splat(f64::NEG_INFINITY);
+        }
+        if radii.is_empty() {
+            return;
+        }
+        let base = radii.iter().copied().fold(f64::INFINITY, f64::min);
+        self.level_of.clear();
+        for (i, &r) in radii.iter().enumerate() {
+            let p = points(i);
+            let l = ((r / base).log2().floor().max(0.0) as usize).min(63);
+            if l >= self.levels.len() {
+                self.levels.resize_with(l + 1, Level::default);
+            }
+            let level = &mut self.levels[l];
+            level.count += 1;
+            level.lo = level.lo.min(p);
+            level.hi = level.hi.max(p);
+            self.level_of.push(l as u8);
+        }
+        for (l, level) in self.levels.iter_mut().enumerate() {
+            level.prepare(base * 2f64.powi(l as i32 + 1));
+        }
+        for (i, &l) in self.level_of.iter().enumerate() {
+            let level = &mut self.levels[l as usize];
+            let c = level.cell_of(points(i));
+            level.cell_start[c + 1] += 1;
+        }
+        for level in &mut self.levels {
+            for c in 1..level.cell_start.len() {
+                level.cell_start[c] += level.cell_start[c - 1];
+            }
+        }
+        // Counting sort, stable in particle order; cell_start[c] serves as the fill cursor
+        // of cell c and ends as the start of cell c + 1, so shift it back afterwards.
+        for (i, &l) in self.level_of.iter().enumerate() {
+            let level = &mut self.levels[l as usize];
+            let c = level.cell_of(points(i));
+            let slot = level.cell_start[c] as usize;
+            level.cell_start[c] += 1;
+            level.ids[slot] = i as u32;
+            level.points[slot] = points(i);
+            level.radii[slot] = radii[i];
+        }
+        for level in &mut self.levels {
+            level.cell_start.rotate_right(1);
+            level.cell_start[0] = 0;
+        }
+    }
+
+    /// Calls `f(j)` for every point j with |x - x_j| < max(radius, radius_j), in a fixed
+    /// order (level, row, cell, particle index).
+    #[inline]
+    pub fn for_each_within(&self, x: DVec2, radius: f64, mut f: impl FnMut(u32)) {
+        for level in self.levels.iter().filter(|l| l.count > 0) {
+            let reach = radius.max(level.cell);
+            let lo = x - DVec2::splat(reach);
+            let hi = x + DVec2::splat(reach);
+            if lo.x > level.hi.x || lo.y > level.hi.y || hi.x < level.lo.x || hi.y < level.lo.y {
+                continue;
+            }
+            let (ix0, iy0) = level.clamped_cell(lo);
+            let (ix1, iy1) = level.clamped_cell(hi);
+            for iy in iy0..=iy1 {
+                let row = iy * level.nx;
+                let start = level.cell_start[row + ix0] as usize;
+                let end = level.cell_start[row + ix1 + 1] as usize;
+                for k in start..end {
+                    let r = radius.max(level.radii[k]);
+                    if (level.points[k] - x).length_squared() < r * r {
+                        f(level.ids[k]);
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl Level {
+    fn prepare(&mut self, cell: f64) {
+        self.cell = cell;
+        self.cell_start.clear();
+        if self.count == 0 {
+            return;
+        }
+        self.origin = self.lo;
+        let extent = self.hi - self.lo;
+        self.nx = (extent.x / cell).floor() as usize + 1;
+        self.ny = (extent.y / cell).floor() as usize + 1;
+        self.cell_start.resize(self.nx * self.ny + 1, 0);
+        self.ids.resize(self.count, 0);
+        self.points.resize(self.count, DVec2::ZERO);
+        self.radii.resize(self.count, 0.0);
+    }
+
+    #[inline]
+    fn clamped_cell(&self, p: DVec2) -> (usize, usize) {
+        let c = ((p - self.origin) / self.cell).floor();
+        let ix = c.x.clamp(0.0, (self.nx - 1) as f64) as usize;
+        let iy = c.y.clamp(0.0, (self.ny - 1) as f64) as usize;
+        (ix, iy)
+    }
+
+    #[inline]
+    fn cell_of(&self, p: DVec2) -> usize {
+        let (ix, iy) = self.clamped_cell(p);
+        iy * self.nx + ix
+    }
+}
+
+/// Neighbour lists of a set of particles, stored in fixed chunks so that they are built
+/// in parallel, in an order that does not depend on the thread count, and without
+/// allocating once warm.
+#[derive(Default, Debug)]
+pub struct NeighbourLists {
+    chunks: Vec<ListChunk>,
+    len: usize,
+}
+
+#[derive(Default, Debug)]
+struct ListChunk {
+    offsets: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl NeighbourLists {
+    /// Rebuilds the lists of particles 0..n; `fill(i, list)` pushes the neighbours of i.
+    pub fn rebuild(&mut self, n: usize, fill: impl Fn(usize, &mut Vec<u32>) + Sync) {
+        self.len = n;
+        self.chunks
+            .resize_with(n.div_ceil(CHUNK), ListChunk::default);
+        self.chunks
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(c, chunk)| {
+                chunk.offsets.clear();
+                chunk.items.clear();
+                chunk.offsets.push(0);
+                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    fill(i, &mut chunk.items);
+                    chunk.offsets.push(chunk.items.len() as u32);
+                }
+            });
+    }
+
+    /// The neighbours of particle i.
+    #[inline]
+    pub fn of(&self, i: usize) -> &[u32] {
+        let chunk = &self.chunks[i / CHUNK];
+        let k = i % CHUNK;
+        &chunk.items[chunk.offsets[k] as usize..chunk.offsets[k + 1] as usize]
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Total number of entries.
+    pub fn pairs(&self) -> usize {
+        self.chunks.iter().map(|c| c.items.len()).sum()
+    }
+}
+
+/// The neighbour structure of the particle system: fluid-fluid and fluid-wall lists for
+/// E2-E5, wall-fluid lists for E8. Walls never neighbour walls.
+#[derive(bevy_ecs::resource::Resource, Default, Debug)]
+pub struct NeighbourGrid {
+    fluid: PointGrid,
+    walls: PointGrid,
+    fluid_radii: Vec<f64>,
+    wall_radii: Vec<f64>,
+    /// Neighbours of each fluid particle among the fluid (itself included).
+    pub fluid_fluid: NeighbourLists,
+    /// Neighbours of each fluid particle among the walls.
+    pub fluid_wall: NeighbourLists,
+    /// Neighbours of each wall particle among the fluid.
+    pub wall_fluid: NeighbourLists,
+    /// The largest h of each fluid particle that its lists are complete for.
+    pub fluid_h_limit: Vec<f64>,
+    pub skin: f64,
+}
+
+impl NeighbourGrid {
+    pub fn new(skin: f64) -> Self {
+        Self {
+            skin,
+            ..Default::default()
+        }
+    }
+
+    /// Rebuilds all lists for the given positions and smoothing lengths.
+    pub fn rebuild(
+        &mut self,
+        fluid_x: &[Position],
+        fluid_h: &[SmoothingLength],
+        wall_x: &[Position],
+        wall_h: &[SmoothingLength],
+    ) {
+        let grow = 1.0 + self.skin;
+        let support = crate::kernel::SUPPORT * grow;
+        self.fluid_radii.clear();
+        self.fluid_radii
+            .extend(fluid_h.iter().map(|h| support * h.0));
+        self.wall_radii.clear();
+        self.wall_radii.extend(wall_h.iter().map(|h| support * h.0));
+        self.fluid_h_limit.clear();
+        self.fluid_h_limit
+            .extend(fluid_h.iter().map(|h| grow * h.0));
+        self.fluid.rebuild(|i| fluid_x[i].0, &self.fluid_radii);
+        self.walls.rebuild(|i| wall_x[i].0, &self.wall_radii);
+
+        let (fluid, walls) = (&self.fluid, &self.walls);
+        let (fr, wr) = (&self.fluid_radii, &self.wall_radii);
+        self.fluid_fluid.rebuild(fluid_x.len(), |i, out| {
+            fluid.for_each_within(fluid_x[i].0, fr[i], |j| out.push(j))
+        });
+        self.fluid_wall.rebuild(fluid_x.len(), |i, out| {
+            walls.for_each_within(fluid_x[i].0, fr[i], |j| out.push(j))
+        });
+        self.wall_fluid.rebuild(wall_x.len(), |k, out| {
+            fluid.for_each_within(wall_x[k].0, wr[k], |j| out.push(j))
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic scatter of points with radii spanning two decades.
+    fn cloud(n: usize) -> (Vec<DVec2>, Vec<f64>) {
+        let mut s = 12345u64;
+        let mut next = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pts: Vec<DVec2> = (0..n).map(|_| DVec2::new(next(), next())).collect();
+        let radii = (0..n).map(|_| 0.01 * 100f64.powf(next())).collect();
+        (pts, radii)
+    }
+
+    #[test]
+    fn finds_exactly_the_pairs_of_a_brute_force_search() {
+        let (pts, radii) = cloud(600);
+        let mut grid = PointGrid::default();
+        grid.rebuild(|i| pts[i], &radii);
+        for i in (0..pts.len()).step_by(7) {
+            let mut found = Vec::new();
+            grid.for_each_within(pts[i], radii[i], |j| found.push(j));
+            found.sort();
+            let expected: Vec<u32> = (0..pts.len())
+                .filter(|&j| (pts[i] - pts[j]).length() < radii[i].max(radii[j]))
+                .map(|j| j as u32)
+                .collect();
+            assert_eq!(found, expected, "point {i}");
+        }
+    }
+
+    #[test]
+    fn one_dimensional_points_and_lists() {
+        let pts: Vec<Position> = (0..50)
+            .map(|i| Position(DVec2::new(i as f64 * 0.15, 0.0)))
+            .collect();
+        let h = vec![SmoothingLength(0.1); 50];
+        let mut grid = NeighbourGrid::new(0.0);
+        grid.rebuild(&pts, &h, &[], &[]);
+        // 2h = 0.2: neighbours at distance 0 and 0.15, not 0.3.
+        assert_eq!(grid.fluid_fluid.of(10), &[9, 10, 11]);
+        assert_eq!(grid.fluid_fluid.of(0), &[0, 1]);
+        assert!(grid.fluid_wall.of(3).is_empty());
+        assert_eq!(grid.fluid_fluid.pairs(), 50 * 3 - 2);
+    }
+}

@@ -1,0 +1,143 @@
+//! E1: the Wendland C2 kernel, W(r, h) = a_D (1 - q/2)^4 (2q + 1) for q = r/h in [0, 2],
+//! with a_1 = 3/(4h) and a_2 = 7/(4 pi h^2). Support radius 2h.
+
+use std::f64::consts::PI;
+
+/// Support radius in units of h.
+pub const SUPPORT: f64 = 2.0;
+
+/// The Wendland C2 kernel in D = 1 or 2 dimensions (E1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wendland {
+    /// a_D h^D: the normalisation without its h dependence.
+    norm: f64,
+    dim: i32,
+}
+
+impl Wendland {
+    pub fn new(dim: usize) -> Self {
+        let norm = match dim {
+            1 => 3.0 / 4.0,
+            2 => 7.0 / (4.0 * PI),
+            _ => panic!("the Wendland kernel is defined here for D = 1 or 2, not {dim}"),
+        };
+        Self {
+            norm,
+            dim: dim as i32,
+        }
+    }
+
+    pub fn dim(&self) -> usize {
+        self.dim as usize
+    }
+
+    /// a_D for smoothing length h.
+    #[inline]
+    fn a(&self, h: f64) -> f64 {
+        self.norm / h.powi(self.dim)
+    }
+
+    /// W(r, h).
+    #[inline]
+    pub fn w(&self, r: f64, h: f64) -> f64 {
+        let q = r / h;
+        if q >= SUPPORT {
+            return 0.0;
+        }
+        let s = 1.0 - 0.5 * q;
+        let s2 = s * s;
+        self.a(h) * s2 * s2 * (2.0 * q + 1.0)
+    }
+
+    /// dW/dr(r, h) = -5 a_D q (1 - q/2)^3 / h, never positive.
+    #[inline]
+    pub fn dw_dr(&self, r: f64, h: f64) -> f64 {
+        let q = r / h;
+        if q >= SUPPORT {
+            return 0.0;
+        }
+        let s = 1.0 - 0.5 * q;
+        -5.0 * self.a(h) * q * s * s * s / h
+    }
+
+    /// W and dW/dr together, sharing the common factors.
+    #[inline]
+    pub fn w_and_dw_dr(&self, r: f64, h: f64) -> (f64, f64) {
+        let q = r / h;
+        if q >= SUPPORT {
+            return (0.0, 0.0);
+        }
+        let a = self.a(h);
+        let s = 1.0 - 0.5 * q;
+        let s3 = s * s * s;
+        (a * s3 * s * (2.0 * q + 1.0), -5.0 * a * q * s3 / h)
+    }
+
+    /// Sum of W(|x_j|, h) dx^D over an infinite square lattice of spacing dx that has a
+    /// point at the origin. Equal to 1 for an exact quadrature; for Wendland at h/dx = 1.2
+    /// it is about 1.015 (1-D), the bias that mass calibration removes.
+    pub fn lattice_sum(&self, dx: f64, h: f64) -> f64 {
+        let n = (SUPPORT * h / dx).ceil() as i64;
+        let mut sum = 0.0;
+        for i in -n..=n {
+            if self.dim == 1 {
+                sum += self.w((i as f64 * dx).abs(), h);
+            } else {
+                for j in -n..=n {
+                    sum += self.w((i as f64).hypot(j as f64) * dx, h);
+                }
+            }
+        }
+        sum * dx.powi(self.dim)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Integral of W over the plane (or line) by a fine midpoint rule.
+    fn integral(k: &Wendland, h: f64) -> f64 {
+        let n = 2000;
+        let dr = SUPPORT * h / n as f64;
+        (0..n)
+            .map(|i| {
+                let r = (i as f64 + 0.5) * dr;
+                let shell = if k.dim() == 1 { 2.0 } else { 2.0 * PI * r };
+                k.w(r, h) * shell * dr
+            })
+            .sum()
+    }
+
+    #[test]
+    fn kernel_is_normalised_in_1d_and_2d() {
+        for dim in [1, 2] {
+            let k = Wendland::new(dim);
+            let i = integral(&k, 0.37);
+            assert!((i - 1.0).abs() < 1e-6, "D = {dim}: integral {i}");
+        }
+    }
+
+    #[test]
+    fn derivative_matches_finite_difference() {
+        let k = Wendland::new(2);
+        let h = 0.8;
+        for r in [0.1, 0.5, 1.0, 1.5, 1.9] {
+            let e = 1e-6;
+            let fd = (k.w(r + e, h) - k.w(r - e, h)) / (2.0 * e);
+            assert!((k.dw_dr(r, h) - fd).abs() < 1e-7, "r = {r}");
+            assert_eq!(k.w_and_dw_dr(r, h), (k.w(r, h), k.dw_dr(r, h)));
+        }
+        assert_eq!(k.w(2.0 * h, h), 0.0);
+        assert_eq!(k.dw_dr(3.0 * h, h), 0.0);
+    }
+
+    #[test]
+    fn lattice_sum_shows_the_known_bias() {
+        let k = Wendland::new(1);
+        let s = k.lattice_sum(1.0, 1.2);
+        assert!((s - 1.015).abs() < 1e-3, "1-D lattice sum {s}");
+        let s2 = Wendland::new(2).lattice_sum(0.01, 0.012);
+        assert!((s2 - 1.0).abs() < 0.05, "2-D lattice sum {s2}");
+    }
+}

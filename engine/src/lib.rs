@@ -1,0 +1,12 @@
+//! swesph-engine: the data model and the frame of swesph. Components and resources, the
+//! Wendland kernel (E1), the neighbour grid, the ordered schedule, the scene format and
+//! the MCAP recorder. The physics lives in `swesph-systems`.
+
+pub mod components;
+pub mod grid;
+pub mod kernel;
+pub mod record;
+pub mod resources;
+pub mod scene;
+pub mod schedule;
+pub mod tables;

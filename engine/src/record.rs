@@ -1,0 +1,350 @@
+//! The MCAP run log: particle frames, gauge samples and diagnostics as JSON messages
+//! with embedded JSON schemas, and the scene text, program version and command line as
+//! metadata. Both the writer and the reader of that layout live here.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+use mcap::records::{MessageHeader, Metadata};
+use serde::{Deserialize, Serialize};
+
+pub const PARTICLES_TOPIC: &str = "/particles";
+pub const GAUGES_TOPIC: &str = "/gauges";
+pub const DIAGNOSTICS_TOPIC: &str = "/diagnostics";
+
+/// State of every fluid particle at one time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ParticleFrame {
+    pub time: f64,
+    pub step: u64,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub depth: Vec<f64>,
+    pub vx: Vec<f64>,
+    pub vy: Vec<f64>,
+    pub h: Vec<f64>,
+    pub mass: Vec<f64>,
+}
+
+/// Depth at every gauge at one time, in the order of the channel's `gauges` metadata.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GaugeSample {
+    pub time: f64,
+    pub depth: Vec<f64>,
+}
+
+/// Conservation and solver figures at one time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Diagnostics {
+    pub time: f64,
+    pub step: u64,
+    pub dt: f64,
+    pub mass: f64,
+    pub momentum_x: f64,
+    pub momentum_y: f64,
+    pub newton_iterations_max: u32,
+    pub capped_particles: usize,
+}
+
+fn array_schema(title: &str, numbers: &[&str], integers: &[&str]) -> String {
+    let mut props = serde_json::Map::new();
+    for n in numbers {
+        props.insert(
+            n.to_string(),
+            serde_json::json!({"type": "array", "items": {"type": "number"}}),
+        );
+    }
+    for n in integers {
+        props.insert(n.to_string(), serde_json::json!({"type": "integer"}));
+    }
+    props.insert("time".into(), serde_json::json!({"type": "number"}));
+    let mut required: Vec<&str> = numbers.iter().chain(integers).copied().collect();
+    required.push("time");
+    serde_json::json!({
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": title,
+        "type": "object",
+        "properties": props,
+        "required": required,
+    })
+    .to_string()
+}
+
+fn particle_schema() -> String {
+    array_schema(
+        "swesph.ParticleFrame",
+        &["x", "y", "depth", "vx", "vy", "h", "mass"],
+        &["step"],
+    )
+}
+
+fn gauge_schema() -> String {
+    array_schema("swesph.GaugeSample", &["depth"], &[])
+}
+
+fn diagnostics_schema() -> String {
+    let number = serde_json::json!({"type": "number"});
+    let integer = serde_json::json!({"type": "integer"});
+    serde_json::json!({
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": "swesph.Diagnostics",
+        "type": "object",
+        "properties": {
+            "time": number, "step": integer, "dt": number, "mass": number,
+            "momentum_x": number, "momentum_y": number,
+            "newton_iterations_max": integer, "capped_particles": integer,
+        },
+        "required": ["time", "step", "dt", "mass", "momentum_x", "momentum_y",
+                     "newton_iterations_max", "capped_particles"],
+    })
+    .to_string()
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("{path}: {source}")]
+    Mcap {
+        path: String,
+        source: mcap::McapError,
+    },
+    #[error("{path}: message {what} is not valid: {source}")]
+    Json {
+        path: String,
+        what: String,
+        source: serde_json::Error,
+    },
+    #[error("{path}: {message}")]
+    Format { path: String, message: String },
+}
+
+/// What a log records about how it was made.
+pub struct RunInfo<'a> {
+    pub scene_text: &'a str,
+    pub program_version: &'a str,
+    pub command_line: &'a str,
+    pub gauge_names: &'a [String],
+}
+
+/// Writes a run log.
+pub struct Recorder {
+    path: String,
+    writer: mcap::Writer<BufWriter<File>>,
+    particles: u16,
+    gauges: u16,
+    diagnostics: u16,
+    sequence: u32,
+}
+
+fn nanos(time: f64) -> u64 {
+    (time * 1e9).round() as u64
+}
+
+impl Recorder {
+    /// Creates `path`, which must not exist yet (a run is never overwritten silently).
+    pub fn create(path: &Path, info: &RunInfo) -> Result<Self, RecordError> {
+        let p = path.display().to_string();
+        let file = File::create_new(path).map_err(|source| RecordError::Io {
+            path: p.clone(),
+            source,
+        })?;
+        let mcap_err = |source| RecordError::Mcap {
+            path: p.clone(),
+            source,
+        };
+        let mut writer = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Lz4))
+            .profile("")
+            .create(BufWriter::new(file))
+            .map_err(mcap_err)?;
+        let channel = |writer: &mut mcap::Writer<_>,
+                       topic: &str,
+                       name: &str,
+                       schema: String,
+                       meta: BTreeMap<String, String>| {
+            let schema = writer.add_schema(name, "jsonschema", schema.as_bytes())?;
+            writer.add_channel(schema, topic, "json", &meta)
+        };
+        let gauge_meta = BTreeMap::from([(
+            "gauges".to_string(),
+            serde_json::to_string(info.gauge_names).expect("strings serialise"),
+        )]);
+        let particles = channel(
+            &mut writer,
+            PARTICLES_TOPIC,
+            "swesph.ParticleFrame",
+            particle_schema(),
+            BTreeMap::new(),
+        )
+        .map_err(mcap_err)?;
+        let gauges = channel(
+            &mut writer,
+            GAUGES_TOPIC,
+            "swesph.GaugeSample",
+            gauge_schema(),
+            gauge_meta,
+        )
+        .map_err(mcap_err)?;
+        let diagnostics = channel(
+            &mut writer,
+            DIAGNOSTICS_TOPIC,
+            "swesph.Diagnostics",
+            diagnostics_schema(),
+            BTreeMap::new(),
+        )
+        .map_err(mcap_err)?;
+        for (name, key, value) in [
+            ("scene", "text", info.scene_text),
+            ("program", "version", info.program_version),
+            ("command_line", "args", info.command_line),
+        ] {
+            writer
+                .write_metadata(&Metadata {
+                    name: name.to_string(),
+                    metadata: BTreeMap::from([(key.to_string(), value.to_string())]),
+                })
+                .map_err(mcap_err)?;
+        }
+        Ok(Self {
+            path: p,
+            writer,
+            particles,
+            gauges,
+            diagnostics,
+            sequence: 0,
+        })
+    }
+
+    fn write(
+        &mut self,
+        channel_id: u16,
+        time: f64,
+        body: &impl Serialize,
+    ) -> Result<(), RecordError> {
+        let data = serde_json::to_vec(body).expect("plain data serialises");
+        self.sequence += 1;
+        let header = MessageHeader {
+            channel_id,
+            sequence: self.sequence,
+            log_time: nanos(time),
+            publish_time: nanos(time),
+        };
+        self.writer
+            .write_to_known_channel(&header, &data)
+            .map_err(|source| RecordError::Mcap {
+                path: self.path.clone(),
+                source,
+            })
+    }
+
+    pub fn write_frame(&mut self, frame: &ParticleFrame) -> Result<(), RecordError> {
+        self.write(self.particles, frame.time, frame)
+    }
+
+    pub fn write_gauges(&mut self, sample: &GaugeSample) -> Result<(), RecordError> {
+        self.write(self.gauges, sample.time, sample)
+    }
+
+    pub fn write_diagnostics(&mut self, d: &Diagnostics) -> Result<(), RecordError> {
+        self.write(self.diagnostics, d.time, d)
+    }
+
+    /// Writes the summary and index; a log is complete only after this.
+    pub fn finish(mut self) -> Result<(), RecordError> {
+        self.writer.finish().map_err(|source| RecordError::Mcap {
+            path: self.path.clone(),
+            source,
+        })?;
+        Ok(())
+    }
+}
+
+/// A run log read back into memory.
+pub struct RunLog {
+    pub path: String,
+    pub frames: Vec<ParticleFrame>,
+    pub gauge_names: Vec<String>,
+    pub gauges: Vec<GaugeSample>,
+    pub diagnostics: Vec<Diagnostics>,
+    /// Metadata records by name.
+    pub metadata: BTreeMap<String, BTreeMap<String, String>>,
+}
+
+impl RunLog {
+    pub fn read(path: &Path) -> Result<Self, RecordError> {
+        let p = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
+            path: p.clone(),
+            source,
+        })?;
+        let mcap_err = |source| RecordError::Mcap {
+            path: p.clone(),
+            source,
+        };
+        let mut log = RunLog {
+            path: p.clone(),
+            frames: Vec::new(),
+            gauge_names: Vec::new(),
+            gauges: Vec::new(),
+            diagnostics: Vec::new(),
+            metadata: BTreeMap::new(),
+        };
+        for record in mcap::read::LinearReader::new(&bytes).map_err(mcap_err)? {
+            if let mcap::records::Record::Metadata(m) = record.map_err(mcap_err)? {
+                log.metadata.insert(m.name, m.metadata);
+            }
+        }
+        let json_err = |what: &str, source| RecordError::Json {
+            path: p.clone(),
+            what: what.to_string(),
+            source,
+        };
+        for message in mcap::MessageStream::new(&bytes).map_err(mcap_err)? {
+            let message = message.map_err(mcap_err)?;
+            match message.channel.topic.as_str() {
+                PARTICLES_TOPIC => log.frames.push(
+                    serde_json::from_slice(&message.data)
+                        .map_err(|e| json_err(PARTICLES_TOPIC, e))?,
+                ),
+                GAUGES_TOPIC => {
+                    if let Some(names) = message.channel.metadata.get("gauges")
+                        && log.gauge_names.is_empty()
+                    {
+                        log.gauge_names = serde_json::from_str(names)
+                            .map_err(|e| json_err("gauge names", e))?;
+                    }
+                    log.gauges.push(
+                        serde_json::from_slice(&message.data)
+                            .map_err(|e| json_err(GAUGES_TOPIC, e))?,
+                    )
+                }
+                DIAGNOSTICS_TOPIC => log.diagnostics.push(
+                    serde_json::from_slice(&message.data)
+                        .map_err(|e| json_err(DIAGNOSTICS_TOPIC, e))?,
+                ),
+                _ => {}
+            }
+        }
+        if log.frames.is_empty() {
+            return Err(RecordError::Format {
+                path: p,
+                message: "holds no particle frames".into(),
+            });
+        }
+        Ok(log)
+    }
+
+    /// The frame nearest time t (the earlier one on a tie).
+    pub fn frame_nearest(&self, t: f64) -> &ParticleFrame {
+        self.frames
+            .iter()
+            .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
+            .expect("a log holds at least one frame")
+    }
+}

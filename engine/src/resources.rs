@@ -1,0 +1,76 @@
+//! Resources: the parameters of a run and its clock. Scratch (neighbour lists) lives in
+//! `grid`, apart from this state.
+
+use bevy_ecs::prelude::*;
+
+use crate::kernel::Wendland;
+
+/// Physical constants of the scene.
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct Physics {
+    /// D, 1 or 2.
+    pub dimension: usize,
+    /// g (m/s^2).
+    pub gravity: f64,
+    /// rho_w (kg/m^3): rho = rho_w d.
+    pub water_density: f64,
+    pub kernel: Wendland,
+}
+
+impl Physics {
+    pub fn new(dimension: usize, gravity: f64) -> Self {
+        Self {
+            dimension,
+            gravity,
+            water_density: 1000.0,
+            kernel: Wendland::new(dimension),
+        }
+    }
+}
+
+/// Numerical parameters of the scene.
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct Numerics {
+    /// Courant number C of E9.
+    pub cfl: f64,
+    /// Relative tolerance of the Newton-Raphson solve for rho (E2-E3).
+    pub newton_tolerance: f64,
+    /// Iteration cap of that solve.
+    pub newton_max_iterations: u32,
+    /// A speed above which the run is declared unstable (m/s).
+    pub max_speed: f64,
+}
+
+/// Simulated time and step counter.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+pub struct SimClock {
+    /// Time of the current state (s): t^n, or t^n + dt/2 between predictor and corrector.
+    pub time: f64,
+    /// Time at the start of the step in progress.
+    pub step_start: f64,
+    /// Completed steps.
+    pub step: u64,
+    /// Size of the step in progress (s).
+    pub dt: f64,
+    /// Time the step in progress ends at: exactly `next_stop` when it lands there.
+    pub step_end: f64,
+    /// The step must end no later than this (the next output time or the end time).
+    pub next_stop: f64,
+}
+
+/// Figures of the last step that the diagnostics and recorder report.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepStats {
+    /// Newton iterations of the last density solve: the most any particle took.
+    pub newton_iterations_max: u32,
+    /// Particles whose smoothing length sits at its cap.
+    pub capped_particles: usize,
+    /// Neighbour list rebuilds forced by h outgrowing the list's skin, all run long.
+    pub forced_rebuilds: u64,
+}
+
+/// Set when a run has gone unstable: what, where and when.
+#[derive(Resource, Clone, Debug, PartialEq)]
+pub struct Instability {
+    pub message: String,
+}

@@ -1,0 +1,136 @@
+//! The ordered schedule of a time step.
+//!
+//! A step is the symplectic predictor-corrector of E9, which evaluates the forces twice:
+//! at the start of the step and at its half step. The force evaluation is its own
+//! schedule, [`EvaluateForces`], run by an exclusive system in each of the two
+//! evaluation sets of [`Step`]. Both schedules run single-threaded with their sets
+//! chained, so the order is explicit and results repeat; the parallelism is inside the
+//! systems, over contiguous component slices.
+//!
+//! New physics is a new system in one of these sets (a source term in
+//! [`ForceStage::SourceTerms`], a moving wall in [`ForceStage::Kinematics`]), never a branch
+//! inside an existing system. A scene adds only the plugins it needs.
+
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
+
+/// One time step (E9).
+#[derive(ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
+pub struct Step;
+
+/// One evaluation of the accelerations at the current positions and velocities.
+#[derive(ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
+pub struct EvaluateForces;
+
+/// The stages of [`EvaluateForces`], in order:
+/// 1. `Kinematics`: prescribed motion of walls and gates, before the grid sees them.
+/// 2. `NeighbourGrid`: the cell-linked lists for variable h.
+/// 3. `Density`: rho, h and alpha by Newton-Raphson (E2-E4).
+/// 4. `WallExtrapolation`: depth, velocity and mass of wall particles (E8).
+/// 5. `BedSampling`: b, grad b, curvature and Manning n at each column (E6); empty on a
+///    flat bed.
+/// 6. `Forces`: the momentum equation, dv/dt = -t_i (E5); sets the acceleration.
+/// 7. `SourceTerms`: body forces and sources; systems here only add to the acceleration.
+#[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
+pub enum ForceStage {
+    Kinematics,
+    NeighbourGrid,
+    Density,
+    WallExtrapolation,
+    BedSampling,
+    Forces,
+    SourceTerms,
+}
+
+/// The stages of [`Step`], in order:
+/// 1. `EvaluateStart`: the accelerations a^n.
+/// 2. `TimeStep`: dt = C min(h/(c + |v|), sqrt(h/|a|)), shortened to land on the next
+///    output time (E9).
+/// 3. `Predict`: v^{n+1/2} = v^n + dt/2 a^n, x^{n+1/2} = x^n + dt/2 v^n.
+/// 4. `EvaluateHalf`: the accelerations a^{n+1/2}.
+/// 5. `Correct`: v^{n+1} = v^n + dt a^{n+1/2}, x^{n+1} = x^n + dt (v^{n+1} + v^n)/2.
+/// 6. `Friction`: point-implicit sinks on v^{n+1} (E7); empty without friction.
+/// 7. `Diagnostics`: the stability check.
+///
+/// Output writers run after the step, in the run driver, on their own time schedules.
+#[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
+pub enum StepStage {
+    EvaluateStart,
+    TimeStep,
+    Predict,
+    EvaluateHalf,
+    Correct,
+    Friction,
+    Diagnostics,
+}
+
+/// A physical concern that adds its systems and resources to the world's schedules.
+pub trait Plugin {
+    fn build(&self, world: &mut World);
+}
+
+/// Runs the force evaluation schedule; placed in both evaluation sets of [`Step`].
+pub fn evaluate_forces(world: &mut World) {
+    world.run_schedule(EvaluateForces);
+}
+
+/// Installs the two schedules with their chained sets and the two evaluation points.
+pub fn install_schedules(world: &mut World) {
+    let mut evaluate = Schedule::new(EvaluateForces);
+    evaluate.set_executor(SingleThreadedExecutor::new());
+    evaluate.configure_sets(
+        (
+            ForceStage::Kinematics,
+            ForceStage::NeighbourGrid,
+            ForceStage::Density,
+            ForceStage::WallExtrapolation,
+            ForceStage::BedSampling,
+            ForceStage::Forces,
+            ForceStage::SourceTerms,
+        )
+            .chain(),
+    );
+    let mut step = Schedule::new(Step);
+    step.set_executor(SingleThreadedExecutor::new());
+    step.configure_sets(
+        (
+            StepStage::EvaluateStart,
+            StepStage::TimeStep,
+            StepStage::Predict,
+            StepStage::EvaluateHalf,
+            StepStage::Correct,
+            StepStage::Friction,
+            StepStage::Diagnostics,
+        )
+            .chain(),
+    );
+    step.add_systems((
+        evaluate_forces.in_set(StepStage::EvaluateStart),
+        evaluate_forces.in_set(StepStage::EvaluateHalf),
+    ));
+    world.add_schedule(evaluate);
+    world.add_schedule(step);
+}
+
+/// Adds systems to a schedule of the world.
+pub fn add_systems<M>(
+    world: &mut World,
+    label: impl ScheduleLabel,
+    systems: impl IntoScheduleConfigs<bevy_ecs::system::ScheduleSystem, M>,
+) {
+    world
+        .resource_mut::<Schedules>()
+        .add_systems(label, systems);
+}
+
+/// The names of the systems in a schedule, in the order they run: what a scene scheduled.
+pub fn system_names(world: &mut World, label: impl ScheduleLabel + Clone) -> Vec<String> {
+    world.resource_scope(|world, mut schedules: Mut<Schedules>| {
+        let schedule = schedules.get_mut(label).expect("schedule installed");
+        schedule.initialize(world).expect("schedule builds");
+        schedule
+            .systems()
+            .map(|systems| systems.map(|(_, s)| s.name().to_string()).collect())
+            .unwrap_or_default()
+    })
+}

@@ -1,0 +1,15 @@
+//! Borrowing an archetype's components as contiguous slices.
+//!
+//! Fluid columns and wall particles each live in one table (they are spawned with fixed
+//! bundles), so a contiguous query yields at most one set of slices, and the row of a
+//! particle in those slices is its index in the neighbour lists.
+
+/// The single table of a contiguous query, or `None` when the archetype has no entities.
+pub fn one_table<T>(mut tables: impl Iterator<Item = T>) -> Option<T> {
+    let first = tables.next();
+    assert!(
+        tables.next().is_none(),
+        "a particle archetype must live in a single table"
+    );
+    first
+}

@@ -1,0 +1,285 @@
+//! Stage 3: density, smoothing length and the variable-h correction of every fluid
+//! column, by Newton-Raphson on rho (E2-E4).
+//!
+//! E2 rho_i = sum_j m_j W(r_ij, h_i) (gather over fluid and wall particles),
+//! E3 h_i = h0_i (rho0_i / rho_i)^(1/D),
+//! E4 alpha_i = -(1 / (rho_i D)) sum_j m_j r_ij dW/dr(r_ij, h_i).
+//! With F(rho) = rho - sum_j m_j W(r_ij, h(rho)) and dh/drho = -h/(D rho), the Newton
+//! derivative is F'(rho) = 1 - S/rho + alpha, S the kernel sum: at convergence F' = alpha.
+
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+use rayon::prelude::*;
+use swesph_engine::components::{
+    Alpha, Density, FluidColumn, Mass, Position, SmoothingLaw, SmoothingLength, WallParticle,
+};
+use swesph_engine::grid::NeighbourGrid;
+use swesph_engine::kernel::Wendland;
+use swesph_engine::resources::{Numerics, Physics, StepStats};
+use swesph_engine::tables::one_table;
+
+/// Kernel sums of one column at a trial h.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct KernelSums {
+    /// S = sum_j m_j W(r_ij, h).
+    pub density: f64,
+    /// sum_j m_j r_ij dW/dr(r_ij, h).
+    pub radial: f64,
+    /// Neighbours other than the column itself inside the support.
+    pub others: usize,
+}
+
+/// The solved state of one column.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ColumnSolve {
+    pub rho: f64,
+    pub h: f64,
+    pub alpha: f64,
+    pub iterations: u32,
+    /// h sits at the law's cap.
+    pub capped: bool,
+}
+
+/// Solves E2-E4 for one column from the warm start `rho_start`; `sums(h)` evaluates the
+/// kernel sums at a trial h. Each iteration costs one neighbour loop and ends with a
+/// Newton update, so a warm start within tolerance needs one loop. A capped or isolated
+/// column takes alpha = 1 (alpha = 0 there would make E5 singular).
+pub fn solve_column(
+    law: SmoothingLaw,
+    dimension: usize,
+    rho_start: f64,
+    tolerance: f64,
+    max_iterations: u32,
+    sums: impl Fn(f64) -> KernelSums,
+) -> ColumnSolve {
+    let d = dimension as f64;
+    let h_of = |rho: f64| law.scale * rho.powf(-1.0 / d);
+    let mut rho = rho_start;
+    let mut alpha = 1.0;
+    for iteration in 1..=max_iterations {
+        let h = h_of(rho);
+        if h >= law.max {
+            return ColumnSolve {
+                rho: sums(law.max).density,
+                h: law.max,
+                alpha: 1.0,
+                iterations: iteration,
+                capped: true,
+            };
+        }
+        let s = sums(h);
+        alpha = if s.others == 0 {
+            1.0
+        } else {
+            -s.radial / (d * rho)
+        };
+        let slope = 1.0 - s.density / rho + alpha;
+        let step = rho - s.density;
+        let next = if slope > 1e-2 {
+            rho - step / slope
+        } else {
+            s.density
+        };
+        let next = next.clamp(0.5 * rho, 2.0 * rho);
+        let converged = (next - rho).abs() <= tolerance * rho;
+        rho = next;
+        if converged {
+            return ColumnSolve {
+                rho,
+                h: h_of(rho).min(law.max),
+                alpha,
+                iterations: iteration,
+                capped: false,
+            };
+        }
+    }
+    ColumnSolve {
+        rho,
+        h: h_of(rho).min(law.max),
+        alpha,
+        iterations: max_iterations,
+        capped: false,
+    }
+}
+
+/// Kernel sums over one neighbour list.
+#[inline]
+fn accumulate(
+    kernel: &Wendland,
+    xi: DVec2,
+    h: f64,
+    list: &[u32],
+    x: &[Position],
+    m: &[Mass],
+    sums: &mut KernelSums,
+) {
+    for &j in list {
+        let j = j as usize;
+        let r = (xi - x[j].0).length();
+        let (w, dw) = kernel.w_and_dw_dr(r, h);
+        if w > 0.0 && r > 0.0 {
+            sums.others += 1;
+        }
+        sums.density += m[j].0 * w;
+        sums.radial += m[j].0 * r * dw;
+    }
+}
+
+pub type FluidDensityQuery<'w, 's> = Query<
+    'w,
+    's,
+    (
+        &'static Position,
+        &'static Mass,
+        &'static SmoothingLaw,
+        &'static mut Density,
+        &'static mut SmoothingLength,
+        &'static mut Alpha,
+    ),
+    With<FluidColumn>,
+>;
+
+pub type WallMassQuery<'w, 's> = Query<
+    'w,
+    's,
+    (&'static Position, &'static Mass, &'static SmoothingLength),
+    (With<WallParticle>, Without<FluidColumn>),
+>;
+
+/// Solves E2-E4 for every fluid column. Where h outgrows the skin of the neighbour
+/// lists, the lists are rebuilt for the new h and the solve is repeated.
+pub fn solve_density(
+    physics: Res<Physics>,
+    numerics: Res<Numerics>,
+    mut grid: ResMut<NeighbourGrid>,
+    mut stats: ResMut<StepStats>,
+    mut fluid: FluidDensityQuery,
+    walls: WallMassQuery,
+) {
+    let Some((x, m, law, mut rho, mut h, mut alpha)) =
+        one_table(fluid.contiguous_iter_mut().expect("dense query"))
+    else {
+        return;
+    };
+    let (wx, wm, wh) = one_table(walls.contiguous_iter().expect("dense query")).unwrap_or_default();
+    let kernel = physics.kernel;
+    loop {
+        let grid_ref = &*grid;
+        let (iterations, capped, outgrown) = (&mut *rho, &mut *h, &mut *alpha)
+            .into_par_iter()
+            .enumerate()
+            .map(|(i, (rho_i, h_i, alpha_i))| {
+                let solved = solve_column(
+                    law[i],
+                    physics.dimension,
+                    rho_i.0,
+                    numerics.newton_tolerance,
+                    numerics.newton_max_iterations,
+                    |trial| {
+                        let mut s = KernelSums::default();
+                        accumulate(
+                            &kernel,
+                            x[i].0,
+                            trial,
+                            grid_ref.fluid_fluid.of(i),
+                            x,
+                            m,
+                            &mut s,
+                        );
+                        accumulate(
+                            &kernel,
+                            x[i].0,
+                            trial,
+                            grid_ref.fluid_wall.of(i),
+                            wx,
+                            wm,
+                            &mut s,
+                        );
+                        s
+                    },
+                );
+                rho_i.0 = solved.rho;
+                h_i.0 = solved.h;
+                alpha_i.0 = solved.alpha;
+                (
+                    solved.iterations,
+                    solved.capped as usize,
+                    solved.h > grid_ref.fluid_h_limit[i],
+                )
+            })
+            .reduce(
+                || (0, 0, false),
+                |a, b| (a.0.max(b.0), a.1 + b.1, a.2 || b.2),
+            );
+        stats.newton_iterations_max = iterations;
+        stats.capped_particles = capped;
+        if !outgrown {
+            return;
+        }
+        stats.forced_rebuilds += 1;
+        grid.rebuild(x, &h, wx, wh);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Kernel sums of an infinite 1-D lattice of spacing dx and particle mass m at h.
+    fn lattice(kernel: Wendland, dx: f64, m: f64) -> impl Fn(f64) -> KernelSums {
+        move |h| {
+            let mut s = KernelSums::default();
+            for k in -100i32..=100 {
+                let r = (k as f64 * dx).abs();
+                let (w, dw) = kernel.w_and_dw_dr(r, h);
+                s.density += m * w;
+                s.radial += m * r * dw;
+                s.others += (w > 0.0 && k != 0) as usize;
+            }
+            s
+        }
+    }
+
+    #[test]
+    fn newton_finds_the_density_of_a_compressed_lattice() {
+        let kernel = Wendland::new(1);
+        let (dx, h0, rho0) = (0.01, 0.012, 5.0);
+        let m = rho0 * dx / kernel.lattice_sum(dx, h0);
+        let law = SmoothingLaw {
+            scale: h0 * rho0,
+            max: 100.0 * h0,
+        };
+        // The lattice compressed to 0.8 dx: the exact answer is rho0 / 0.8 with h = 0.8 h0.
+        let solved = solve_column(law, 1, rho0, 1e-10, 20, lattice(kernel, 0.8 * dx, m));
+        assert!((solved.rho / (rho0 / 0.8) - 1.0).abs() < 1e-9, "{solved:?}");
+        assert!((solved.h / (0.8 * h0) - 1.0).abs() < 1e-9);
+        assert!(solved.iterations <= 6, "{solved:?}");
+        // At convergence alpha equals the Newton derivative, about 1 on a uniform lattice.
+        assert!((solved.alpha - 1.0).abs() < 0.05, "{solved:?}");
+    }
+
+    #[test]
+    fn an_isolated_column_spreads_to_the_cap_with_alpha_one() {
+        let kernel = Wendland::new(2);
+        let law = SmoothingLaw {
+            scale: 0.01 * 10f64.sqrt(),
+            max: 0.05,
+        };
+        let lone = |h: f64| KernelSums {
+            density: 1e-3 * kernel.w(0.0, h),
+            radial: 0.0,
+            others: 0,
+        };
+        let mut rho = 10.0;
+        for _ in 0..40 {
+            let s = solve_column(law, 2, rho, 1e-3, 3, lone);
+            assert_eq!(s.alpha, 1.0);
+            rho = s.rho;
+            if s.capped {
+                assert_eq!(s.h, 0.05);
+                return;
+            }
+        }
+        panic!("never reached the cap: rho = {rho}");
+    }
+}

@@ -1,0 +1,100 @@
+//! swesph-systems: the SWE-SPH physics, one system per stage of the step, grouped in one
+//! plugin per physical concern. A scene gets only the plugins it needs: a scene without
+//! walls runs no wall system.
+
+pub mod density;
+pub mod integrate;
+pub mod momentum;
+pub mod neighbours;
+pub mod stability;
+pub mod walls;
+
+use bevy_ecs::prelude::*;
+use swesph_engine::scene::Scene;
+use swesph_engine::schedule::{
+    EvaluateForces, ForceStage, Plugin, Step, StepStage, add_systems, install_schedules,
+};
+
+/// Neighbour lists (stage 2) and the density solve (stage 3, E2-E4).
+pub struct DensityPlugin;
+
+impl Plugin for DensityPlugin {
+    fn build(&self, world: &mut World) {
+        add_systems(
+            world,
+            EvaluateForces,
+            (
+                neighbours::rebuild_neighbour_grid.in_set(ForceStage::NeighbourGrid),
+                density::solve_density.in_set(ForceStage::Density),
+            ),
+        );
+    }
+}
+
+/// Wall boundary particles (E8).
+pub struct WallPlugin;
+
+impl Plugin for WallPlugin {
+    fn build(&self, world: &mut World) {
+        add_systems(
+            world,
+            EvaluateForces,
+            walls::extrapolate_wall_particles.in_set(ForceStage::WallExtrapolation),
+        );
+    }
+}
+
+/// The flat-bed momentum equation (E5).
+pub struct MomentumPlugin;
+
+impl Plugin for MomentumPlugin {
+    fn build(&self, world: &mut World) {
+        add_systems(
+            world,
+            EvaluateForces,
+            momentum::compute_momentum.in_set(ForceStage::Forces),
+        );
+    }
+}
+
+/// The predictor-corrector, its time step (E9) and the stability check.
+pub struct IntegratorPlugin;
+
+impl Plugin for IntegratorPlugin {
+    fn build(&self, world: &mut World) {
+        add_systems(
+            world,
+            Step,
+            (
+                integrate::choose_time_step.in_set(StepStage::TimeStep),
+                integrate::predict_half_step.in_set(StepStage::Predict),
+                integrate::correct_full_step.in_set(StepStage::Correct),
+                stability::check_stability.in_set(StepStage::Diagnostics),
+            ),
+        );
+    }
+}
+
+/// The plugins a scene needs.
+pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
+    let mut plugins: Vec<Box<dyn Plugin>> = vec![Box::new(DensityPlugin)];
+    if !scene.walls.is_empty() {
+        plugins.push(Box::new(WallPlugin));
+    }
+    plugins.push(Box::new(MomentumPlugin));
+    plugins.push(Box::new(IntegratorPlugin));
+    plugins
+}
+
+/// Installs the schedules and the plugins of `scene` into a world already spawned from
+/// it, then settles the initial state: the density solve and the wall extrapolation
+/// depend on each other, so the force evaluation runs a few times before the first step.
+pub fn prepare(world: &mut World, scene: &Scene) {
+    install_schedules(world);
+    for plugin in plugins_for(scene) {
+        plugin.build(world);
+    }
+    for _ in 0..3 {
+        world.run_schedule(EvaluateForces);
+    }
+}

@@ -1,0 +1,27 @@
+//! Stage 2 of the force evaluation: the neighbour lists of the current positions and
+//! smoothing lengths (see `swesph_engine::grid`).
+
+use bevy_ecs::prelude::*;
+use swesph_engine::components::{FluidColumn, Position, SmoothingLength, WallParticle};
+use swesph_engine::grid::NeighbourGrid;
+use swesph_engine::tables::one_table;
+
+pub type FluidPlaces<'w, 's> =
+    Query<'w, 's, (&'static Position, &'static SmoothingLength), With<FluidColumn>>;
+pub type WallPlaces<'w, 's> = Query<
+    'w,
+    's,
+    (&'static Position, &'static SmoothingLength),
+    (With<WallParticle>, Without<FluidColumn>),
+>;
+
+/// Rebuilds the fluid-fluid, fluid-wall and wall-fluid lists.
+pub fn rebuild_neighbour_grid(
+    mut grid: ResMut<NeighbourGrid>,
+    fluid: FluidPlaces,
+    walls: WallPlaces,
+) {
+    let (fx, fh) = one_table(fluid.contiguous_iter().expect("dense query")).unwrap_or_default();
+    let (wx, wh) = one_table(walls.contiguous_iter().expect("dense query")).unwrap_or_default();
+    grid.rebuild(fx, fh, wx, wh);
+}

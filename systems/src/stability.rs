@@ -1,0 +1,63 @@
+//! The stability check after each step: a non-finite state, a non-positive depth or a
+//! runaway speed stops the run with the particle, the time and the quantity named.
+
+use bevy_ecs::prelude::*;
+use rayon::prelude::*;
+use swesph_engine::components::{Density, FluidColumn, Position, Velocity};
+use swesph_engine::resources::{Instability, Numerics, Physics, SimClock};
+use swesph_engine::tables::one_table;
+
+/// What is wrong with one particle's state, if anything.
+pub fn fault(
+    x: &Position,
+    v: &Velocity,
+    rho: &Density,
+    rho_w: f64,
+    max_speed: f64,
+) -> Option<String> {
+    if !x.0.is_finite() {
+        return Some(format!("position = {:?}", x.0));
+    }
+    if !v.0.is_finite() {
+        return Some(format!("velocity = {:?}", v.0));
+    }
+    let depth = rho.0 / rho_w;
+    if depth.is_nan() || depth <= 0.0 {
+        return Some(format!("depth = {depth} m"));
+    }
+    let speed = v.0.length();
+    if speed > max_speed {
+        return Some(format!(
+            "speed = {speed} m/s exceeds the limit {max_speed} m/s"
+        ));
+    }
+    None
+}
+
+pub type StateQuery<'w, 's> =
+    Query<'w, 's, (&'static Position, &'static Velocity, &'static Density), With<FluidColumn>>;
+
+/// Records an [`Instability`] for the first faulty particle (lowest index).
+pub fn check_stability(
+    mut commands: Commands,
+    physics: Res<Physics>,
+    numerics: Res<Numerics>,
+    clock: Res<SimClock>,
+    fluid: StateQuery,
+) {
+    let (x, v, rho) = one_table(fluid.contiguous_iter().expect("dense query")).unwrap_or_default();
+    let found = (x, v, rho)
+        .into_par_iter()
+        .enumerate()
+        .find_map_first(|(i, (x, v, rho))| {
+            fault(x, v, rho, physics.water_density, numerics.max_speed).map(|what| (i, what, x.0))
+        });
+    if let Some((i, what, at)) = found {
+        commands.insert_resource(Instability {
+            message: format!(
+                "unstable at t = {:.6} s (step {}): fluid particle {i} at ({:.4}, {:.4}) m: {what}",
+                clock.time, clock.step, at.x, at.y
+            ),
+        });
+    }
+}

@@ -1,0 +1,21 @@
+//! swesph: the command line and the run driver, on top of `swesph-engine` (the frame)
+//! and `swesph-systems` (the physics).
+
+pub mod analytic;
+pub mod bench;
+pub mod metrics;
+pub mod replay;
+pub mod run;
+pub mod simulation;
+
+/// The scene that `swesph` runs when called with no arguments.
+pub const DEFAULT_SCENE: (&str, &str) = (
+    "scenes/dam_break_dry_1d.ron",
+    include_str!("../../scenes/dam_break_dry_1d.ron"),
+);
+
+/// The scene that `swesph bench` scales.
+pub const BENCH_SCENE: (&str, &str) = (
+    "scenes/radial_dam_break.ron",
+    include_str!("../../scenes/radial_dam_break.ron"),
+);

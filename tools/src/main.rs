@@ -1,0 +1,239 @@
+//! The `swesph` command line.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use bevy_ecs::world::World;
+use clap::{Parser, Subcommand};
+use swesph::replay::{frame_csv, gauges_csv, write_new};
+use swesph::run::{RunOptions, run_scene};
+use swesph::{DEFAULT_SCENE, bench};
+use swesph_engine::record::RunLog;
+use swesph_engine::scene::{load_scene, parse_scene, spawn_scene};
+
+/// Depth-averaged (shallow-water) SPH: dam breaks, floods, tsunami inundation.
+/// With no command, runs the built-in default scene (Ritter's dam break).
+#[derive(Parser)]
+#[command(name = "swesph", version)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene: writes DIR/run.mcap and DIR/summary.json.
+    Run {
+        scene: PathBuf,
+        /// Output folder [default: runs/<scene name>/].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override the particle spacing (m).
+        #[arg(long)]
+        dx: Option<f64>,
+        /// Override the end time (s).
+        #[arg(long)]
+        until: Option<f64>,
+        /// Worker threads [default: one per core].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Replace an existing run in the output folder.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Validate a scene and print its particle counts.
+    Check { scene: PathBuf },
+    /// Export a recorded run as CSV.
+    Replay {
+        run: PathBuf,
+        /// Time of the frame to export (the nearest recorded one is taken).
+        #[arg(long, requires = "csv")]
+        at: Option<f64>,
+        /// Write the particles of that frame: x,y,depth,vx,vy,h,mass.
+        #[arg(long, requires = "at")]
+        csv: Option<PathBuf>,
+        /// Write the gauge depth series: t,<gauge>...
+        #[arg(long)]
+        gauges: Option<PathBuf>,
+        /// Replace existing output files.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Time the step on the radial dam break.
+    Bench {
+        /// Fluid particles (about).
+        #[arg(long, default_value_t = 40_000)]
+        particles: usize,
+        /// Steps to time.
+        #[arg(long, default_value_t = 100)]
+        steps: u64,
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+}
+
+fn command_line() -> String {
+    std::env::args().collect::<Vec<_>>().join(" ")
+}
+
+fn run(scene_path: &Path, out: Option<PathBuf>, mut options: RunOptions) -> Result<()> {
+    let (scene, text) = load_scene(scene_path)?;
+    options.out = out.unwrap_or_else(|| Path::new("runs").join(&scene.name));
+    let summary = run_scene(scene, &text, &options)?;
+    print_summary(&options.out, &summary);
+    Ok(())
+}
+
+fn print_summary(out: &Path, s: &swesph::run::Summary) {
+    println!(
+        "{}: {} fluid particles, {} steps to t = {} s in {:.2} s ({:.3e} particle-steps/s); mass {} -> {} kg",
+        s.scene,
+        s.fluid_particles,
+        s.steps,
+        s.simulated_time,
+        s.wall_seconds,
+        s.particle_steps_per_second,
+        s.mass_initial,
+        s.mass_final
+    );
+    println!("wrote {0}/run.mcap and {0}/summary.json", out.display());
+}
+
+/// The default job: the built-in scene into the first free `runs/<name>[-k]/`.
+fn run_default() -> Result<()> {
+    let (path, text) = DEFAULT_SCENE;
+    let scene = parse_scene(text, path)?;
+    let base = Path::new("runs").join(&scene.name);
+    let out = (0..)
+        .map(|k| {
+            if k == 0 {
+                base.clone()
+            } else {
+                PathBuf::from(format!("{}-{k}", base.display()))
+            }
+        })
+        .find(|dir| !dir.join("run.mcap").exists())
+        .expect("some folder is free");
+    println!("running the built-in scene {path} (Ritter's dam break)");
+    let options = RunOptions {
+        out: out.clone(),
+        progress: true,
+        command_line: command_line(),
+        ..Default::default()
+    };
+    let summary = run_scene(scene, text, &options)?;
+    print_summary(&out, &summary);
+    println!(
+        "next: swesph replay {}/run.mcap --at 6 --csv final.csv",
+        out.display()
+    );
+    Ok(())
+}
+
+fn check(path: &Path) -> Result<()> {
+    let (scene, _) = load_scene(path)?;
+    let mut world = World::new();
+    let report = spawn_scene(&mut world, &scene);
+    println!(
+        "{}: valid; {}-D, dx = {} m, {} fluid particles, {} wall particles, {} gauges, end time {} s",
+        path.display(),
+        scene.dimension,
+        scene.numerics.particle_spacing,
+        report.fluid_particles,
+        report.wall_particles,
+        scene.outputs.gauges.len(),
+        scene.end_time
+    );
+    Ok(())
+}
+
+fn replay(
+    run: &Path,
+    at: Option<f64>,
+    csv: Option<PathBuf>,
+    gauges: Option<PathBuf>,
+    force: bool,
+) -> Result<()> {
+    let log = RunLog::read(run)?;
+    if let (Some(t), Some(path)) = (at, csv) {
+        let frame = log.frame_nearest(t);
+        write_new(&path, &frame_csv(frame), force)?;
+        println!(
+            "wrote {} ({} particles at t = {} s)",
+            path.display(),
+            frame.x.len(),
+            frame.time
+        );
+    }
+    if let Some(path) = gauges {
+        write_new(&path, &gauges_csv(&log), force)?;
+        println!(
+            "wrote {} ({} gauges, {} samples)",
+            path.display(),
+            log.gauge_names.len(),
+            log.gauges.len()
+        );
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => run_default(),
+        Some(Command::Run {
+            scene,
+            out,
+            dx,
+            until,
+            threads,
+            force,
+        }) => run(
+            &scene,
+            out,
+            RunOptions {
+                dx,
+                until,
+                threads,
+                force,
+                progress: true,
+                command_line: command_line(),
+                ..Default::default()
+            },
+        ),
+        Some(Command::Check { scene }) => check(&scene),
+        Some(Command::Replay {
+            run,
+            at,
+            csv,
+            gauges,
+            force,
+        }) => replay(&run, at, csv, gauges, force),
+        Some(Command::Bench {
+            particles,
+            steps,
+            threads,
+        }) => bench::bench_radial(particles, steps, threads).and_then(|r| {
+            println!(
+                "{}: {} fluid particles (dx = {:.5} m), {} steps on {} threads in {:.3} s: {:.3e} particle-steps/s",
+                r.scene,
+                r.fluid_particles,
+                r.particle_spacing,
+                r.steps,
+                r.threads,
+                r.wall_seconds,
+                r.particle_steps_per_second
+            );
+            println!("{}", serde_json::to_string(&r).context("result serialises")?);
+            Ok(())
+        }),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

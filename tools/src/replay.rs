@@ -1,0 +1,54 @@
+//! `swesph replay`: a recorded run back out as CSV.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use swesph_engine::record::{ParticleFrame, RunLog};
+
+/// Writes `text` to `path`, refusing to replace an existing file unless `force`.
+pub fn write_new(path: &Path, text: &str, force: bool) -> Result<()> {
+    if path.exists() && !force {
+        bail!("{}: exists; pass --force to replace it", path.display());
+    }
+    std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))
+}
+
+/// The fluid particles of a frame, columns `x,y,depth,vx,vy,h,mass`. Numbers are written
+/// in Rust's shortest round-trip form, so equal states give equal bytes.
+pub fn frame_csv(frame: &ParticleFrame) -> String {
+    let mut out = String::from("x,y,depth,vx,vy,h,mass\n");
+    for i in 0..frame.x.len() {
+        writeln!(
+            out,
+            "{},{},{},{},{},{},{}",
+            frame.x[i],
+            frame.y[i],
+            frame.depth[i],
+            frame.vx[i],
+            frame.vy[i],
+            frame.h[i],
+            frame.mass[i]
+        )
+        .expect("writing to a String");
+    }
+    out
+}
+
+/// The gauge depth series, columns `t,<gauge name>...`.
+pub fn gauges_csv(log: &RunLog) -> String {
+    let mut out = String::from("t");
+    for name in &log.gauge_names {
+        out.push(',');
+        out.push_str(name);
+    }
+    out.push('\n');
+    for sample in &log.gauges {
+        write!(out, "{}", sample.time).expect("writing to a String");
+        for d in &sample.depth {
+            write!(out, ",{d}").expect("writing to a String");
+        }
+        out.push('\n');
+    }
+    out
+}

@@ -1,0 +1,191 @@
+//! `swesph run`: a scene to `DIR/run.mcap` and `DIR/summary.json`.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::{Deserialize, Serialize};
+use swesph_engine::record::{Recorder, RunInfo};
+use swesph_engine::scene::Scene;
+
+use crate::simulation::Simulation;
+
+/// How a run is made.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    pub out: PathBuf,
+    /// Overrides the scene's particle spacing.
+    pub dx: Option<f64>,
+    /// Overrides the scene's end time.
+    pub until: Option<f64>,
+    /// Worker threads; default one per core.
+    pub threads: Option<usize>,
+    /// Replace an existing run in `out`.
+    pub force: bool,
+    pub progress: bool,
+    /// The command line, recorded in the log.
+    pub command_line: String,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub scene: String,
+    pub dimension: usize,
+    pub particle_spacing: f64,
+    pub fluid_particles: usize,
+    pub wall_particles: usize,
+    pub steps: u64,
+    pub simulated_time: f64,
+    pub end_time: f64,
+    pub wall_seconds: f64,
+    pub particle_steps_per_second: f64,
+    pub mass_initial: f64,
+    pub mass_final: f64,
+    pub momentum_final: [f64; 2],
+    pub threads: usize,
+    /// "completed", or the instability message.
+    pub status: String,
+}
+
+/// Applies the command-line overrides and checks the result again.
+pub fn apply_overrides(mut scene: Scene, dx: Option<f64>, until: Option<f64>) -> Result<Scene> {
+    if let Some(dx) = dx {
+        scene.numerics.particle_spacing = dx;
+    }
+    if let Some(t) = until {
+        scene.end_time = t;
+    }
+    scene
+        .validate()
+        .map_err(|(field, message)| anyhow::anyhow!("override: {field}: {message}"))?;
+    Ok(scene)
+}
+
+fn prepare_out_dir(out: &Path, force: bool) -> Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
+    for name in ["run.mcap", "summary.json"] {
+        let path = out.join(name);
+        if path.exists() {
+            if !force {
+                bail!(
+                    "{}: a run already exists there; pass --force to replace it or --out to write elsewhere",
+                    path.display()
+                );
+            }
+            std::fs::remove_file(&path)
+                .with_context(|| format!("{}: cannot replace", path.display()))?;
+        }
+    }
+    Ok(())
+}
+
+/// Runs `scene` (whose source text is `scene_text`) under `options`. An unstable run
+/// keeps its log, closed properly, and its summary, and returns the instability as the
+/// error.
+pub fn run_scene(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<Summary> {
+    let scene = apply_overrides(scene, options.dx, options.until)?;
+    prepare_out_dir(&options.out, options.force)?;
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = options.threads {
+        builder = builder.num_threads(n);
+    }
+    let pool = builder.build().context("cannot start the worker threads")?;
+    let threads = pool.current_num_threads();
+    pool.install(|| run_in_pool(scene, scene_text, options, threads))
+}
+
+fn run_in_pool(
+    scene: Scene,
+    scene_text: &str,
+    options: &RunOptions,
+    threads: usize,
+) -> Result<Summary> {
+    let started = Instant::now();
+    let mut sim = Simulation::new(scene);
+    let gauge_names: Vec<String> = sim
+        .scene
+        .outputs
+        .gauges
+        .iter()
+        .map(|g| g.name.clone())
+        .collect();
+    let mcap_path = options.out.join("run.mcap");
+    let mut recorder = Recorder::create(
+        &mcap_path,
+        &RunInfo {
+            scene_text,
+            program_version: concat!("swesph ", env!("CARGO_PKG_VERSION")),
+            command_line: &options.command_line,
+            gauge_names: &gauge_names,
+        },
+    )?;
+    let (mass_initial, _) = sim.totals();
+    let progress = progress_bar(options.progress, sim.end_time());
+    let mut status = "completed".to_string();
+    loop {
+        let due = sim.due_outputs();
+        if due.frame {
+            recorder.write_frame(&sim.frame())?;
+            recorder.write_diagnostics(&sim.diagnostics())?;
+        }
+        if due.gauges {
+            recorder.write_gauges(&sim.gauge_sample())?;
+        }
+        if sim.finished() {
+            break;
+        }
+        if let Err(message) = sim.step() {
+            recorder.write_frame(&sim.frame())?;
+            status = message;
+            break;
+        }
+        progress.set_position((sim.clock().time * 1e3) as u64);
+    }
+    progress.finish_and_clear();
+    recorder.finish()?;
+    let clock = sim.clock();
+    let (mass_final, momentum) = sim.totals();
+    let wall_seconds = started.elapsed().as_secs_f64();
+    let summary = Summary {
+        scene: sim.scene.name.clone(),
+        dimension: sim.scene.dimension,
+        particle_spacing: sim.scene.numerics.particle_spacing,
+        fluid_particles: sim.spawned.fluid_particles,
+        wall_particles: sim.spawned.wall_particles,
+        steps: clock.step,
+        simulated_time: clock.time,
+        end_time: sim.scene.end_time,
+        wall_seconds,
+        particle_steps_per_second: (sim.spawned.fluid_particles as f64 * clock.step as f64)
+            / wall_seconds,
+        mass_initial,
+        mass_final,
+        momentum_final: [momentum.x, momentum.y],
+        threads,
+        status: status.clone(),
+    };
+    let summary_path = options.out.join("summary.json");
+    std::fs::write(
+        &summary_path,
+        serde_json::to_string_pretty(&summary)? + "\n",
+    )
+    .with_context(|| format!("{}: cannot write", summary_path.display()))?;
+    if status != "completed" {
+        bail!("{status}; the log up to here is in {}", mcap_path.display());
+    }
+    Ok(summary)
+}
+
+fn progress_bar(show: bool, end_time: f64) -> ProgressBar {
+    if !show {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new((end_time * 1e3).round() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {msg} simulated {pos}/{len} ms, eta {eta}")
+            .expect("valid template"),
+    );
+    bar
+}

@@ -1,0 +1,209 @@
+//! The run driver: a world built from a scene, stepped to the end time with steps that
+//! land on output times, with frames, gauge samples and diagnostics written on their
+//! schedules and a stop with a clear message when the run goes unstable.
+
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+use swesph_engine::components::{Density, FluidColumn, Mass, Position, SmoothingLength, Velocity};
+use swesph_engine::record::{Diagnostics, GaugeSample, ParticleFrame};
+use swesph_engine::resources::{Instability, Physics, SimClock, StepStats};
+use swesph_engine::scene::{Scene, SpawnReport, spawn_scene};
+use swesph_engine::schedule::Step;
+
+/// A scene's world, ready to step.
+pub struct Simulation {
+    pub world: World,
+    pub scene: Scene,
+    pub spawned: SpawnReport,
+    next_frame: f64,
+    next_gauge: f64,
+}
+
+/// What a step produced for the writers.
+#[derive(Default)]
+pub struct Due {
+    pub frame: bool,
+    pub gauges: bool,
+}
+
+impl Simulation {
+    /// Spawns the scene and installs the plugins it needs.
+    pub fn new(scene: Scene) -> Self {
+        let mut world = World::new();
+        let spawned = spawn_scene(&mut world, &scene);
+        swesph_systems::prepare(&mut world, &scene);
+        Self {
+            world,
+            scene,
+            spawned,
+            next_frame: 0.0,
+            next_gauge: 0.0,
+        }
+    }
+
+    /// Adds a system to a set of a schedule, for user physics such as a source term.
+    pub fn add_systems<M>(
+        &mut self,
+        label: impl bevy_ecs::schedule::ScheduleLabel,
+        systems: impl IntoScheduleConfigs<bevy_ecs::system::ScheduleSystem, M>,
+    ) {
+        swesph_engine::schedule::add_systems(&mut self.world, label, systems);
+    }
+
+    pub fn clock(&self) -> SimClock {
+        *self.world.resource::<SimClock>()
+    }
+
+    pub fn end_time(&self) -> f64 {
+        self.scene.end_time
+    }
+
+    pub fn finished(&self) -> bool {
+        self.clock().time >= self.scene.end_time
+    }
+
+    fn frame_interval(&self) -> f64 {
+        self.scene.outputs.frame_interval
+    }
+
+    fn gauge_interval(&self) -> f64 {
+        self.scene
+            .outputs
+            .gauge_interval
+            .unwrap_or(self.frame_interval())
+    }
+
+    /// The outputs due at the current time, advancing their schedules. At t = 0 and at
+    /// the end time everything is due.
+    pub fn due_outputs(&mut self) -> Due {
+        let t = self.clock().time;
+        let end = self.finished();
+        let mut due = Due::default();
+        if t >= self.next_frame || end {
+            due.frame = true;
+            self.next_frame = next_after(t, self.frame_interval(), self.scene.end_time);
+        }
+        if !self.scene.outputs.gauges.is_empty() && (t >= self.next_gauge || end) {
+            due.gauges = true;
+            self.next_gauge = next_after(t, self.gauge_interval(), self.scene.end_time);
+        }
+        due
+    }
+
+    /// Advances one step, ending no later than the next output time. Returns the
+    /// instability message if the step went unstable.
+    pub fn step(&mut self) -> Result<(), String> {
+        let stop = self
+            .next_frame
+            .min(if self.scene.outputs.gauges.is_empty() {
+                f64::INFINITY
+            } else {
+                self.next_gauge
+            })
+            .min(self.scene.end_time);
+        self.world.resource_mut::<SimClock>().next_stop = stop;
+        self.world.run_schedule(Step);
+        match self.world.remove_resource::<Instability>() {
+            Some(i) => Err(i.message),
+            None => Ok(()),
+        }
+    }
+
+    /// The fluid state as a frame.
+    pub fn frame(&mut self) -> ParticleFrame {
+        let clock = self.clock();
+        let rho_w = self.world.resource::<Physics>().water_density;
+        let mut q = self.world.query_filtered::<(
+            &Position,
+            &Velocity,
+            &Density,
+            &SmoothingLength,
+            &Mass,
+        ), With<FluidColumn>>();
+        let mut f = ParticleFrame {
+            time: clock.time,
+            step: clock.step,
+            x: Vec::new(),
+            y: Vec::new(),
+            depth: Vec::new(),
+            vx: Vec::new(),
+            vy: Vec::new(),
+            h: Vec::new(),
+            mass: Vec::new(),
+        };
+        for (x, v, rho, h, m) in q.iter(&self.world) {
+            f.x.push(x.0.x);
+            f.y.push(x.0.y);
+            f.depth.push(rho.0 / rho_w);
+            f.vx.push(v.0.x);
+            f.vy.push(v.0.y);
+            f.h.push(h.0);
+            f.mass.push(m.0);
+        }
+        f
+    }
+
+    /// Depth at each gauge: the SPH sum d(p) = sum_j m_j W(|p - x_j|, h_j) / rho_w.
+    pub fn gauge_sample(&mut self) -> GaugeSample {
+        let physics = *self.world.resource::<Physics>();
+        let points: Vec<DVec2> = self
+            .scene
+            .outputs
+            .gauges
+            .iter()
+            .map(|g| g.position)
+            .collect();
+        let mut q = self
+            .world
+            .query_filtered::<(&Position, &SmoothingLength, &Mass), With<FluidColumn>>();
+        let mut depth = vec![0.0; points.len()];
+        for (x, h, m) in q.iter(&self.world) {
+            for (d, p) in depth.iter_mut().zip(&points) {
+                *d += m.0 * physics.kernel.w((*p - x.0).length(), h.0);
+            }
+        }
+        for d in &mut depth {
+            *d /= physics.water_density;
+        }
+        GaugeSample {
+            time: self.clock().time,
+            depth,
+        }
+    }
+
+    /// Total fluid mass and momentum, summed in particle order.
+    pub fn totals(&mut self) -> (f64, DVec2) {
+        let mut q = self
+            .world
+            .query_filtered::<(&Mass, &Velocity), With<FluidColumn>>();
+        q.iter(&self.world)
+            .fold((0.0, DVec2::ZERO), |(m, p), (mi, vi)| {
+                (m + mi.0, p + mi.0 * vi.0)
+            })
+    }
+
+    pub fn diagnostics(&mut self) -> Diagnostics {
+        let clock = self.clock();
+        let stats = *self.world.resource::<StepStats>();
+        let (mass, momentum) = self.totals();
+        Diagnostics {
+            time: clock.time,
+            step: clock.step,
+            dt: clock.dt,
+            mass,
+            momentum_x: momentum.x,
+            momentum_y: momentum.y,
+            newton_iterations_max: stats.newton_iterations_max,
+            capped_particles: stats.capped_particles,
+        }
+    }
+}
+
+/// The first multiple of `interval` after t, or the end when the interval is zero.
+fn next_after(t: f64, interval: f64, end: f64) -> f64 {
+    if interval <= 0.0 {
+        return end;
+    }
+    let k = (t / interval + 1e-9).floor() + 1.0;
+    (k * interval).min(end)
+}
