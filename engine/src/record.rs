@@ -316,8 +316,8 @@ impl RunLog {
                     if let Some(names) = message.channel.metadata.get("gauges")
                         && log.gauge_names.is_empty()
                     {
-                        log.gauge_names = serde_json::from_str(names)
-                            .map_err(|e| json_err("gauge names", e))?;
+                        log.gauge_names =
+                            serde_json::from_str(names).map_err(|e| json_err("gauge names", e))?;
                     }
                     log.gauges.push(
                         serde_json::from_slice(&message.data)

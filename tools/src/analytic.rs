@@ -122,3 +122,115 @@ mod tests {
         assert!(hm > 0.001 && hm < 0.005);
     }
 }
+
+/// A converged reference for the radial dam break: the axisymmetric shallow-water
+/// equations d(rh)/dt + d(rhu)/dr = 0, d(rhu)/dt + d(r(hu^2 + gh^2/2))/dr = gh^2/2,
+/// solved by a first-order finite-volume scheme with HLL fluxes on `cells` cells of
+/// [0, r_max] (reflective axis). Returns the cell-centre depths at each of `times`.
+pub fn radial_dam_break_reference(
+    gravity: f64,
+    radius: f64,
+    depth: f64,
+    r_max: f64,
+    cells: usize,
+    times: &[f64],
+) -> RadialProfile {
+    let g = gravity;
+    let dr = r_max / cells as f64;
+    let centre = |i: usize| (i as f64 + 0.5) * dr;
+    let mut h: Vec<f64> = (0..cells)
+        .map(|i| if centre(i) < radius { depth } else { 0.0 })
+        .collect();
+    let mut q = vec![0.0; cells];
+    let speed = |h: f64, q: f64| if h > 1e-12 { q / h } else { 0.0 };
+    let hll = |hl: f64, ql: f64, hr: f64, qr: f64| {
+        let (ul, ur) = (speed(hl, ql), speed(hr, qr));
+        let (cl, cr) = ((g * hl).sqrt(), (g * hr).sqrt());
+        let (sl, sr) = ((ul - cl).min(ur - cr), (ul + cl).max(ur + cr));
+        let fl = (ql, ql * ul + 0.5 * g * hl * hl);
+        let fr = (qr, qr * ur + 0.5 * g * hr * hr);
+        if sl >= 0.0 {
+            fl
+        } else if sr <= 0.0 {
+            fr
+        } else {
+            (
+                (sr * fl.0 - sl * fr.0 + sl * sr * (hr - hl)) / (sr - sl),
+                (sr * fl.1 - sl * fr.1 + sl * sr * (qr - ql)) / (sr - sl),
+            )
+        }
+    };
+    let mut flux = vec![(0.0, 0.0); cells + 1];
+    let mut t = 0.0;
+    let mut profiles = Vec::new();
+    for &target in times {
+        while t < target - 1e-12 {
+            let fastest = (0..cells)
+                .map(|i| speed(h[i], q[i]).abs() + (g * h[i]).sqrt())
+                .fold(0.0, f64::max);
+            let dt = (0.4 * dr / fastest).min(target - t);
+            flux[0] = (0.0, 0.5 * g * h[0] * h[0]);
+            for i in 1..cells {
+                flux[i] = hll(h[i - 1], q[i - 1], h[i], q[i]);
+            }
+            flux[cells] = hll(h[cells - 1], q[cells - 1], h[cells - 1], q[cells - 1]);
+            for i in 0..cells {
+                let (rl, rr, rc) = (i as f64 * dr, (i + 1) as f64 * dr, centre(i));
+                let source = 0.5 * g * h[i] * h[i] / rc;
+                h[i] -= dt / (rc * dr) * (rr * flux[i + 1].0 - rl * flux[i].0);
+                q[i] += -dt / (rc * dr) * (rr * flux[i + 1].1 - rl * flux[i].1) + dt * source;
+                if h[i] < 1e-12 {
+                    h[i] = 0.0;
+                    q[i] = 0.0;
+                }
+            }
+            t += dt;
+        }
+        profiles.push(h.clone());
+    }
+    RadialProfile {
+        dr,
+        depths: profiles,
+    }
+}
+
+/// Depth profiles on a uniform radial grid.
+pub struct RadialProfile {
+    pub dr: f64,
+    /// One profile per requested time, cell-centre depths.
+    pub depths: Vec<Vec<f64>>,
+}
+
+impl RadialProfile {
+    /// Depth of profile k at radius r, linear between cell centres.
+    pub fn depth(&self, k: usize, r: f64) -> f64 {
+        let h = &self.depths[k];
+        let s = (r / self.dr - 0.5).max(0.0);
+        let i = (s.floor() as usize).min(h.len() - 2);
+        let f = (s - i as f64).min(1.0);
+        h[i] * (1.0 - f) + h[i + 1] * f
+    }
+}
+
+#[cfg(test)]
+mod radial_tests {
+    use super::radial_dam_break_reference;
+
+    #[test]
+    fn radial_reference_conserves_volume() {
+        let p = radial_dam_break_reference(9.81, 0.5, 1.0, 3.0, 600, &[0.3]);
+        let volume: f64 = p.depths[0]
+            .iter()
+            .enumerate()
+            .map(|(i, h)| 2.0 * std::f64::consts::PI * (i as f64 + 0.5) * p.dr * p.dr * h)
+            .sum();
+        let exact = std::f64::consts::PI * 0.25;
+        assert!((volume / exact - 1.0).abs() < 1e-3, "{volume} vs {exact}");
+        // Centre depth near 0.176 m at t = 0.3 s (converged result of this scheme).
+        assert!(
+            (p.depth(0, 0.0) - 0.177).abs() < 0.005,
+            "{}",
+            p.depth(0, 0.0)
+        );
+    }
+}
