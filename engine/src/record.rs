@@ -104,17 +104,17 @@ fn diagnostics_schema() -> String {
 
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
-    #[error("{path}: {source}")]
+    #[error("{path}")]
     Io {
         path: String,
         source: std::io::Error,
     },
-    #[error("{path}: {source}")]
+    #[error("{path}")]
     Mcap {
         path: String,
         source: mcap::McapError,
     },
-    #[error("{path}: message {what} is not valid: {source}")]
+    #[error("{path}: message {what} is not valid")]
     Json {
         path: String,
         what: String,

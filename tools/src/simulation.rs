@@ -143,7 +143,9 @@ impl Simulation {
         f
     }
 
-    /// Depth at each gauge: the SPH sum d(p) = sum_j m_j W(|p - x_j|, h_j) / rho_w.
+    /// Depth at each gauge: the Shepard-normalised SPH interpolation
+    /// d(p) = sum_j d_j V_j W(|p - x_j|, h_j) / sum_j V_j W(|p - x_j|, h_j), V_j = m_j / rho_j,
+    /// which reproduces a uniform depth exactly; zero where no particle reaches p.
     pub fn gauge_sample(&mut self) -> GaugeSample {
         let physics = *self.world.resource::<Physics>();
         let points: Vec<DVec2> = self
@@ -155,19 +157,21 @@ impl Simulation {
             .collect();
         let mut q = self
             .world
-            .query_filtered::<(&Position, &SmoothingLength, &Mass), With<FluidColumn>>();
-        let mut depth = vec![0.0; points.len()];
-        for (x, h, m) in q.iter(&self.world) {
-            for (d, p) in depth.iter_mut().zip(&points) {
-                *d += m.0 * physics.kernel.w((*p - x.0).length(), h.0);
+            .query_filtered::<(&Position, &SmoothingLength, &Mass, &Density), With<FluidColumn>>();
+        let mut sums = vec![(0.0, 0.0); points.len()];
+        for (x, h, m, rho) in q.iter(&self.world) {
+            for ((volume_sum, depth_sum), p) in sums.iter_mut().zip(&points) {
+                let wv = physics.kernel.w((*p - x.0).length(), h.0) * m.0 / rho.0;
+                *volume_sum += wv;
+                *depth_sum += wv * rho.0 / physics.water_density;
             }
-        }
-        for d in &mut depth {
-            *d /= physics.water_density;
         }
         GaugeSample {
             time: self.clock().time,
-            depth,
+            depth: sums
+                .into_iter()
+                .map(|(v, d)| if v > 0.0 { d / v } else { 0.0 })
+                .collect(),
         }
     }
 

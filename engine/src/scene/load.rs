@@ -7,7 +7,7 @@ use super::schema::{SCENE_VERSION, Scene, Shape};
 
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
-    #[error("{file}: cannot read scene: {source}")]
+    #[error("{file}: cannot read scene")]
     Io {
         file: String,
         source: std::io::Error,

@@ -1,0 +1,292 @@
+//! The `swesph` command line end to end: runs, summaries, replays, the refusal to
+//! overwrite, thread-count independence, bad input and unstable runs.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn swesph(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_swesph"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("swesph runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn text(out: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+fn ok(out: Output) -> String {
+    assert!(out.status.success(), "failed: {}", text(&out));
+    text(&out)
+}
+
+#[test]
+fn run_writes_a_log_and_summary_and_refuses_to_overwrite() {
+    let dir = scratch("run");
+    let out = dir.join("dry");
+    let o = out.to_str().unwrap();
+    ok(swesph(&[
+        "run",
+        "scenes/dam_break_dry_1d.ron",
+        "--dx",
+        "0.02",
+        "--until",
+        "1",
+        "--out",
+        o,
+    ]));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "fluid_particles",
+        "steps",
+        "simulated_time",
+        "wall_seconds",
+        "particle_steps_per_second",
+        "mass_initial",
+        "mass_final",
+    ] {
+        assert!(summary.get(key).is_some(), "summary lacks {key}: {summary}");
+    }
+    assert_eq!(summary["fluid_particles"], 250);
+    assert_eq!(summary["simulated_time"], 1.0);
+    assert_eq!(summary["mass_initial"], summary["mass_final"]);
+    println!("summary: {summary}");
+
+    let before = std::fs::read(out.join("run.mcap")).unwrap();
+    let again = swesph(&[
+        "run",
+        "scenes/dam_break_dry_1d.ron",
+        "--dx",
+        "0.01",
+        "--out",
+        o,
+    ]);
+    assert!(!again.status.success());
+    assert!(text(&again).contains("--force"), "{}", text(&again));
+    assert_eq!(
+        std::fs::read(out.join("run.mcap")).unwrap(),
+        before,
+        "the first run was touched"
+    );
+    ok(swesph(&[
+        "run",
+        "scenes/dam_break_dry_1d.ron",
+        "--dx",
+        "0.04",
+        "--until",
+        "0.5",
+        "--out",
+        o,
+        "--force",
+    ]));
+    assert_ne!(std::fs::read(out.join("run.mcap")).unwrap(), before);
+
+    let csv = dir.join("gauges.csv");
+    ok(swesph(&[
+        "replay",
+        out.join("run.mcap").to_str().unwrap(),
+        "--gauges",
+        csv.to_str().unwrap(),
+    ]));
+    let gauges = std::fs::read_to_string(&csv).unwrap();
+    let first: Vec<f64> = gauges
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(gauges.starts_with("t,x4,x6\n"), "{gauges}");
+    assert_eq!(first[0], 0.0);
+    assert!(
+        (first[1] - 0.005).abs() < 1e-12 && first[2] == 0.0,
+        "still reservoir and dry bed: {first:?}"
+    );
+    assert_eq!(
+        gauges.lines().count(),
+        1 + 11,
+        "samples every 0.05 s to 0.5 s"
+    );
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let dir = scratch("threads");
+    for (scene, dx, until) in [
+        ("scenes/radial_dam_break.ron", "0.02", "0.1"),
+        ("scenes/dam_break_wet_1d.ron", "0.01", "1"),
+    ] {
+        let mut csvs = Vec::new();
+        for threads in ["1", "2"] {
+            let out = dir.join(format!(
+                "{}-{threads}",
+                Path::new(scene).file_stem().unwrap().to_str().unwrap()
+            ));
+            let o = out.to_str().unwrap();
+            ok(swesph(&[
+                "run",
+                scene,
+                "--dx",
+                dx,
+                "--until",
+                until,
+                "--threads",
+                threads,
+                "--out",
+                o,
+            ]));
+            let csv = out.join("final.csv");
+            ok(swesph(&[
+                "replay",
+                out.join("run.mcap").to_str().unwrap(),
+                "--at",
+                until,
+                "--csv",
+                csv.to_str().unwrap(),
+            ]));
+            csvs.push(std::fs::read(&csv).unwrap());
+        }
+        assert!(csvs[0].len() > 1000);
+        assert!(csvs[0] == csvs[1], "{scene}: 1 and 2 threads differ");
+        println!(
+            "{scene}: 1 and 2 threads give identical CSV ({} bytes)",
+            csvs[0].len()
+        );
+    }
+}
+
+/// Writes a scene variant and returns its path.
+fn variant(dir: &Path, name: &str, body: &str) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, body).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+#[test]
+fn bad_input_is_a_one_line_error_naming_where() {
+    let dir = scratch("bad");
+    let good = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/dam_break_dry_1d.ron"),
+    )
+    .unwrap();
+    let cases = [
+        (variant(&dir, "truncated.ron", &good[..good.len() / 2]), ":"),
+        (
+            variant(&dir, "unknown.ron", &good.replace("end_time", "end_tme")),
+            "end_tme",
+        ),
+        (
+            variant(
+                &dir,
+                "negative.ron",
+                &good.replace("depth: 0.005", "depth: -0.005"),
+            ),
+            "fluid[0].depth",
+        ),
+        (
+            dir.join("missing.ron").to_str().unwrap().to_string(),
+            "cannot read",
+        ),
+    ];
+    for (path, what) in &cases {
+        for command in ["check", "run"] {
+            let out = swesph(
+                &[command, path, "--out", dir.join("never").to_str().unwrap()]
+                    [..if command == "check" { 2 } else { 4 }],
+            );
+            let err = String::from_utf8_lossy(&out.stderr).to_string();
+            println!(
+                "swesph {command} {}: {}",
+                Path::new(path).file_name().unwrap().to_str().unwrap(),
+                err.trim()
+            );
+            assert_eq!(out.status.code(), Some(1), "{err}");
+            assert!(!err.contains("panicked"), "{err}");
+            assert_eq!(err.trim().lines().count(), 1, "{err}");
+            assert!(err.contains(path.as_str()) && err.contains(what), "{err}");
+        }
+    }
+    // Parse errors name line and column.
+    let out = swesph(&["check", &cases[1].0]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("unknown.ron:22:"), "{err}");
+    assert!(!dir.join("never").join("run.mcap").exists());
+    let nonsense = swesph(&[
+        "run",
+        "scenes/dam_break_dry_1d.ron",
+        "--dx=-1",
+        "--out",
+        dir.join("never").to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&nonsense.stderr).contains("numerics.particle_spacing"));
+}
+
+#[test]
+fn check_prints_particle_counts() {
+    let out = ok(swesph(&["check", "scenes/radial_dam_break.ron"]));
+    assert!(
+        out.contains("7860 fluid particles, 0 wall particles"),
+        "{out}"
+    );
+    let out = ok(swesph(&["check", "scenes/dam_break_wet_1d.ron"]));
+    assert!(
+        out.contains("2000 fluid particles, 40 wall particles"),
+        "{out}"
+    );
+}
+
+#[test]
+fn an_unstable_run_stops_naming_particle_time_and_quantity_and_keeps_its_log() {
+    let dir = scratch("unstable");
+    let good = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/dam_break_dry_1d.ron"),
+    )
+    .unwrap();
+    // A speed limit below the dam-break front speed makes the run "unstable" on purpose.
+    let scene = variant(
+        &dir,
+        "limited.ron",
+        &good.replace("cfl: 0.2,", "cfl: 0.2, max_speed: 0.3,"),
+    );
+    let out = dir.join("run");
+    let o = swesph(&[
+        "run",
+        &scene,
+        "--dx",
+        "0.02",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    println!("{}", err.trim());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        err.contains("fluid particle") && err.contains("t = ") && err.contains("speed ="),
+        "{err}"
+    );
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("unstable at t = "), "{summary}");
+    let csv = dir.join("last.csv");
+    ok(swesph(&[
+        "replay",
+        out.join("run.mcap").to_str().unwrap(),
+        "--at",
+        "100",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]));
+    assert!(std::fs::read_to_string(csv).unwrap().lines().count() == 251);
+}

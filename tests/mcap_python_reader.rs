@@ -1,0 +1,94 @@
+//! The run log opens in an independent reader: the Python `mcap` package, installed
+//! into a virtual environment under the target folder on first use (set SWESPH_PYTHON
+//! to a Python that has it to skip the install).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use swesph_engine::record::RunLog;
+
+fn python_with_mcap() -> PathBuf {
+    if let Ok(p) = std::env::var("SWESPH_PYTHON") {
+        return PathBuf::from(p);
+    }
+    let venv = Path::new(env!("CARGO_TARGET_TMPDIR")).join("py-mcap");
+    let python = venv.join("bin/python");
+    let has_mcap = |p: &Path| {
+        Command::new(p)
+            .args(["-c", "import mcap"])
+            .status()
+            .is_ok_and(|s| s.success())
+    };
+    if !has_mcap(&python) {
+        let made = Command::new("python3")
+            .args(["-m", "venv", venv.to_str().unwrap()])
+            .status()
+            .expect("python3 runs");
+        assert!(made.success(), "cannot create a virtual environment");
+        let pip = Command::new(venv.join("bin/pip"))
+            .args(["install", "--quiet", "mcap==1.6.0"])
+            .status()
+            .expect("pip runs");
+        assert!(pip.success(), "cannot install the Python mcap package");
+    }
+    python
+}
+
+#[test]
+fn python_mcap_reads_the_run_log() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("python-reader");
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = Command::new(env!("CARGO_BIN_EXE_swesph"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args([
+            "run",
+            "scenes/dam_break_wet_1d.ron",
+            "--dx",
+            "0.02",
+            "--until",
+            "2",
+        ])
+        .args(["--out", dir.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let log_path = dir.join("run.mcap");
+    let out = Command::new(python_with_mcap())
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/read_run.py"))
+        .arg(&log_path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let seen: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    println!("Python mcap reader: {seen}");
+    let ours = RunLog::read(&log_path).unwrap();
+    assert_eq!(seen["counts"]["/particles"], ours.frames.len());
+    assert_eq!(seen["counts"]["/gauges"], ours.gauges.len());
+    assert_eq!(seen["counts"]["/diagnostics"], ours.diagnostics.len());
+    assert_eq!(ours.frames.len(), 5, "frames at 0, 0.5, 1, 1.5, 2 s");
+    assert_eq!(ours.gauges.len(), 41, "gauges every 0.05 s");
+    let total = ours.frames.len() + ours.gauges.len() + ours.diagnostics.len();
+    assert_eq!(seen["statistics_messages"], total);
+    assert_eq!(seen["schemas"]["/particles"][0], "swesph.ParticleFrame");
+    assert_eq!(seen["schemas"]["/particles"][1], "jsonschema");
+    assert_eq!(
+        seen["metadata"],
+        serde_json::json!(["command_line", "program", "scene"])
+    );
+    assert!(
+        seen["scene_starts"]
+            .as_str()
+            .unwrap()
+            .starts_with("// Stoker")
+    );
+    assert_eq!(seen["last_frame_time"], 2.0);
+    assert_eq!(seen["last_frame_particles"], 500);
+}
