@@ -5,48 +5,25 @@
 mod common;
 
 use swesph::analytic::DamBreak;
-use swesph::metrics::relative_l1;
-
-/// Relative L1 error of the final depth profile and the dry-front position.
-fn dam_break_error(scene_file: &str, dx: f64) -> (f64, f64, f64) {
-    let scene = common::with(common::scene(scene_file), Some(dx), None);
-    let right = scene.fluid.get(1).map_or(0.0, |r| r.depth);
-    let exact = DamBreak::new(scene.gravity, 5.0, 0.005, right);
-    let t = scene.end_time;
-    let (mut sim, frame) = common::run_to_end(scene);
-    let particles: Vec<(f64, f64)> = frame
-        .x
-        .iter()
-        .copied()
-        .zip(frame.depth.iter().copied())
-        .collect();
-    let error = relative_l1(&particles, |x| exact.depth(x, t), (0.0, 10.0), right == 0.0);
-    let front = particles
-        .iter()
-        .filter(|p| p.1 > 1e-6)
-        .map(|p| p.0)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let (mass, _) = sim.totals();
-    let mass_error = (mass - sim.spawned.fluid_mass).abs() / sim.spawned.fluid_mass;
-    (error, front, mass_error)
-}
+use swesph::validation::dam_break;
 
 fn convergence(scene_file: &str, label: &str) -> (Vec<f64>, f64) {
     let mut errors = Vec::new();
     let mut front = 0.0;
     for dx in [0.02, 0.01, 0.005] {
-        let (e, f, mass) = dam_break_error(scene_file, dx);
+        let r = dam_break(common::scene(scene_file), dx).unwrap();
         println!(
-            "{label}: dx = {:>4.1} mm  relative L1 = {:.4} %  front = {f:.3} m  mass change {mass:.1e}",
+            "{label}: dx = {:>4.1} mm  relative L1 = {:.4} %  front = {:.3} m  mass change {:.1e}",
             dx * 1e3,
-            e * 100.0
+            r.error * 100.0,
+            r.extra,
+            r.mass_change
         );
-        assert!(mass < 1e-12, "mass changed by {mass}");
-        errors.push(e);
-        front = f;
+        assert!(r.mass_change < 1e-12, "mass changed by {}", r.mass_change);
+        errors.push(r.error);
+        front = r.extra;
     }
-    let orders = common::orders(&errors);
-    println!("{label}: observed orders {orders:.2?}");
+    println!("{label}: observed orders {:.2?}", common::orders(&errors));
     (errors, front)
 }
 

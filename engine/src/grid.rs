@@ -4,7 +4,8 @@
 //! scatter of E8 uses h_j and E5 uses both. At dry fronts h grows 10-100x, so one grid
 //! sized by the largest h would put the whole bulk in a few cells. Instead points are
 //! binned into levels by radius, level L holding radii in [R_min 2^L, R_min 2^(L+1)),
-//! and each level has its own cell-linked grid with cells one radius wide. A query
+//! and each level has its own cell-linked grid with cells as wide as the level's largest
+//! radius. A query
 //! visits, in each level, the cells within max(own radius, level radius): 3^D cells in
 //! the usual case, and never more cells than the query's own support covers.
 //!
@@ -48,6 +49,7 @@ impl PointGrid {
     pub fn rebuild(&mut self, points: impl Fn(usize) -> DVec2, radii: &[f64]) {
         for level in &mut self.levels {
             level.count = 0;
+            level.cell = 0.0;
             level.lo = DVec2::splat(f64::INFINITY);
             level.hi = DVec2::splat(f64::NEG_INFINITY);
         }
@@ -64,19 +66,20 @@ impl PointGrid {
             }
             let level = &mut self.levels[l];
             level.count += 1;
+            level.cell = level.cell.max(r);
             level.lo = level.lo.min(p);
             level.hi = level.hi.max(p);
             self.level_of.push(l as u8);
         }
-        for (l, level) in self.levels.iter_mut().enumerate() {
-            level.prepare(base * 2f64.powi(l as i32 + 1));
+        for level in &mut self.levels {
+            level.prepare();
         }
         for (i, &l) in self.level_of.iter().enumerate() {
             let level = &mut self.levels[l as usize];
             let c = level.cell_of(points(i));
             level.cell_start[c + 1] += 1;
         }
-        for level in &mut self.levels {
+        for level in self.levels.iter_mut().filter(|l| l.count > 0) {
             for c in 1..level.cell_start.len() {
                 level.cell_start[c] += level.cell_start[c - 1];
             }
@@ -92,7 +95,7 @@ impl PointGrid {
             level.points[slot] = points(i);
             level.radii[slot] = radii[i];
         }
-        for level in &mut self.levels {
+        for level in self.levels.iter_mut().filter(|l| l.count > 0) {
             level.cell_start.rotate_right(1);
             level.cell_start[0] = 0;
         }
@@ -127,8 +130,8 @@ impl PointGrid {
 }
 
 impl Level {
-    fn prepare(&mut self, cell: f64) {
-        self.cell = cell;
+    fn prepare(&mut self) {
+        let cell = self.cell;
         self.cell_start.clear();
         if self.count == 0 {
             return;
@@ -310,6 +313,25 @@ mod tests {
                 .collect();
             assert_eq!(found, expected, "point {i}");
         }
+    }
+
+    #[test]
+    fn rebuilds_after_levels_empty_out() {
+        let (pts, radii) = cloud(300);
+        let mut grid = PointGrid::default();
+        grid.rebuild(|i| pts[i], &radii);
+        // Uniform radii: every level above the first is now empty.
+        let uniform = vec![0.05; pts.len()];
+        for _ in 0..2 {
+            grid.rebuild(|i| pts[i], &uniform);
+        }
+        let mut found = 0;
+        grid.for_each_within(pts[0], 0.05, |_| found += 1);
+        let expected = pts
+            .iter()
+            .filter(|p| (**p - pts[0]).length() < 0.05)
+            .count();
+        assert_eq!(found, expected);
     }
 
     #[test]

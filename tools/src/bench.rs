@@ -1,13 +1,16 @@
-//! `swesph bench`: particle-steps per second of the radial dam break at a chosen size.
+//! `swesph bench`: particle-steps per second of the radial dam break at a chosen size,
+//! and the validation table of error against wall time.
 
+use std::path::Path;
 use std::time::Instant;
 
 use anyhow::Result;
 use serde::Serialize;
 use swesph_engine::scene::parse_scene;
 
-use crate::BENCH_SCENE;
 use crate::simulation::Simulation;
+use crate::validation::{CaseResult, builtin_scene, dam_break, radial_dam_break, radial_reference};
+use crate::{BENCH_SCENE, DEFAULT_SCENE, WET_DAM_BREAK};
 
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchResult {
@@ -52,4 +55,55 @@ pub fn bench_radial(particles: usize, steps: u64, threads: Option<usize>) -> Res
             particle_steps_per_second: n as f64 * steps as f64 / wall_seconds,
         })
     })
+}
+
+/// Every validation case at 3-4 resolutions: error and wall time.
+pub fn validation_table(reference_dir: &Path, threads: Option<usize>) -> Result<Vec<CaseResult>> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        builder = builder.num_threads(n);
+    }
+    builder.build()?.install(|| {
+        let mut rows = Vec::new();
+        for scene in [DEFAULT_SCENE, WET_DAM_BREAK] {
+            for dx in [0.02, 0.01, 0.005, 0.0025] {
+                rows.push(dam_break(builtin_scene(scene)?, dx)?);
+            }
+        }
+        let fv = radial_reference(&[0.3]);
+        for dx in [0.02, 0.01, 0.005] {
+            rows.push(radial_dam_break(
+                builtin_scene(BENCH_SCENE)?,
+                dx,
+                &fv,
+                reference_dir,
+            )?);
+        }
+        Ok(rows)
+    })
+}
+
+/// The table as Markdown.
+pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
+    let mut md = format!(
+        "| case | dx (m) | fluid particles | steps | relative L1 | extra | wall time ({threads} threads) |\n|---|---|---|---|---|---|---|\n"
+    );
+    for r in rows {
+        let extra = if r.case.starts_with("dam_break") {
+            format!("front {:.3} m", r.extra)
+        } else {
+            format!("{:.2} % vs RPB 2005", r.extra * 100.0)
+        };
+        md.push_str(&format!(
+            "| {} | {} | {} | {} | {:.3} % | {} | {:.2} s |\n",
+            r.case,
+            r.particle_spacing,
+            r.fluid_particles,
+            r.steps,
+            r.error * 100.0,
+            extra,
+            r.wall_seconds
+        ));
+    }
+    md
 }

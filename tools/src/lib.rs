@@ -7,6 +7,7 @@ pub mod metrics;
 pub mod replay;
 pub mod run;
 pub mod simulation;
+pub mod validation;
 
 /// The scene that `swesph` runs when called with no arguments.
 pub const DEFAULT_SCENE: (&str, &str) = (
@@ -14,7 +15,13 @@ pub const DEFAULT_SCENE: (&str, &str) = (
     include_str!("../../scenes/dam_break_dry_1d.ron"),
 );
 
-/// The scene that `swesph bench` scales.
+/// Stoker's dam break, for the validation table.
+pub const WET_DAM_BREAK: (&str, &str) = (
+    "scenes/dam_break_wet_1d.ron",
+    include_str!("../../scenes/dam_break_wet_1d.ron"),
+);
+
+/// The scene that `swesph bench` scales, and the radial case of the validation table.
 pub const BENCH_SCENE: (&str, &str) = (
     "scenes/radial_dam_break.ron",
     include_str!("../../scenes/radial_dam_break.ron"),

@@ -60,7 +60,8 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
-    /// Time the step on the radial dam break.
+    /// Time the step on the radial dam break, or tabulate error against wall time for
+    /// every validation case (--validation).
     Bench {
         /// Fluid particles (about).
         #[arg(long, default_value_t = 40_000)]
@@ -70,6 +71,19 @@ enum Command {
         steps: u64,
         #[arg(long)]
         threads: Option<usize>,
+        /// Run the validation cases at 3-4 resolutions instead; writes
+        /// DIR/validation.md and DIR/validation.json.
+        #[arg(long, value_name = "DIR")]
+        validation: Option<PathBuf>,
+        /// Folder of the radial dam break's digitised reference profiles.
+        #[arg(
+            long,
+            default_value = "../shared/data/cylindrical_dambreak_reference_pysph"
+        )]
+        reference_dir: PathBuf,
+        /// Replace existing tables.
+        #[arg(long)]
+        force: bool,
     },
 }
 
@@ -178,6 +192,33 @@ fn replay(
     Ok(())
 }
 
+fn validation_table(
+    dir: &Path,
+    reference_dir: &Path,
+    threads: Option<usize>,
+    force: bool,
+) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+    let (md_path, json_path) = (dir.join("validation.md"), dir.join("validation.json"));
+    for path in [&md_path, &json_path] {
+        if path.exists() && !force {
+            anyhow::bail!("{}: exists; pass --force to replace it", path.display());
+        }
+    }
+    let rows = bench::validation_table(reference_dir, threads)?;
+    let used = threads.unwrap_or_else(rayon::current_num_threads);
+    let md = bench::validation_markdown(&rows, used);
+    print!("{md}");
+    write_new(&md_path, &md, force)?;
+    write_new(
+        &json_path,
+        &(serde_json::to_string_pretty(&rows)? + "\n"),
+        force,
+    )?;
+    println!("wrote {} and {}", md_path.display(), json_path.display());
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -211,9 +252,17 @@ fn main() -> ExitCode {
             force,
         }) => replay(&run, at, csv, gauges, force),
         Some(Command::Bench {
+            validation: Some(dir),
+            reference_dir,
+            threads,
+            force,
+            ..
+        }) => validation_table(&dir, &reference_dir, threads, force),
+        Some(Command::Bench {
             particles,
             steps,
             threads,
+            ..
         }) => bench::bench_radial(particles, steps, threads).and_then(|r| {
             println!(
                 "{}: {} fluid particles (dx = {:.5} m), {} steps on {} threads in {:.3} s: {:.3e} particle-steps/s",
