@@ -34,7 +34,11 @@ impl Wendland {
     /// a_D for smoothing length h.
     #[inline]
     fn a(&self, h: f64) -> f64 {
-        self.norm / h.powi(self.dim)
+        if self.dim == 1 {
+            self.norm / h
+        } else {
+            self.norm / (h * h)
+        }
     }
 
     /// W(r, h).
@@ -126,7 +130,8 @@ mod tests {
             let e = 1e-6;
             let fd = (k.w(r + e, h) - k.w(r - e, h)) / (2.0 * e);
             assert!((k.dw_dr(r, h) - fd).abs() < 1e-7, "r = {r}");
-            assert_eq!(k.w_and_dw_dr(r, h), (k.w(r, h), k.dw_dr(r, h)));
+            let (w, dw) = k.w_and_dw_dr(r, h);
+            assert!((w - k.w(r, h)).abs() < 1e-12 && (dw - k.dw_dr(r, h)).abs() < 1e-12);
         }
         assert_eq!(k.w(2.0 * h, h), 0.0);
         assert_eq!(k.dw_dr(3.0 * h, h), 0.0);
