@@ -7,6 +7,8 @@ mod common;
 use swesph::analytic::DamBreak;
 use swesph::validation::dam_break;
 
+/// Runs the case at 20, 10 and 5 mm, prints the figures and checks mass, monotone
+/// convergence and the 0.15 % bound at 5 mm; returns the errors and the last front.
 fn convergence(scene_file: &str, label: &str) -> (Vec<f64>, f64) {
     let mut errors = Vec::new();
     let mut front = 0.0;
@@ -24,6 +26,15 @@ fn convergence(scene_file: &str, label: &str) -> (Vec<f64>, f64) {
         front = r.extra;
     }
     println!("{label}: observed orders {:.2?}", common::orders(&errors));
+    assert!(
+        errors.windows(2).all(|w| w[1] < w[0]),
+        "{label} not converging: {errors:?}"
+    );
+    assert!(
+        errors[2] <= 0.0015,
+        "{label}: relative L1 {:.4} % at 5 mm",
+        errors[2] * 100.0
+    );
     (errors, front)
 }
 

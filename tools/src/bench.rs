@@ -10,7 +10,7 @@ use swesph_engine::scene::parse_scene;
 
 use crate::simulation::Simulation;
 use crate::validation::{CaseResult, builtin_scene, dam_break, radial_dam_break, radial_reference};
-use crate::{BENCH_SCENE, DEFAULT_SCENE, WET_DAM_BREAK};
+use crate::{BENCH_SCENE, DEFAULT_SCENE, WET_DAM_BREAK, thread_pool};
 
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchResult {
@@ -30,12 +30,7 @@ pub fn bench_radial(particles: usize, steps: u64, threads: Option<usize>) -> Res
     let radius = 0.5;
     scene.numerics.particle_spacing = radius * (std::f64::consts::PI / particles as f64).sqrt();
     scene.outputs.gauges.clear();
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = threads {
-        builder = builder.num_threads(n);
-    }
-    let pool = builder.build()?;
-    pool.install(|| {
+    thread_pool(threads)?.install(|| {
         let mut sim = Simulation::new(scene);
         let started = Instant::now();
         for _ in 0..steps {
@@ -59,11 +54,7 @@ pub fn bench_radial(particles: usize, steps: u64, threads: Option<usize>) -> Res
 
 /// Every validation case at 3-4 resolutions: error and wall time.
 pub fn validation_table(reference_dir: &Path, threads: Option<usize>) -> Result<Vec<CaseResult>> {
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = threads {
-        builder = builder.num_threads(n);
-    }
-    builder.build()?.install(|| {
+    thread_pool(threads)?.install(|| {
         let mut rows = Vec::new();
         for scene in [DEFAULT_SCENE, WET_DAM_BREAK] {
             for dx in [0.02, 0.01, 0.005, 0.0025] {

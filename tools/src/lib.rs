@@ -26,3 +26,13 @@ pub const BENCH_SCENE: (&str, &str) = (
     "scenes/radial_dam_break.ron",
     include_str!("../../scenes/radial_dam_break.ron"),
 );
+
+/// A worker pool of `threads` threads (default one per core): every parallel loop of a
+/// run executes inside it.
+pub fn thread_pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        builder = builder.num_threads(n);
+    }
+    Ok(builder.build()?)
+}

@@ -87,11 +87,7 @@ fn prepare_out_dir(out: &Path, force: bool) -> Result<()> {
 pub fn run_scene(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<Summary> {
     let scene = apply_overrides(scene, options.dx, options.until)?;
     prepare_out_dir(&options.out, options.force)?;
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = options.threads {
-        builder = builder.num_threads(n);
-    }
-    let pool = builder.build().context("cannot start the worker threads")?;
+    let pool = crate::thread_pool(options.threads).context("cannot start the worker threads")?;
     let threads = pool.current_num_threads();
     pool.install(|| run_in_pool(scene, scene_text, options, threads))
 }

@@ -90,9 +90,13 @@ impl Simulation {
         due
     }
 
-    /// Advances one step, ending no later than the next output time. Returns the
-    /// instability message if the step went unstable.
+    /// Advances one step, ending no later than the next output time; does nothing once
+    /// the end time is reached. Returns the instability message if the step went
+    /// unstable.
     pub fn step(&mut self) -> Result<(), String> {
+        if self.finished() {
+            return Ok(());
+        }
         let stop = self
             .next_frame
             .min(if self.scene.outputs.gauges.is_empty() {
