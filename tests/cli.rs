@@ -238,7 +238,7 @@ fn bad_input_is_a_one_line_error_naming_where() {
 fn check_prints_particle_counts() {
     let out = ok(swesph(&["check", "scenes/radial_dam_break.ron"]));
     assert!(
-        out.contains("7860 fluid particles, 0 wall particles"),
+        out.contains("7854 fluid particles, 0 wall particles"),
         "{out}"
     );
     let out = ok(swesph(&["check", "scenes/dam_break_wet_1d.ron"]));

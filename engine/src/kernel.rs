@@ -76,24 +76,6 @@ impl Wendland {
         let s3 = s * s * s;
         (a * s3 * s * (2.0 * q + 1.0), -5.0 * a * q * s3 / h)
     }
-
-    /// Sum of W(|x_j|, h) dx^D over an infinite square lattice of spacing dx that has a
-    /// point at the origin. Equal to 1 for an exact quadrature; for Wendland at h/dx = 1.2
-    /// it is about 1.015 (1-D), the bias that mass calibration removes.
-    pub fn lattice_sum(&self, dx: f64, h: f64) -> f64 {
-        let n = (SUPPORT * h / dx).ceil() as i64;
-        let mut sum = 0.0;
-        for i in -n..=n {
-            if self.dim == 1 {
-                sum += self.w((i as f64 * dx).abs(), h);
-            } else {
-                for j in -n..=n {
-                    sum += self.w((i as f64).hypot(j as f64) * dx, h);
-                }
-            }
-        }
-        sum * dx.powi(self.dim)
-    }
 }
 
 #[cfg(test)]
@@ -135,14 +117,5 @@ mod tests {
         }
         assert_eq!(k.w(2.0 * h, h), 0.0);
         assert_eq!(k.dw_dr(3.0 * h, h), 0.0);
-    }
-
-    #[test]
-    fn lattice_sum_shows_the_known_bias() {
-        let k = Wendland::new(1);
-        let s = k.lattice_sum(1.0, 1.2);
-        assert!((s - 1.015).abs() < 1e-3, "1-D lattice sum {s}");
-        let s2 = Wendland::new(2).lattice_sum(0.01, 0.012);
-        assert!((s2 - 1.0).abs() < 0.05, "2-D lattice sum {s2}");
     }
 }

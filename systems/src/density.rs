@@ -250,7 +250,7 @@ mod tests {
     fn newton_finds_the_density_of_a_compressed_lattice() {
         let kernel = Wendland::new(1);
         let (dx, h0, rho0) = (0.01, 0.012, 5.0);
-        let m = rho0 * dx / kernel.lattice_sum(dx, h0);
+        let m = rho0 * dx / swesph_engine::scene::Lattice::new(1, dx).kernel_sum(&kernel, h0);
         let law = SmoothingLaw {
             scale: h0 * rho0,
             max: 100.0 * h0,

@@ -10,6 +10,7 @@ pub mod stability;
 pub mod walls;
 
 use bevy_ecs::prelude::*;
+use bevy_ecs::system::RunSystemOnce;
 use swesph_engine::scene::Scene;
 use swesph_engine::schedule::{
     EvaluateForces, ForceStage, Plugin, Step, StepStage, add_systems, install_schedules,
@@ -87,13 +88,20 @@ pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
 }
 
 /// Installs the schedules and the plugins of `scene` into a world already spawned from
-/// it, then settles the initial state: the density solve and the wall extrapolation
-/// depend on each other, so the force evaluation runs a few times before the first step.
+/// it, then settles the initial state. The density solve and the wall extrapolation
+/// depend on each other, so the walls first take the depth of the fluid as spawned (the
+/// scene's depth), and the force evaluation then runs a few times before the first step.
 pub fn prepare(world: &mut World, scene: &Scene) {
     install_schedules(world);
     for plugin in plugins_for(scene) {
         plugin.build(world);
     }
+    world
+        .run_system_once(neighbours::rebuild_neighbour_grid)
+        .expect("the grid system runs");
+    world
+        .run_system_once(walls::extrapolate_wall_particles)
+        .expect("the wall system runs");
     for _ in 0..3 {
         world.run_schedule(EvaluateForces);
     }

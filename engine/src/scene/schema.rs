@@ -102,11 +102,12 @@ pub enum Shape {
 }
 
 impl Shape {
-    /// Whether p is inside (boundaries excluded), in D dimensions.
+    /// Whether p is inside, in D dimensions. Boxes are half-open, [min, max), so that
+    /// boxes that share a side tile the plane with no lattice site in both or neither.
     pub fn contains(&self, p: DVec2, dimension: usize) -> bool {
         match *self {
             Shape::Box { min, max } => {
-                p.x > min.x && p.x < max.x && (dimension == 1 || (p.y > min.y && p.y < max.y))
+                p.x >= min.x && p.x < max.x && (dimension == 1 || (p.y >= min.y && p.y < max.y))
             }
             Shape::Circle { centre, radius } => {
                 let d = p - centre;

@@ -5,7 +5,8 @@
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use super::schema::{Scene, Shape};
+use super::lattice::Lattice;
+use super::schema::Scene;
 use crate::components::{SmoothingLaw, fluid_column, wall_particle};
 use crate::grid::NeighbourGrid;
 use crate::resources::{Numerics, Physics, SimClock, StepStats};
@@ -22,28 +23,6 @@ pub struct SpawnReport {
     pub fluid_mass: f64,
 }
 
-/// Centres of the global lattice of spacing dx (points at (i + 1/2) dx) inside `shape`.
-fn lattice_points(shape: &Shape, dx: f64, dimension: usize) -> impl Iterator<Item = DVec2> + '_ {
-    let (lo, hi) = shape.bounds();
-    let range = move |a: f64, b: f64| (a / dx - 0.5).floor() as i64..=(b / dx).ceil() as i64;
-    let rows: Vec<i64> = if dimension == 1 {
-        vec![0]
-    } else {
-        range(lo.y, hi.y).collect()
-    };
-    rows.into_iter().flat_map(move |j| {
-        range(lo.x, hi.x).filter_map(move |i| {
-            let y = if dimension == 1 {
-                0.0
-            } else {
-                (j as f64 + 0.5) * dx
-            };
-            let p = DVec2::new((i as f64 + 0.5) * dx, y);
-            shape.contains(p, dimension).then_some(p)
-        })
-    })
-}
-
 /// Spawns the particles of `scene` into `world` and inserts the run's resources.
 pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     let d = scene.dimension;
@@ -51,9 +30,10 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     let n = &scene.numerics;
     let dx = n.particle_spacing;
     let h0 = n.h_over_dx * dx;
-    let cell = dx.powi(d as i32);
+    let lattice = Lattice::new(d, dx);
+    let cell = lattice.cell();
     // One uniform factor: the kernel sum of the initial lattice (method.md, prototype).
-    let lattice_sum = physics.kernel.lattice_sum(dx, h0);
+    let lattice_sum = lattice.kernel_sum(&physics.kernel, h0);
     let inside_wall = |p: DVec2| scene.walls.iter().any(|w| w.contains(p, d));
 
     let mut fluid = Vec::new();
@@ -68,7 +48,7 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
         };
         fastest_wave =
             fastest_wave.max((scene.gravity * region.depth).sqrt() + region.velocity.length());
-        for p in lattice_points(&region.shape, dx, d) {
+        for p in lattice.points_in(&region.shape) {
             let claimed = scene.fluid[..r].iter().any(|e| e.shape.contains(p, d));
             if !claimed && !inside_wall(p) {
                 fluid.push(fluid_column(p, region.velocity, mass, rho0, h0, law));
@@ -78,9 +58,11 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     }
     let mut walls = Vec::new();
     for (w, shape) in scene.walls.iter().enumerate() {
-        for p in lattice_points(shape, dx, d) {
+        for p in lattice.points_in(shape) {
             if !scene.walls[..w].iter().any(|e| e.contains(p, d)) {
-                walls.push(wall_particle(p, h0, cell));
+                // The same lattice factor as the fluid, so that a wall particle carrying
+                // the depth of the fluid beside it weighs what a fluid particle would.
+                walls.push(wall_particle(p, h0, cell / lattice_sum));
             }
         }
     }
@@ -128,23 +110,12 @@ mod tests {
         let report = spawn_scene(&mut world, &scene);
         assert_eq!(report.fluid_particles, 1000);
         assert_eq!(report.wall_particles, 4);
-        let s = crate::kernel::Wendland::new(1).lattice_sum(0.005, 0.006);
+        let s = Lattice::new(1, 0.005).kernel_sum(&crate::kernel::Wendland::new(1), 0.006);
         assert!((report.fluid_mass - 1000.0 * 0.005 * 5.0 / s).abs() < 1e-9);
         let mut q = world.query_filtered::<(&Position, &Mass), With<FluidColumn>>();
         let first = q.iter(&world).next().unwrap();
         assert_eq!(first.0.0, DVec2::new(0.0025, 0.0));
         let mut w = world.query_filtered::<&Position, With<WallParticle>>();
         assert!(w.iter(&world).all(|p| p.0.x < 0.0));
-    }
-
-    #[test]
-    fn disc_in_2d_has_the_expected_area() {
-        let shape = Shape::Circle {
-            centre: DVec2::ZERO,
-            radius: 0.5,
-        };
-        let n = lattice_points(&shape, 0.01, 2).count() as f64;
-        let area = n * 1e-4;
-        assert!((area - std::f64::consts::PI * 0.25).abs() < 0.01, "{area}");
     }
 }
