@@ -15,15 +15,15 @@ fn convergence(scene_file: &str, label: &str) -> (Vec<f64>, f64) {
     for dx in [0.02, 0.01, 0.005] {
         let r = dam_break(common::scene(scene_file), dx).unwrap();
         println!(
-            "{label}: dx = {:>4.1} mm  relative L1 = {:.4} %  front = {:.3} m  mass change {:.1e}",
+            "{label}: dx = {:>4.1} mm  relative L1 = {:.4} %  front = {:?} m  mass change {:.1e}",
             dx * 1e3,
             r.error * 100.0,
-            r.extra,
+            r.front,
             r.mass_change
         );
         assert!(r.mass_change < 1e-12, "mass changed by {}", r.mass_change);
         errors.push(r.error);
-        front = r.extra;
+        front = r.front.unwrap_or(f64::NAN);
     }
     println!("{label}: observed orders {:.2?}", common::orders(&errors));
     assert!(

@@ -80,10 +80,10 @@ pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
         "| case | dx (m) | fluid particles | steps | relative L1 | extra | wall time ({threads} threads) |\n|---|---|---|---|---|---|---|\n"
     );
     for r in rows {
-        let extra = if r.case.starts_with("dam_break") {
-            format!("front {:.3} m", r.extra)
-        } else {
-            format!("{:.2} % vs RPB 2005", r.extra * 100.0)
+        let extra = match (r.front, r.digitised_error) {
+            (Some(front), _) => format!("front {front:.3} m"),
+            (_, Some(e)) => format!("{:.2} % vs RPB 2005", e * 100.0),
+            _ => String::new(),
         };
         md.push_str(&format!(
             "| {} | {} | {} | {} | {:.3} % | {} | {:.2} s |\n",

@@ -27,9 +27,10 @@ pub struct CaseResult {
     pub error: f64,
     /// Relative change of the total mass.
     pub mass_change: f64,
-    /// Case-specific extra figure: the dry-front position (m) of the dam breaks, the
-    /// relative L1 against the digitised Rodriguez-Paz & Bonet profile of the radial case.
-    pub extra: f64,
+    /// Position of the dry front (m): the right-most particle deeper than 1e-6 m (Ritter).
+    pub front: Option<f64>,
+    /// Relative L1 against the digitised Rodriguez-Paz & Bonet profile (radial case).
+    pub digitised_error: Option<f64>,
 }
 
 /// Runs `sim` until `t`, writing nothing.
@@ -77,7 +78,8 @@ pub fn dam_break(scene: Scene, dx: f64) -> Result<CaseResult> {
         wall_seconds,
         error: relative_l1(&particles, |x| exact.depth(x, t), (0.0, 10.0), right == 0.0),
         mass_change: mass_change(&mut sim),
-        extra: front,
+        front: (right == 0.0).then_some(front),
+        digitised_error: None,
     })
 }
 
@@ -188,7 +190,8 @@ pub fn radial_dam_break(
         wall_seconds,
         error: radial_error(&frame, fv, fv.depths.len() - 1, dx),
         mass_change: mass_change(&mut sim),
-        extra: digitised_error(&frame, &digitised, dx),
+        front: None,
+        digitised_error: Some(digitised_error(&frame, &digitised, dx)),
     })
 }
 
