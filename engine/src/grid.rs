@@ -3,7 +3,7 @@
 //! A pair (i, j) interacts when r_ij < max(2 h_i, 2 h_j): the gather of E2-E4 uses h_i, the
 //! scatter of E8 uses h_j and E5 uses both. At dry fronts h grows 10-100x, so one grid
 //! sized by the largest h would put the whole bulk in a few cells. Instead points are
-//! binned into levels by radius, level L holding radii in [R_min 2^L, R_min 2^(L+1)),
+//! binned into levels by radius, level L holding radii in [R_min q^L, R_min q^(L+1)),
 //! and each level has its own cell-linked grid with cells as wide as the level's largest
 //! radius. A query
 //! visits, in each level, the cells within max(own radius, level radius): 3^D cells in
@@ -16,6 +16,11 @@ use glam::DVec2;
 use rayon::prelude::*;
 
 use crate::components::{Position, SmoothingLength};
+
+/// Ratio of the largest to the smallest radius of a level. Cells are as wide as a
+/// level's largest radius, so a query's 3^D cells cover (3 q R)^D for a support of
+/// pi R^2: a fine ratio keeps the candidates near the neighbours (q = 2 gave 11x).
+const LEVEL_RATIO: f64 = 1.25;
 
 /// Particles per chunk of a neighbour list: the unit of parallel work.
 const CHUNK: usize = 256;
@@ -60,7 +65,7 @@ impl PointGrid {
         self.level_of.clear();
         for (i, &r) in radii.iter().enumerate() {
             let p = points(i);
-            let l = ((r / base).log2().floor().max(0.0) as usize).min(63);
+            let l = (((r / base).ln() / LEVEL_RATIO.ln()).floor().max(0.0) as usize).min(255);
             if l >= self.levels.len() {
                 self.levels.resize_with(l + 1, Level::default);
             }

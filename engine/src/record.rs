@@ -46,6 +46,8 @@ pub struct Diagnostics {
     pub momentum_y: f64,
     pub newton_iterations_max: u32,
     pub capped_particles: usize,
+    /// Neighbour-list rebuilds forced by h outgrowing the lists' skin, since the start.
+    pub forced_rebuilds: u64,
 }
 
 fn array_schema(title: &str, numbers: &[&str], integers: &[&str]) -> String {
@@ -95,9 +97,10 @@ fn diagnostics_schema() -> String {
             "time": number, "step": integer, "dt": number, "mass": number,
             "momentum_x": number, "momentum_y": number,
             "newton_iterations_max": integer, "capped_particles": integer,
+            "forced_rebuilds": integer,
         },
         "required": ["time", "step", "dt", "mass", "momentum_x", "momentum_y",
-                     "newton_iterations_max", "capped_particles"],
+                     "newton_iterations_max", "capped_particles", "forced_rebuilds"],
     })
     .to_string()
 }

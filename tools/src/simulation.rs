@@ -203,6 +203,7 @@ impl Simulation {
             momentum_y: momentum.y,
             newton_iterations_max: stats.newton_iterations_max,
             capped_particles: stats.capped_particles,
+            forced_rebuilds: stats.forced_rebuilds,
         }
     }
 }
