@@ -44,7 +44,7 @@ pub enum ForceStage {
 
 /// The stages of [`Step`], in order:
 /// 1. `EvaluateStart`: the accelerations a^n.
-/// 2. `TimeStep`: dt = C min(h/(c + |v|), sqrt(h/|a|)), shortened to land on the next
+/// 2. `TimeStep`: dt = min(C min h/(c + |v|), min sqrt(h/|a|)), shortened to land on the next
 ///    output time (E9).
 /// 3. `Predict`: v^{n+1/2} = v^n + dt/2 a^n, x^{n+1/2} = x^n + dt/2 v^n.
 /// 4. `EvaluateHalf`: the accelerations a^{n+1/2}.

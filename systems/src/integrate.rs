@@ -1,6 +1,6 @@
 //! The symplectic predictor-corrector and its time step (E9).
 //!
-//! dt = C min_i min(h_i / (c_i + |v_i|), sqrt(h_i / |a_i|)), c = sqrt(g d), shortened so
+//! dt = min(C min_i h_i / (c_i + |v_i|), min_i sqrt(h_i / |a_i|)), c = sqrt(g d), shortened so
 //! that the step lands on the next output time without leaving a sliver behind.
 
 use bevy_ecs::prelude::*;
@@ -51,10 +51,10 @@ pub fn choose_time_step(
         .map(|(v, rho, h, a)| {
             let wave = h.0 / ((g_over_rho_w * rho.0).sqrt() + v.0.length());
             let force = (h.0 / a.0.length()).sqrt();
-            wave.min(force)
+            (numerics.cfl * wave).min(force)
         })
         .reduce(|| f64::INFINITY, f64::min);
-    let (dt, lands) = landing_step(numerics.cfl * limit, clock.time, clock.next_stop);
+    let (dt, lands) = landing_step(limit, clock.time, clock.next_stop);
     clock.dt = dt;
     clock.step_start = clock.time;
     clock.step_end = if lands {
