@@ -290,3 +290,33 @@ fn an_unstable_run_stops_naming_particle_time_and_quantity_and_keeps_its_log() {
     ]));
     assert!(std::fs::read_to_string(csv).unwrap().lines().count() == 251);
 }
+
+#[test]
+fn a_scene_without_fluid_particles_is_refused_and_touches_nothing() {
+    let dir = scratch("empty");
+    let good = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/dam_break_dry_1d.ron"),
+    )
+    .unwrap();
+    // The reservoir lies inside a wall.
+    let scene = variant(
+        &dir,
+        "buried.ron",
+        &good.replace(
+            "Box(min: (-0.1, 0.0), max: (0.0, 0.0))",
+            "Box(min: (-0.1, 0.0), max: (6.0, 0.0))",
+        ),
+    );
+    let out = dir.join("run");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("run.mcap"), b"an earlier run").unwrap();
+    let o = swesph(&["run", &scene, "--out", out.to_str().unwrap(), "--force"]);
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    println!("{}", err.trim());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(err.contains("no fluid particle"), "{err}");
+    assert_eq!(
+        std::fs::read(out.join("run.mcap")).unwrap(),
+        b"an earlier run"
+    );
+}

@@ -149,6 +149,7 @@ fn check(path: &Path) -> Result<()> {
     let (scene, _) = load_scene(path)?;
     let mut world = World::new();
     let report = spawn_scene(&mut world, &scene);
+    swesph::run::require_fluid(&report, &scene.name)?;
     println!(
         "{}: valid; {}-D, dx = {} m, {} fluid particles, {} wall particles, {} gauges, end time {} s",
         path.display(),

@@ -7,7 +7,7 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 use swesph_engine::record::{Recorder, RunInfo};
-use swesph_engine::scene::Scene;
+use swesph_engine::scene::{Scene, SpawnReport};
 
 use crate::simulation::Simulation;
 
@@ -63,17 +63,38 @@ pub fn apply_overrides(mut scene: Scene, dx: Option<f64>, until: Option<f64>) ->
     Ok(scene)
 }
 
-fn prepare_out_dir(out: &Path, force: bool) -> Result<()> {
+/// A scene must put some water in the world.
+pub fn require_fluid(spawned: &SpawnReport, scene: &str) -> Result<()> {
+    if spawned.fluid_particles == 0 {
+        bail!(
+            "scene {scene}: no fluid particle: every fluid region lies inside a wall or is narrower than the particle spacing"
+        );
+    }
+    Ok(())
+}
+
+const RUN_FILES: [&str; 2] = ["run.mcap", "summary.json"];
+
+/// Refuses an output folder that holds a run, unless `force`.
+fn refuse_existing_run(out: &Path, force: bool) -> Result<()> {
+    for name in RUN_FILES {
+        let path = out.join(name);
+        if path.exists() && !force {
+            bail!(
+                "{}: a run already exists there; pass --force to replace it or --out to write elsewhere",
+                path.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Creates the output folder and removes the run being replaced (`--force`).
+fn prepare_out_dir(out: &Path) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
-    for name in ["run.mcap", "summary.json"] {
+    for name in RUN_FILES {
         let path = out.join(name);
         if path.exists() {
-            if !force {
-                bail!(
-                    "{}: a run already exists there; pass --force to replace it or --out to write elsewhere",
-                    path.display()
-                );
-            }
             std::fs::remove_file(&path)
                 .with_context(|| format!("{}: cannot replace", path.display()))?;
         }
@@ -86,7 +107,7 @@ fn prepare_out_dir(out: &Path, force: bool) -> Result<()> {
 /// error.
 pub fn run_scene(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<Summary> {
     let scene = apply_overrides(scene, options.dx, options.until)?;
-    prepare_out_dir(&options.out, options.force)?;
+    refuse_existing_run(&options.out, options.force)?;
     let pool = crate::thread_pool(options.threads).context("cannot start the worker threads")?;
     let threads = pool.current_num_threads();
     pool.install(|| run_in_pool(scene, scene_text, options, threads))
@@ -100,6 +121,9 @@ fn run_in_pool(
 ) -> Result<Summary> {
     let started = Instant::now();
     let mut sim = Simulation::new(scene);
+    require_fluid(&sim.spawned, &sim.scene.name)?;
+    // Only now, with a scene that runs, may an old run be replaced.
+    prepare_out_dir(&options.out)?;
     let gauge_names: Vec<String> = sim
         .scene
         .outputs
