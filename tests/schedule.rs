@@ -58,3 +58,34 @@ fn walls_are_scheduled_only_where_a_scene_has_them() {
         ]
     );
 }
+
+#[test]
+fn stage_timers_account_for_the_step_without_changing_it() {
+    use swesph_engine::timing::{STAGES, StageTimes, install_stage_timers};
+    let scene = common::with(common::scene("dam_break_wet_1d.ron"), Some(0.02), Some(0.5));
+    let (_, plain) = common::run_to_end(scene.clone());
+    let mut timed = Simulation::new(scene);
+    install_stage_timers(&mut timed.world);
+    let started = std::time::Instant::now();
+    while !timed.finished() {
+        timed.due_outputs();
+        timed.step().unwrap();
+    }
+    let elapsed = started.elapsed().as_secs_f64();
+    assert_eq!(timed.frame(), plain, "timers changed the result");
+    let times = timed.world.resource::<StageTimes>().seconds;
+    for (stage, s) in STAGES.iter().zip(times) {
+        println!("{stage:<26} {:.3} ms", s * 1e3);
+    }
+    let index = |name: &str| STAGES.iter().position(|s| *s == name).unwrap();
+    for stage in [
+        "neighbour grid",
+        "density",
+        "wall extrapolation",
+        "forces",
+        "time step and integration",
+    ] {
+        assert!(times[index(stage)] > 0.0, "{stage} not timed");
+    }
+    assert!(times.iter().sum::<f64>() <= elapsed);
+}

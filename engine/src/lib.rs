@@ -10,3 +10,4 @@ pub mod resources;
 pub mod scene;
 pub mod schedule;
 pub mod tables;
+pub mod timing;

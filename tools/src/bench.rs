@@ -7,6 +7,7 @@ use std::time::Instant;
 use anyhow::Result;
 use serde::Serialize;
 use swesph_engine::scene::parse_scene;
+use swesph_engine::timing::{STAGES, StageTimes, install_stage_timers};
 
 use crate::simulation::Simulation;
 use crate::validation::{CaseResult, builtin_scene, dam_break, radial_dam_break, radial_reference};
@@ -21,6 +22,9 @@ pub struct BenchResult {
     pub threads: usize,
     pub wall_seconds: f64,
     pub particle_steps_per_second: f64,
+    /// Wall time per stage over the timed steps (s), in schedule order; stages the scene
+    /// does not schedule show zero.
+    pub stage_seconds: Vec<(String, f64)>,
 }
 
 /// Runs `steps` steps of the radial dam break at about `particles` particles, after the
@@ -32,6 +36,7 @@ pub fn bench_radial(particles: usize, steps: u64, threads: Option<usize>) -> Res
     scene.outputs.gauges.clear();
     thread_pool(threads)?.install(|| {
         let mut sim = Simulation::new(scene);
+        install_stage_timers(&mut sim.world);
         let started = Instant::now();
         for _ in 0..steps {
             // Outputs are not written, but their schedule still shapes the steps.
@@ -48,6 +53,11 @@ pub fn bench_radial(particles: usize, steps: u64, threads: Option<usize>) -> Res
             threads: rayon::current_num_threads(),
             wall_seconds,
             particle_steps_per_second: n as f64 * steps as f64 / wall_seconds,
+            stage_seconds: STAGES
+                .iter()
+                .zip(sim.world.resource::<StageTimes>().seconds)
+                .map(|(name, s)| (name.to_string(), s))
+                .collect(),
         })
     })
 }

@@ -275,6 +275,13 @@ fn main() -> ExitCode {
                 r.wall_seconds,
                 r.particle_steps_per_second
             );
+            for (stage, seconds) in &r.stage_seconds {
+                println!(
+                    "  {stage:<26} {:>8.3} ms/step  {:>5.1} %",
+                    seconds / r.steps as f64 * 1e3,
+                    seconds / r.wall_seconds * 100.0
+                );
+            }
             println!("{}", serde_json::to_string(&r).context("result serialises")?);
             Ok(())
         }),
