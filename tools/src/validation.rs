@@ -42,9 +42,47 @@ pub fn advance(sim: &mut Simulation, t: f64) -> Result<()> {
     Ok(())
 }
 
-fn mass_change(sim: &mut Simulation) -> f64 {
-    let (mass, _) = sim.totals();
-    (mass - sim.spawned.fluid_mass).abs() / sim.spawned.fluid_mass
+/// A scene run to a time with the wall time measured, and its final frame.
+struct TimedRun {
+    sim: Simulation,
+    frame: ParticleFrame,
+    wall_seconds: f64,
+}
+
+impl TimedRun {
+    fn to(scene: Scene, t: f64) -> Result<Self> {
+        let started = Instant::now();
+        let mut sim = Simulation::new(scene);
+        advance(&mut sim, t)?;
+        let wall_seconds = started.elapsed().as_secs_f64();
+        let frame = sim.frame();
+        Ok(Self {
+            sim,
+            frame,
+            wall_seconds,
+        })
+    }
+
+    fn result(
+        &mut self,
+        error: f64,
+        front: Option<f64>,
+        digitised_error: Option<f64>,
+    ) -> CaseResult {
+        let (mass, _) = self.sim.totals();
+        let initial = self.sim.spawned.fluid_mass;
+        CaseResult {
+            case: self.sim.scene.name.clone(),
+            particle_spacing: self.sim.scene.numerics.particle_spacing,
+            fluid_particles: self.sim.spawned.fluid_particles,
+            steps: self.sim.clock().step,
+            wall_seconds: self.wall_seconds,
+            error,
+            mass_change: (mass - initial).abs() / initial,
+            front,
+            digitised_error,
+        }
+    }
 }
 
 /// Ritter's (one fluid region) or Stoker's (two) dam break of `scene` at spacing dx,
@@ -54,33 +92,21 @@ pub fn dam_break(scene: Scene, dx: f64) -> Result<CaseResult> {
     let right = scene.fluid.get(1).map_or(0.0, |r| r.depth);
     let exact = DamBreak::new(scene.gravity, 5.0, scene.fluid[0].depth, right);
     let t = scene.end_time;
-    let started = Instant::now();
-    let mut sim = Simulation::new(scene);
-    advance(&mut sim, t)?;
-    let wall_seconds = started.elapsed().as_secs_f64();
-    let frame = sim.frame();
-    let particles: Vec<(f64, f64)> = frame
+    let mut run = TimedRun::to(scene, t)?;
+    let particles: Vec<(f64, f64)> = run
+        .frame
         .x
         .iter()
         .copied()
-        .zip(frame.depth.iter().copied())
+        .zip(run.frame.depth.iter().copied())
         .collect();
     let front = particles
         .iter()
         .filter(|p| p.1 > 1e-6)
         .map(|p| p.0)
         .fold(f64::NEG_INFINITY, f64::max);
-    Ok(CaseResult {
-        case: sim.scene.name.clone(),
-        particle_spacing: dx,
-        fluid_particles: sim.spawned.fluid_particles,
-        steps: sim.clock().step,
-        wall_seconds,
-        error: relative_l1(&particles, |x| exact.depth(x, t), (0.0, 10.0), right == 0.0),
-        mass_change: mass_change(&mut sim),
-        front: (right == 0.0).then_some(front),
-        digitised_error: None,
-    })
+    let error = relative_l1(&particles, |x| exact.depth(x, t), (0.0, 10.0), right == 0.0);
+    Ok(run.result(error, (right == 0.0).then_some(front), None))
 }
 
 /// Mean depth of the particles in the ring [r - w/2, r + w/2), optionally only those in
@@ -176,23 +202,11 @@ pub fn radial_dam_break(
     reference_dir: &Path,
 ) -> Result<CaseResult> {
     let scene = apply_overrides(scene, Some(dx), Some(0.3))?;
-    let started = Instant::now();
-    let mut sim = Simulation::new(scene);
-    advance(&mut sim, 0.3)?;
-    let wall_seconds = started.elapsed().as_secs_f64();
-    let frame = sim.frame();
+    let mut run = TimedRun::to(scene, 0.3)?;
     let digitised = read_profile(&reference_dir.join("cyl_dam_t03.csv"))?;
-    Ok(CaseResult {
-        case: sim.scene.name.clone(),
-        particle_spacing: dx,
-        fluid_particles: sim.spawned.fluid_particles,
-        steps: sim.clock().step,
-        wall_seconds,
-        error: radial_error(&frame, fv, fv.depths.len() - 1, dx),
-        mass_change: mass_change(&mut sim),
-        front: None,
-        digitised_error: Some(digitised_error(&frame, &digitised, dx)),
-    })
+    let error = radial_error(&run.frame, fv, fv.depths.len() - 1, dx);
+    let against_digitised = digitised_error(&run.frame, &digitised, dx);
+    Ok(run.result(error, None, Some(against_digitised)))
 }
 
 /// The scenes of the validation table, from the built-in copies.
