@@ -69,6 +69,24 @@ pub struct StepStart {
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct Volume(pub f64);
 
+/// Marker of a bed particle (E6).
+#[derive(Component, Clone, Copy, Debug, Default)]
+pub struct BedParticle;
+
+/// Bed elevation b of a bed particle (m).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct BedElevation(pub f64);
+
+/// Manning's n (s/m^(1/3)) of a bed particle, or at a fluid column of a scene with
+/// friction (E7).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Manning(pub f64);
+
+/// The bed under a fluid column, interpolated from the bed particles (E6): present on
+/// fluid columns of scenes whose bed is not flat.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct BedSample(pub crate::bed::BedPoint);
+
 /// The archetype of a fluid column.
 pub type FluidBundle = (
     FluidColumn,
@@ -94,6 +112,9 @@ pub type WallBundle = (
     Alpha,
     Volume,
 );
+
+/// The archetype of a bed particle.
+pub type BedBundle = (BedParticle, Position, BedElevation, Manning);
 
 /// Everything a fluid column is spawned with.
 pub fn fluid_column(

@@ -2,6 +2,7 @@
 //! Wendland kernel (E1), the neighbour grid, the ordered schedule, the scene format and
 //! the MCAP recorder. The physics lives in `swesph-systems`.
 
+pub mod bed;
 pub mod components;
 pub mod grid;
 pub mod kernel;

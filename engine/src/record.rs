@@ -26,6 +26,8 @@ pub struct ParticleFrame {
     pub vy: Vec<f64>,
     pub h: Vec<f64>,
     pub mass: Vec<f64>,
+    /// Bed elevation b under each particle (E6); 0 on a flat bed. Surface = depth + bed.
+    pub bed: Vec<f64>,
 }
 
 /// Depth at every gauge at one time, in the order of the channel's `gauges` metadata.
@@ -77,7 +79,7 @@ fn array_schema(title: &str, numbers: &[&str], integers: &[&str]) -> String {
 fn particle_schema() -> String {
     array_schema(
         "swesph.ParticleFrame",
-        &["x", "y", "depth", "vx", "vy", "h", "mass"],
+        &["x", "y", "depth", "vx", "vy", "h", "mass", "bed"],
         &["step"],
     )
 }

@@ -69,8 +69,17 @@ pub struct StepStats {
     pub forced_rebuilds: u64,
 }
 
-/// Set when a run has gone unstable: what, where and when.
-#[derive(Resource, Clone, Debug, PartialEq)]
+/// What, where and when, once a run has gone unstable; the first report of a step wins.
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
 pub struct Instability {
-    pub message: String,
+    pub message: Option<String>,
+}
+
+impl Instability {
+    /// Records `message` unless an earlier stage of this step already reported.
+    pub fn report(&mut self, message: impl FnOnce() -> String) {
+        if self.message.is_none() {
+            self.message = Some(message());
+        }
+    }
 }

@@ -30,7 +30,9 @@ pub struct EvaluateForces;
 /// 5. `BedSampling`: b, grad b, curvature and Manning n at each column (E6); empty on a
 ///    flat bed.
 /// 6. `Forces`: the momentum equation, dv/dt = -t_i (E5); sets the acceleration.
-/// 7. `SourceTerms`: body forces and sources; systems here only add to the acceleration.
+/// 7. `BedForces`: the bed-slope term of E5 (classical or bed-following), which reads t_i
+///    from the acceleration that `Forces` set; empty on a flat bed.
+/// 8. `SourceTerms`: body forces and sources; systems here only add to the acceleration.
 #[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
 pub enum ForceStage {
     Kinematics,
@@ -39,6 +41,7 @@ pub enum ForceStage {
     WallExtrapolation,
     BedSampling,
     Forces,
+    BedForces,
     SourceTerms,
 }
 
@@ -86,6 +89,7 @@ pub fn install_schedules(world: &mut World) {
             ForceStage::WallExtrapolation,
             ForceStage::BedSampling,
             ForceStage::Forces,
+            ForceStage::BedForces,
             ForceStage::SourceTerms,
         )
             .chain(),

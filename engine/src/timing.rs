@@ -9,13 +9,14 @@ use bevy_ecs::prelude::*;
 use crate::schedule::{EvaluateForces, ForceStage, Step, StepStage, add_systems};
 
 /// The timed stages, in schedule order.
-pub const STAGES: [&str; 9] = [
+pub const STAGES: [&str; 10] = [
     "kinematics",
     "neighbour grid",
     "density",
     "wall extrapolation",
     "bed sampling",
     "forces",
+    "bed forces",
     "source terms",
     "time step and integration",
     "friction and diagnostics",
@@ -60,8 +61,9 @@ pub fn install_stage_timers(world: &mut World) {
             lap::<2>.after(F::Density).before(F::WallExtrapolation),
             lap::<3>.after(F::WallExtrapolation).before(F::BedSampling),
             lap::<4>.after(F::BedSampling).before(F::Forces),
-            lap::<5>.after(F::Forces).before(F::SourceTerms),
-            lap::<6>.after(F::SourceTerms),
+            lap::<5>.after(F::Forces).before(F::BedForces),
+            lap::<6>.after(F::BedForces).before(F::SourceTerms),
+            lap::<7>.after(F::SourceTerms),
         ),
     );
     add_systems(
@@ -71,16 +73,16 @@ pub fn install_stage_timers(world: &mut World) {
             start_timer
                 .after(StepStage::EvaluateStart)
                 .before(StepStage::TimeStep),
-            lap::<7>
+            lap::<8>
                 .after(StepStage::Predict)
                 .before(StepStage::EvaluateHalf),
             start_timer
                 .after(StepStage::EvaluateHalf)
                 .before(StepStage::Correct),
-            lap::<7>
+            lap::<8>
                 .after(StepStage::Correct)
                 .before(StepStage::Friction),
-            lap::<8>.after(StepStage::Diagnostics),
+            lap::<9>.after(StepStage::Diagnostics),
         ),
     );
 }

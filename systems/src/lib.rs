@@ -2,7 +2,9 @@
 //! plugin per physical concern. A scene gets only the plugins it needs: a scene without
 //! walls runs no wall system.
 
+pub mod bed;
 pub mod density;
+pub mod friction;
 pub mod integrate;
 pub mod momentum;
 pub mod neighbours;
@@ -11,7 +13,7 @@ pub mod walls;
 
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::RunSystemOnce;
-use swesph_engine::scene::Scene;
+use swesph_engine::scene::{BedModel, Elevation, Roughness, Scene};
 use swesph_engine::schedule::{
     EvaluateForces, ForceStage, Plugin, Step, StepStage, add_systems, install_schedules,
 };
@@ -58,6 +60,53 @@ impl Plugin for MomentumPlugin {
     }
 }
 
+/// A bed that is not flat: its sampling (E6) and the slope term of the scene's model (E5).
+pub struct BedPlugin(pub BedModel);
+
+impl Plugin for BedPlugin {
+    fn build(&self, world: &mut World) {
+        add_systems(
+            world,
+            EvaluateForces,
+            bed::sample_bed.in_set(ForceStage::BedSampling),
+        );
+        match self.0 {
+            BedModel::Classical => add_systems(
+                world,
+                EvaluateForces,
+                bed::add_classical_bed_slope.in_set(ForceStage::BedForces),
+            ),
+            BedModel::FollowingBed => add_systems(
+                world,
+                EvaluateForces,
+                bed::add_bed_following_slope.in_set(ForceStage::BedForces),
+            ),
+        }
+    }
+}
+
+/// Manning friction (E7), with n sampled from the bed particles when it is a map.
+pub struct FrictionPlugin {
+    pub roughness_map: bool,
+}
+
+impl Plugin for FrictionPlugin {
+    fn build(&self, world: &mut World) {
+        add_systems(
+            world,
+            Step,
+            friction::apply_manning_friction.in_set(StepStage::Friction),
+        );
+        if self.roughness_map {
+            add_systems(
+                world,
+                EvaluateForces,
+                friction::sample_manning.in_set(ForceStage::BedSampling),
+            );
+        }
+    }
+}
+
 /// The predictor-corrector, its time step (E9) and the stability check.
 pub struct IntegratorPlugin;
 
@@ -83,6 +132,14 @@ pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
         plugins.push(Box::new(WallPlugin));
     }
     plugins.push(Box::new(MomentumPlugin));
+    if scene.bed.elevation != Elevation::Flat {
+        plugins.push(Box::new(BedPlugin(scene.bed.model)));
+    }
+    if let Some(roughness) = &scene.bed.manning {
+        plugins.push(Box::new(FrictionPlugin {
+            roughness_map: matches!(roughness, Roughness::Raster { .. }),
+        }));
+    }
     plugins.push(Box::new(IntegratorPlugin));
     plugins
 }

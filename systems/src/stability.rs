@@ -39,7 +39,7 @@ pub type StateQuery<'w, 's> =
 
 /// Records an [`Instability`] for the first faulty particle (lowest index).
 pub fn check_stability(
-    mut commands: Commands,
+    mut instability: ResMut<Instability>,
     physics: Res<Physics>,
     numerics: Res<Numerics>,
     clock: Res<SimClock>,
@@ -53,11 +53,11 @@ pub fn check_stability(
             fault(x, v, rho, physics.water_density, numerics.max_speed).map(|what| (i, what, x.0))
         });
     if let Some((i, what, at)) = found {
-        commands.insert_resource(Instability {
-            message: format!(
+        instability.report(|| {
+            format!(
                 "unstable at t = {:.6} s (step {}): fluid particle {i} at ({:.4}, {:.4}) m: {what}",
                 clock.time, clock.step, at.x, at.y
-            ),
+            )
         });
     }
 }

@@ -234,3 +234,79 @@ mod radial_tests {
         );
     }
 }
+
+/// Thacker's planar oscillation in a paraboloid (SWASHES 1-D "planar surface in a
+/// parabola" and 2-D "planar surface in a paraboloid", no friction), for the classical
+/// shallow-water equations over b = h0 (|x - c|^2 / a^2 - 1). The water is the lens
+/// h = h0 (1 - |x - c - X(t)|^2 / a^2) (where positive) carried rigidly by a uniform
+/// velocity: X(t) = -A cos(w t) along x in 1-D (released from rest), and
+/// X(t) = A (cos w t, sin w t) in 2-D, with w = sqrt(2 g h0) / a.
+#[derive(Clone, Copy, Debug)]
+pub struct Thacker {
+    pub dimension: usize,
+    pub centre: glam::DVec2,
+    pub h0: f64,
+    pub a: f64,
+    pub amplitude: f64,
+    pub omega: f64,
+}
+
+impl Thacker {
+    pub fn new(
+        dimension: usize,
+        gravity: f64,
+        centre: glam::DVec2,
+        h0: f64,
+        a: f64,
+        amplitude: f64,
+    ) -> Self {
+        Self {
+            dimension,
+            centre,
+            h0,
+            a,
+            amplitude,
+            omega: (2.0 * gravity * h0).sqrt() / a,
+        }
+    }
+
+    pub fn period(&self) -> f64 {
+        std::f64::consts::TAU / self.omega
+    }
+
+    /// X(t): the displacement of the lens from the bowl's centre.
+    pub fn offset(&self, t: f64) -> glam::DVec2 {
+        let (s, c) = (self.omega * t).sin_cos();
+        if self.dimension == 1 {
+            glam::DVec2::new(-self.amplitude * c, 0.0)
+        } else {
+            self.amplitude * glam::DVec2::new(c, s)
+        }
+    }
+
+    /// The uniform velocity dX/dt.
+    pub fn velocity(&self, t: f64) -> glam::DVec2 {
+        let (s, c) = (self.omega * t).sin_cos();
+        let aw = self.amplitude * self.omega;
+        if self.dimension == 1 {
+            glam::DVec2::new(aw * s, 0.0)
+        } else {
+            aw * glam::DVec2::new(-s, c)
+        }
+    }
+
+    /// Depth at p, time t.
+    pub fn depth(&self, p: glam::DVec2, t: f64) -> f64 {
+        let mut d = p - self.centre - self.offset(t);
+        if self.dimension == 1 {
+            d.y = 0.0;
+        }
+        (self.h0 * (1.0 - d.length_squared() / (self.a * self.a))).max(0.0)
+    }
+
+    /// Centre of the wet lens: the shoreline is the circle (in 1-D the two points) at
+    /// distance a from it.
+    pub fn lens_centre(&self, t: f64) -> glam::DVec2 {
+        self.centre + self.offset(t)
+    }
+}

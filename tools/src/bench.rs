@@ -87,22 +87,28 @@ pub fn validation_table(reference_dir: &Path, threads: Option<usize>) -> Result<
 /// The table as Markdown.
 pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
     let mut md = format!(
-        "| case | dx (m) | fluid particles | steps | relative L1 | extra | wall time ({threads} threads) |\n|---|---|---|---|---|---|---|\n"
+        "| case | dx (m) | fluid particles | steps | error | measure | other figures | wall time ({threads} threads) |\n|---|---|---|---|---|---|---|---|\n"
     );
     for r in rows {
-        let extra = match (r.front, r.digitised_error) {
-            (Some(front), _) => format!("front {front:.3} m"),
-            (_, Some(e)) => format!("{:.2} % vs RPB 2005", e * 100.0),
-            _ => String::new(),
+        let extra: Vec<String> = r
+            .figures
+            .iter()
+            .map(|f| format!("{} {:.4} {}", f.name, f.value, f.unit))
+            .collect();
+        let error = if r.error_measure.starts_with("relative") || r.error_measure.starts_with('|') {
+            format!("{:.3} %", r.error * 100.0)
+        } else {
+            format!("{:.2e}", r.error)
         };
         md.push_str(&format!(
-            "| {} | {} | {} | {} | {:.3} % | {} | {:.2} s |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {:.2} s |\n",
             r.case,
             r.particle_spacing,
             r.fluid_particles,
             r.steps,
-            r.error * 100.0,
-            extra,
+            error,
+            r.error_measure,
+            extra.join("; "),
             r.wall_seconds
         ));
     }

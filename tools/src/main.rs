@@ -50,7 +50,7 @@ enum Command {
         /// Time of the frame to export (the nearest recorded one is taken).
         #[arg(long, requires = "csv")]
         at: Option<f64>,
-        /// Write the particles of that frame: x,y,depth,vx,vy,h,mass.
+        /// Write the particles of that frame: x,y,depth,vx,vy,h,mass,bed.
         #[arg(long, requires = "at")]
         csv: Option<PathBuf>,
         /// Write the gauge depth series: t,<gauge>...
@@ -151,12 +151,13 @@ fn check(path: &Path) -> Result<()> {
     let report = spawn_scene(&mut world, &scene);
     swesph::run::require_fluid(&report, &scene.name)?;
     println!(
-        "{}: valid; {}-D, dx = {} m, {} fluid particles, {} wall particles, {} gauges, end time {} s",
+        "{}: valid; {}-D, dx = {} m, {} fluid particles, {} wall particles, {} bed particles, {} gauges, end time {} s",
         path.display(),
         scene.dimension,
         scene.numerics.particle_spacing,
         report.fluid_particles,
         report.wall_particles,
+        report.bed_particles,
         scene.outputs.gauges.len(),
         scene.end_time
     );

@@ -2,13 +2,13 @@
 
 /// The relative L1 error of the validation tables: (1/L) times the integral over [a, b]
 /// of |d_sph(x) - d_ref(x)|, divided by the mean of d_ref over [a, b]. d_sph is linear
-/// through the particles `(x, depth)` (sorted here), constant left of the first one, and
-/// beyond the last one zero on a dry bed (`dry_beyond = true`) or constant otherwise.
+/// through the particles `(x, depth)` (sorted here); beyond the first and the last one it
+/// is zero where that side is dry (`dry = (left, right)`) and constant otherwise.
 pub fn relative_l1(
     particles: &[(f64, f64)],
     reference: impl Fn(f64) -> f64,
     (a, b): (f64, f64),
-    dry_beyond: bool,
+    (dry_left, dry_right): (bool, bool),
 ) -> f64 {
     let mut p = particles.to_vec();
     p.sort_by(|u, v| u.0.total_cmp(&v.0));
@@ -21,9 +21,9 @@ pub fn relative_l1(
             k += 1;
         }
         let sph = if x < p[0].0 {
-            p[0].1
+            if dry_left { 0.0 } else { p[0].1 }
         } else if k + 1 >= p.len() {
-            if dry_beyond { 0.0 } else { p[k].1 }
+            if dry_right { 0.0 } else { p[k].1 }
         } else {
             let (x0, d0) = p[k];
             let (x1, d1) = p[k + 1];
@@ -36,6 +36,25 @@ pub fn relative_l1(
     err / total
 }
 
+/// The Shepard-normalised SPH depth at p from a frame:
+/// d(p) = sum_j d_j V_j W(|p - x_j|, h_j) / sum_j V_j W(|p - x_j|, h_j), V_j = m_j / rho_j,
+/// which reproduces a uniform depth exactly; zero where no particle reaches p.
+pub fn shepard_depth(
+    frame: &swesph_engine::record::ParticleFrame,
+    kernel: &swesph_engine::kernel::Wendland,
+    water_density: f64,
+    p: glam::DVec2,
+) -> f64 {
+    let (mut volume, mut depth) = (0.0, 0.0);
+    for j in 0..frame.x.len() {
+        let r = (p - glam::DVec2::new(frame.x[j], frame.y[j])).length();
+        let wv = kernel.w(r, frame.h[j]) * frame.mass[j] / (water_density * frame.depth[j]);
+        volume += wv;
+        depth += wv * frame.depth[j];
+    }
+    if volume > 0.0 { depth / volume } else { 0.0 }
+}
+
 #[cfg(test)]
 mod tests {
     use super::relative_l1;
@@ -43,11 +62,15 @@ mod tests {
     #[test]
     fn linear_interpolation_is_exact_on_a_line_and_counts_a_missing_tip() {
         let pts: Vec<(f64, f64)> = (0..11).map(|i| (i as f64 / 10.0, 1.0 + i as f64)).collect();
-        let e = relative_l1(&pts, |x| 1.0 + 10.0 * x, (0.0, 1.0), true);
+        let e = relative_l1(&pts, |x| 1.0 + 10.0 * x, (0.0, 1.0), (false, true));
         assert!(e < 1e-9, "{e}");
         // Reference 1 on [0, 2], particles only on [0, 1] and dry beyond: half is missing.
         let flat: Vec<(f64, f64)> = (0..11).map(|i| (i as f64 / 10.0, 1.0)).collect();
-        let e = relative_l1(&flat, |_| 1.0, (0.0, 2.0), true);
+        let e = relative_l1(&flat, |_| 1.0, (0.0, 2.0), (false, true));
+        assert!((e - 0.5).abs() < 1e-4, "{e}");
+        // The same particles on [0.5, 1.5], dry on both sides: half of [0, 2] is missing.
+        let middle: Vec<(f64, f64)> = flat.iter().map(|&(x, d)| (x + 0.5, d)).collect();
+        let e = relative_l1(&middle, |_| 1.0, (0.0, 2.0), (true, true));
         assert!((e - 0.5).abs() < 1e-4, "{e}");
     }
 }

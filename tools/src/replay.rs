@@ -14,21 +14,22 @@ pub fn write_new(path: &Path, text: &str, force: bool) -> Result<()> {
     std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))
 }
 
-/// The fluid particles of a frame, columns `x,y,depth,vx,vy,h,mass`. Numbers are written
+/// The fluid particles of a frame, columns `x,y,depth,vx,vy,h,mass,bed`. Numbers are written
 /// in Rust's shortest round-trip form, so equal states give equal bytes.
 pub fn frame_csv(frame: &ParticleFrame) -> String {
-    let mut out = String::from("x,y,depth,vx,vy,h,mass\n");
+    let mut out = String::from("x,y,depth,vx,vy,h,mass,bed\n");
     for i in 0..frame.x.len() {
         writeln!(
             out,
-            "{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{}",
             frame.x[i],
             frame.y[i],
             frame.depth[i],
             frame.vx[i],
             frame.vy[i],
             frame.h[i],
-            frame.mass[i]
+            frame.mass[i],
+            frame.bed[i]
         )
         .expect("writing to a String");
     }

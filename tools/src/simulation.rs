@@ -4,7 +4,9 @@
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
-use swesph_engine::components::{Density, FluidColumn, Mass, Position, SmoothingLength, Velocity};
+use swesph_engine::components::{
+    BedSample, Density, FluidColumn, Mass, Position, SmoothingLength, Velocity,
+};
 use swesph_engine::record::{Diagnostics, GaugeSample, ParticleFrame};
 use swesph_engine::resources::{Instability, Physics, SimClock, StepStats};
 use swesph_engine::scene::{Scene, SpawnReport, spawn_scene};
@@ -107,8 +109,8 @@ impl Simulation {
             .min(self.scene.end_time);
         self.world.resource_mut::<SimClock>().next_stop = stop;
         self.world.run_schedule(Step);
-        match self.world.remove_resource::<Instability>() {
-            Some(i) => Err(i.message),
+        match self.world.resource_mut::<Instability>().message.take() {
+            Some(message) => Err(message),
             None => Ok(()),
         }
     }
@@ -123,6 +125,7 @@ impl Simulation {
             &Density,
             &SmoothingLength,
             &Mass,
+            Option<&BedSample>,
         ), With<FluidColumn>>();
         let mut f = ParticleFrame {
             time: clock.time,
@@ -134,8 +137,9 @@ impl Simulation {
             vy: Vec::new(),
             h: Vec::new(),
             mass: Vec::new(),
+            bed: Vec::new(),
         };
-        for (x, v, rho, h, m) in q.iter(&self.world) {
+        for (x, v, rho, h, m, bed) in q.iter(&self.world) {
             f.x.push(x.0.x);
             f.y.push(x.0.y);
             f.depth.push(rho.0 / rho_w);
@@ -143,38 +147,31 @@ impl Simulation {
             f.vy.push(v.0.y);
             f.h.push(h.0);
             f.mass.push(m.0);
+            f.bed.push(bed.map_or(0.0, |b| b.0.elevation));
         }
         f
     }
 
-    /// Depth at each gauge: the Shepard-normalised SPH interpolation
-    /// d(p) = sum_j d_j V_j W(|p - x_j|, h_j) / sum_j V_j W(|p - x_j|, h_j), V_j = m_j / rho_j,
-    /// which reproduces a uniform depth exactly; zero where no particle reaches p.
+    /// Depth at each gauge: the Shepard-normalised SPH interpolation of
+    /// [`crate::metrics::shepard_depth`].
     pub fn gauge_sample(&mut self) -> GaugeSample {
         let physics = *self.world.resource::<Physics>();
-        let points: Vec<DVec2> = self
-            .scene
-            .outputs
-            .gauges
-            .iter()
-            .map(|g| g.position)
-            .collect();
-        let mut q = self
-            .world
-            .query_filtered::<(&Position, &SmoothingLength, &Mass, &Density), With<FluidColumn>>();
-        let mut sums = vec![(0.0, 0.0); points.len()];
-        for (x, h, m, rho) in q.iter(&self.world) {
-            for ((volume_sum, depth_sum), p) in sums.iter_mut().zip(&points) {
-                let wv = physics.kernel.w((*p - x.0).length(), h.0) * m.0 / rho.0;
-                *volume_sum += wv;
-                *depth_sum += wv * rho.0 / physics.water_density;
-            }
-        }
+        let frame = self.frame();
         GaugeSample {
-            time: self.clock().time,
-            depth: sums
-                .into_iter()
-                .map(|(v, d)| if v > 0.0 { d / v } else { 0.0 })
+            time: frame.time,
+            depth: self
+                .scene
+                .outputs
+                .gauges
+                .iter()
+                .map(|g| {
+                    crate::metrics::shepard_depth(
+                        &frame,
+                        &physics.kernel,
+                        physics.water_density,
+                        g.position,
+                    )
+                })
                 .collect(),
         }
     }

@@ -5,13 +5,15 @@
 use std::path::Path;
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
+use glam::DVec2;
 use serde::Serialize;
+use swesph_engine::kernel::Wendland;
 use swesph_engine::record::ParticleFrame;
-use swesph_engine::scene::{Scene, parse_scene};
+use swesph_engine::scene::{BedShape, Elevation, Roughness, Scene, parse_scene};
 
-use crate::analytic::{DamBreak, RadialProfile, radial_dam_break_reference};
-use crate::metrics::relative_l1;
+use crate::analytic::{DamBreak, RadialProfile, Thacker, radial_dam_break_reference};
+use crate::metrics::{relative_l1, shepard_depth};
 use crate::run::apply_overrides;
 use crate::simulation::Simulation;
 
@@ -23,14 +25,37 @@ pub struct CaseResult {
     pub fluid_particles: usize,
     pub steps: u64,
     pub wall_seconds: f64,
-    /// Relative L1 depth error at the end time.
+    /// The case's error figure, as `error_measure` says.
     pub error: f64,
+    pub error_measure: &'static str,
     /// Relative change of the total mass.
     pub mass_change: f64,
-    /// Position of the dry front (m): the right-most particle deeper than 1e-6 m (Ritter).
-    pub front: Option<f64>,
-    /// Relative L1 against the digitised Rodriguez-Paz & Bonet profile (radial case).
-    pub digitised_error: Option<f64>,
+    /// Further figures of the case.
+    pub figures: Vec<Figure>,
+}
+
+/// A named figure of a validation case.
+#[derive(Debug, Clone, Serialize)]
+pub struct Figure {
+    pub name: &'static str,
+    pub value: f64,
+    pub unit: &'static str,
+}
+
+impl CaseResult {
+    /// The figure called `name`.
+    pub fn figure(&self, name: &str) -> Option<f64> {
+        self.figures
+            .iter()
+            .find(|f| f.name == name)
+            .map(|f| f.value)
+    }
+}
+
+const RELATIVE_L1: &str = "relative L1 depth";
+
+fn figure(name: &'static str, value: f64, unit: &'static str) -> Figure {
+    Figure { name, value, unit }
 }
 
 /// Runs `sim` until `t`, writing nothing.
@@ -66,8 +91,8 @@ impl TimedRun {
     fn result(
         &mut self,
         error: f64,
-        front: Option<f64>,
-        digitised_error: Option<f64>,
+        error_measure: &'static str,
+        figures: Vec<Figure>,
     ) -> CaseResult {
         let (mass, _) = self.sim.totals();
         let initial = self.sim.spawned.fluid_mass;
@@ -78,9 +103,9 @@ impl TimedRun {
             steps: self.sim.clock().step,
             wall_seconds: self.wall_seconds,
             error,
+            error_measure,
             mass_change: (mass - initial).abs() / initial,
-            front,
-            digitised_error,
+            figures,
         }
     }
 }
@@ -89,8 +114,13 @@ impl TimedRun {
 /// against the exact solution at the end time, over the 10 m channel.
 pub fn dam_break(scene: Scene, dx: f64) -> Result<CaseResult> {
     let scene = apply_overrides(scene, Some(dx), None)?;
-    let right = scene.fluid.get(1).map_or(0.0, |r| r.depth);
-    let exact = DamBreak::new(scene.gravity, 5.0, scene.fluid[0].depth, right);
+    let right = scene.fluid.get(1).and_then(|r| r.depth).unwrap_or(0.0);
+    let exact = DamBreak::new(
+        scene.gravity,
+        5.0,
+        scene.fluid[0].depth.unwrap_or(0.0),
+        right,
+    );
     let t = scene.end_time;
     let mut run = TimedRun::to(scene, t)?;
     let particles: Vec<(f64, f64)> = run
@@ -105,8 +135,18 @@ pub fn dam_break(scene: Scene, dx: f64) -> Result<CaseResult> {
         .filter(|p| p.1 > 1e-6)
         .map(|p| p.0)
         .fold(f64::NEG_INFINITY, f64::max);
-    let error = relative_l1(&particles, |x| exact.depth(x, t), (0.0, 10.0), right == 0.0);
-    Ok(run.result(error, (right == 0.0).then_some(front), None))
+    let error = relative_l1(
+        &particles,
+        |x| exact.depth(x, t),
+        (0.0, 10.0),
+        (false, right == 0.0),
+    );
+    let figures = if right == 0.0 {
+        vec![figure("front", front, "m")]
+    } else {
+        Vec::new()
+    };
+    Ok(run.result(error, RELATIVE_L1, figures))
 }
 
 /// Mean depth of the particles in the ring [r - w/2, r + w/2), optionally only those in
@@ -206,10 +246,212 @@ pub fn radial_dam_break(
     let digitised = read_profile(&reference_dir.join("cyl_dam_t03.csv"))?;
     let error = radial_error(&run.frame, fv, fv.depths.len() - 1, dx);
     let against_digitised = digitised_error(&run.frame, &digitised, dx);
-    Ok(run.result(error, None, Some(against_digitised)))
+    Ok(run.result(
+        error,
+        "relative L1 depth vs converged FV",
+        vec![figure("L1 vs RPB 2005", 100.0 * against_digitised, "%")],
+    ))
 }
 
 /// The scenes of the validation table, from the built-in copies.
 pub fn builtin_scene((path, text): (&str, &str)) -> Result<Scene> {
     Ok(parse_scene(text, path)?)
+}
+
+/// The largest |depth + bed - level| (m) over the particles deeper than 1 mm, and the
+/// largest speed (m/s), of the lake at rest `scene` after its end time at spacing dx.
+pub fn lake_at_rest(scene: Scene, dx: f64) -> Result<CaseResult> {
+    let scene = apply_overrides(scene, Some(dx), None)?;
+    let Some(level) = scene.fluid[0].level else {
+        bail!("{}: a lake at rest is given by its level", scene.name);
+    };
+    let t = scene.end_time;
+    let mut run = TimedRun::to(scene, t)?;
+    let f = &run.frame;
+    let (surface, worst) = (0..f.x.len())
+        .filter(|&i| f.depth[i] > 1e-3)
+        .map(|i| ((f.depth[i] + f.bed[i] - level).abs(), f.x[i]))
+        .fold((0.0, f64::NAN), |a, b| if b.0 > a.0 { b } else { a });
+    let speed = (0..f.x.len())
+        .map(|i| f.vx[i].hypot(f.vy[i]))
+        .fold(0.0, f64::max);
+    Ok(run.result(
+        surface,
+        "max |surface - level| (m)",
+        vec![
+            figure("max |v|", speed, "m/s"),
+            figure("worst surface at x", worst, "m"),
+        ],
+    ))
+}
+
+/// Thacker's solution that a scene sets up: the bowl is its one `Bowl` bed shape, and the
+/// lens's initial offset X0 follows from the planar surface, whose slope is 2 h0 X0 / a^2.
+pub fn thacker_of(scene: &Scene) -> Result<Thacker> {
+    let Elevation::Shapes(shapes) = &scene.bed.elevation else {
+        bail!("{}: Thacker's case needs an analytic bowl", scene.name);
+    };
+    let Some((centre, a, h0)) = shapes.iter().find_map(|s| match *s {
+        BedShape::Bowl {
+            centre,
+            radius,
+            depth,
+        } => Some((centre, radius, depth)),
+        _ => None,
+    }) else {
+        bail!("{}: Thacker's case needs a Bowl bed shape", scene.name);
+    };
+    let slope = scene.fluid[0].surface_slope.unwrap_or_default();
+    let x0 = slope * a * a / (2.0 * h0);
+    // 1-D: X(0) = -A; 2-D: X(0) = (A, 0).
+    let amplitude = if scene.dimension == 1 { -x0.x } else { x0.x };
+    Ok(Thacker::new(
+        scene.dimension,
+        scene.gravity,
+        centre,
+        h0,
+        a,
+        amplitude,
+    ))
+}
+
+/// Thacker's oscillation (`scene`, at spacing dx) run for `periods` periods: the depth
+/// error after the first period (relative L1: 1-D along the channel, 2-D on a 160 x 160
+/// grid of SPH-interpolated depths), the shoreline error then, the measured period (mean
+/// time between upward zero crossings of the x momentum; two periods or more) and the
+/// error at the end.
+pub fn thacker(scene: Scene, dx: f64, periods: usize) -> Result<CaseResult> {
+    let exact = thacker_of(&scene)?;
+    let period = exact.period();
+    let scene = apply_overrides(scene, Some(dx), Some(period))?;
+    let started = Instant::now();
+    let mut sim = Simulation::new(scene);
+    let (mut crossings, mut last) = (Vec::new(), (0.0, 0.0));
+    let mut first = None;
+    for end in [period, periods as f64 * period] {
+        sim.scene.end_time = end;
+        while !sim.finished() {
+            sim.due_outputs();
+            sim.step().map_err(anyhow::Error::msg)?;
+            let t = sim.clock().time;
+            let px = sim.totals().1.x;
+            if last.1 < 0.0 && px >= 0.0 && t > 0.5 * period {
+                crossings.push(last.0 + (t - last.0) * (-last.1) / (px - last.1));
+            }
+            last = (t, px);
+        }
+        first.get_or_insert_with(|| sim.frame());
+    }
+    let wall_seconds = started.elapsed().as_secs_f64();
+    let frame = sim.frame();
+    let first = first.expect("the first period ran");
+    let (error, shoreline) = thacker_errors(&sim, &first, &exact);
+    let (end_error, _) = thacker_errors(&sim, &frame, &exact);
+    let measured = match (crossings.first(), crossings.last()) {
+        (Some(a), Some(b)) if crossings.len() > 1 => (b - a) / (crossings.len() - 1) as f64,
+        _ => f64::NAN,
+    };
+    let mut run = TimedRun {
+        sim,
+        frame,
+        wall_seconds,
+    };
+    Ok(run.result(
+        error,
+        "relative L1 depth after one period",
+        vec![
+            figure("shoreline error", shoreline, "m"),
+            figure("period", measured, "s"),
+            figure("exact period", period, "s"),
+            figure("L1 at the end", 100.0 * end_error, "%"),
+        ],
+    ))
+}
+
+/// Relative L1 depth error and shoreline error (m) of a frame against Thacker's solution.
+/// The shoreline error is the largest |r - a| over angular sectors about the exact lens
+/// centre (2 in 1-D, 36 in 2-D), r the distance of the sector's furthest wet particle.
+fn thacker_errors(sim: &Simulation, f: &ParticleFrame, exact: &Thacker) -> (f64, f64) {
+    let t = f.time;
+    let centre = exact.lens_centre(t);
+    let one_d = sim.scene.dimension == 1;
+    let sectors = if one_d { 2 } else { 36 };
+    let mut reach = vec![0.0f64; sectors];
+    for i in (0..f.x.len()).filter(|&i| f.depth[i] > 1e-6) {
+        let d = DVec2::new(f.x[i], f.y[i]) - centre;
+        let angle = d.y.atan2(d.x).rem_euclid(std::f64::consts::TAU);
+        let s = ((angle / std::f64::consts::TAU * sectors as f64).round() as usize) % sectors;
+        reach[s] = reach[s].max(d.length());
+    }
+    let shore = reach
+        .iter()
+        .map(|r| (r - exact.a).abs())
+        .fold(0.0, f64::max);
+    if one_d {
+        let particles: Vec<(f64, f64)> = (0..f.x.len()).map(|i| (f.x[i], f.depth[i])).collect();
+        let (lo, hi) = (
+            exact.centre.x - 2.0 * exact.a,
+            exact.centre.x + 2.0 * exact.a,
+        );
+        let error = relative_l1(
+            &particles,
+            |x| exact.depth(DVec2::new(x, 0.0), t),
+            (lo, hi),
+            (true, true),
+        );
+        return (error, shore);
+    }
+    let kernel = Wendland::new(2);
+    let n = 160;
+    let side = 4.0 * exact.a;
+    let (mut err, mut total) = (0.0, 0.0);
+    for k in 0..n * n {
+        let p = exact.centre - DVec2::splat(0.5 * side)
+            + side / n as f64 * DVec2::new((k % n) as f64 + 0.5, (k / n) as f64 + 0.5);
+        let d = exact.depth(p, t);
+        err += (shepard_depth(f, &kernel, 1000.0, p) - d).abs();
+        total += d;
+    }
+    (err / total, shore)
+}
+
+/// Steady uniform flow down a slope with Manning friction (`scene`, at spacing dx): the
+/// mean velocity of the particles in the middle fifth of the sheet at the end time
+/// against Manning's v = d^(2/3) S^(1/2) / n; the error is relative.
+pub fn normal_flow(scene: Scene, dx: f64) -> Result<CaseResult> {
+    let scene = apply_overrides(scene, Some(dx), None)?;
+    let depth = scene.fluid[0].depth.unwrap_or_default();
+    let slope = match &scene.bed.elevation {
+        Elevation::Shapes(shapes) => shapes
+            .iter()
+            .map(|s| match *s {
+                BedShape::Plane { slope, .. } => -slope.x,
+                _ => 0.0,
+            })
+            .sum(),
+        _ => 0.0,
+    };
+    let Some(Roughness::Uniform(n)) = scene.bed.manning else {
+        bail!("{}: normal flow needs a uniform Manning n", scene.name);
+    };
+    let manning = depth.powf(2.0 / 3.0) * slope.sqrt() / n;
+    let (lo, hi) = scene.fluid[0].shape.bounds();
+    let t = scene.end_time;
+    let mut run = TimedRun::to(scene, t)?;
+    let f = &run.frame;
+    let (a, b) = (lo.x + 0.4 * (hi.x - lo.x), lo.x + 0.6 * (hi.x - lo.x));
+    let middle: Vec<usize> = (0..f.x.len())
+        .filter(|&i| f.x[i] >= a && f.x[i] < b)
+        .collect();
+    let v = middle.iter().map(|&i| f.vx[i]).sum::<f64>() / middle.len() as f64;
+    let d = middle.iter().map(|&i| f.depth[i]).sum::<f64>() / middle.len() as f64;
+    Ok(run.result(
+        (v - manning).abs() / manning,
+        "|v - v_Manning| / v_Manning",
+        vec![
+            figure("velocity", v, "m/s"),
+            figure("Manning velocity", manning, "m/s"),
+            figure("depth", d, "m"),
+        ],
+    ))
 }

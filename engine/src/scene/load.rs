@@ -2,8 +2,10 @@
 //! file and the field.
 
 use std::path::Path;
+use std::sync::Arc;
 
-use super::schema::{SCENE_VERSION, Scene, Shape};
+use super::raster::Raster;
+use super::schema::{BedShape, Elevation, Roughness, SCENE_VERSION, Scene, Shape};
 
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
@@ -38,16 +40,23 @@ pub fn load_scene(path: &Path) -> Result<(Scene, String), SceneError> {
     Ok((scene, text))
 }
 
-/// Parses and validates scene text; `file` names it in errors.
+/// Parses and validates scene text; `file` names it in errors, and rasters are read
+/// relative to its folder.
 pub fn parse_scene(text: &str, file: &str) -> Result<Scene, SceneError> {
     // Optional values are written bare (`gauge_interval: 0.05`), not as `Some(0.05)`.
     let options =
         ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
-    let scene: Scene = options.from_str(text).map_err(|e| SceneError::Parse {
+    let mut scene: Scene = options.from_str(text).map_err(|e| SceneError::Parse {
         file: file.to_string(),
         line: e.span.start.line,
         col: e.span.start.col,
         message: e.code.to_string(),
+    })?;
+    let folder = Path::new(file).parent().unwrap_or(Path::new(""));
+    read_rasters(&mut scene, folder).map_err(|(field, message)| SceneError::Invalid {
+        file: file.to_string(),
+        field,
+        message,
     })?;
     scene
         .validate()
@@ -60,6 +69,26 @@ pub fn parse_scene(text: &str, file: &str) -> Result<Scene, SceneError> {
 }
 
 type Check = Result<(), (String, String)>;
+
+/// Reads the raster files the bed names, relative to `folder`.
+fn read_rasters(scene: &mut Scene, folder: &Path) -> Check {
+    let slots = [
+        match &mut scene.bed.elevation {
+            Elevation::Raster { file, grid } => Some(("bed.elevation", file, grid)),
+            _ => None,
+        },
+        match &mut scene.bed.manning {
+            Some(Roughness::Raster { file, grid }) => Some(("bed.manning", file, grid)),
+            _ => None,
+        },
+    ];
+    for (field, file, grid) in slots.into_iter().flatten() {
+        let raster = Raster::read(&folder.join(&*file))
+            .map_err(|e| (field.to_string(), format!("{file}: {e}")))?;
+        *grid = Some(Arc::new(raster));
+    }
+    Ok(())
+}
 
 fn require(ok: bool, field: impl Into<String>, message: impl Into<String>) -> Check {
     if ok {
@@ -144,12 +173,38 @@ impl Scene {
         for (i, region) in self.fluid.iter().enumerate() {
             let field = format!("fluid[{i}]");
             self.check_shape(&region.shape, &format!("{field}.shape"))?;
-            positive(region.depth, &format!("{field}.depth"))?;
+            match (region.depth, region.level) {
+                (Some(d), None) => positive(d, &format!("{field}.depth"))?,
+                (None, Some(level)) => require(
+                    level.is_finite(),
+                    format!("{field}.level"),
+                    format!("must be finite, got {level}"),
+                )?,
+                _ => {
+                    return Err((
+                        field,
+                        "give either depth (m above the bed) or level (water surface elevation)"
+                            .into(),
+                    ));
+                }
+            }
+            if let Some(slope) = region.surface_slope {
+                finite2(slope, &format!("{field}.surface_slope"))?;
+                require(
+                    region.level.is_some(),
+                    format!("{field}.surface_slope"),
+                    "goes with level, not depth",
+                )?;
+            }
             finite2(region.velocity, &format!("{field}.velocity"))?;
+            if let Some(s) = region.spacing {
+                positive(s, &format!("{field}.spacing"))?;
+            }
         }
         for (i, wall) in self.walls.iter().enumerate() {
             self.check_shape(wall, &format!("walls[{i}]"))?;
         }
+        self.check_bed()?;
         positive(self.end_time, "end_time")?;
         let o = &self.outputs;
         require(
@@ -182,6 +237,40 @@ impl Scene {
         Ok(())
     }
 
+    fn check_bed(&self) -> Check {
+        let bed = &self.bed;
+        if let Elevation::Shapes(shapes) = &bed.elevation {
+            for (i, shape) in shapes.iter().enumerate() {
+                check_bed_shape(shape, &format!("bed.elevation[{i}]"))?;
+            }
+        }
+        if let Some(Roughness::Uniform(n)) = bed.manning {
+            require(
+                n.is_finite() && n >= 0.0,
+                "bed.manning",
+                format!("must be zero or positive, got {n}"),
+            )?;
+        }
+        if let Some(s) = bed.spacing {
+            positive(s, "bed.spacing")?;
+            require(
+                !matches!(bed.elevation, Elevation::Raster { .. }),
+                "bed.spacing",
+                "a raster bed has one bed particle per cell; leave spacing out",
+            )?;
+        }
+        if let Some(e) = bed.extent {
+            finite2(e.min, "bed.extent.min")?;
+            finite2(e.max, "bed.extent.max")?;
+            require(
+                e.max.x > e.min.x && (self.dimension == 1 || e.max.y > e.min.y),
+                "bed.extent",
+                format!("max must exceed min, got min {:?} max {:?}", e.min, e.max),
+            )?;
+        }
+        super::bed::build_bed(self).map(|_| ())
+    }
+
     fn check_shape(&self, shape: &Shape, field: &str) -> Check {
         match *shape {
             Shape::Box { min, max } => {
@@ -199,6 +288,39 @@ impl Scene {
             }
         }
     }
+}
+
+fn check_bed_shape(shape: &BedShape, field: &str) -> Check {
+    let (centre, size, height) = match *shape {
+        BedShape::Plane { elevation, slope } => (slope, 1.0, elevation),
+        BedShape::ParabolicBump {
+            centre,
+            radius,
+            height,
+        }
+        | BedShape::Cone {
+            centre,
+            radius,
+            height,
+        } => (centre, radius, height),
+        BedShape::GaussianBump {
+            centre,
+            width,
+            height,
+        } => (centre, width, height),
+        BedShape::Bowl {
+            centre,
+            radius,
+            depth,
+        } => (centre, radius, depth),
+    };
+    finite2(centre, field)?;
+    positive(size, &format!("{field}: radius or width"))?;
+    require(
+        height.is_finite(),
+        field,
+        format!("height, depth or elevation must be finite, got {height}"),
+    )
 }
 
 #[cfg(test)]

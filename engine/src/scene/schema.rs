@@ -1,8 +1,12 @@
 //! What a scene file says. Every struct denies unknown fields, so a misspelt key is an
 //! error at its line and column rather than a silently ignored setting.
 
+use std::sync::Arc;
+
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
+
+use super::raster::Raster;
 
 /// The schema version this build reads.
 pub const SCENE_VERSION: u32 = 1;
@@ -26,6 +30,9 @@ pub struct Scene {
     /// Walls filled with wall boundary particles (E8); fluid is not placed inside them.
     #[serde(default)]
     pub walls: Vec<Shape>,
+    /// The bed: flat and frictionless unless given.
+    #[serde(default)]
+    pub bed: BedSpec,
     /// Simulated time to run (s).
     pub end_time: f64,
     #[serde(default)]
@@ -79,16 +86,192 @@ fn default_max_h_ratio() -> f64 {
     100.0
 }
 
-/// A region of water at rest depth `depth` and uniform velocity.
+/// A region of water with a uniform velocity, given by its depth or by its water level.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FluidRegion {
     pub shape: Shape,
-    /// Water depth d (m).
-    pub depth: f64,
+    /// Water depth d above the bed (m); or give `level`.
+    #[serde(default)]
+    pub depth: Option<f64>,
+    /// Water surface elevation (m): the region is filled where the bed lies below it,
+    /// with depth level + surface_slope . x - b(x) (a lake, a reservoir, the sea).
+    #[serde(default)]
+    pub level: Option<f64>,
+    /// Gradient of a planar water surface (with `level`); default horizontal.
+    #[serde(default)]
+    pub surface_slope: Option<DVec2>,
     /// Initial velocity (m/s).
     #[serde(default)]
     pub velocity: DVec2,
+    /// Particle spacing of this region (m); default `numerics.particle_spacing`. A thin
+    /// layer beside a deep one (a wet dam break at a large depth ratio) is better
+    /// resolved with a coarser spacing: its particles then weigh more, and a shock does
+    /// not squeeze them into a tiny h and time step.
+    #[serde(default)]
+    pub spacing: Option<f64>,
+}
+
+impl FluidRegion {
+    /// The depth of this region at p over a bed of elevation b there.
+    pub fn depth_at(&self, p: DVec2, b: f64) -> f64 {
+        match (self.depth, self.level) {
+            (Some(d), _) => d,
+            (None, Some(level)) => level + self.surface_slope.unwrap_or_default().dot(p) - b,
+            (None, None) => 0.0,
+        }
+    }
+}
+
+/// The bed (E6, E7): its elevation, its roughness and the bed term of the momentum
+/// equation.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BedSpec {
+    #[serde(default)]
+    pub elevation: Elevation,
+    /// Manning's n (s/m^(1/3)); no friction when absent.
+    #[serde(default)]
+    pub manning: Option<Roughness>,
+    #[serde(default)]
+    pub model: BedModel,
+    /// Spacing of the bed particles of an analytic bed (m); default the particle
+    /// spacing. A raster bed has one bed particle per cell.
+    #[serde(default)]
+    pub spacing: Option<f64>,
+    /// The region the bed particles cover; default the box around the fluid regions and
+    /// walls, widened by the bed's kernel support. A particle that leaves it stops the run.
+    #[serde(default)]
+    pub extent: Option<Extent>,
+}
+
+impl BedSpec {
+    /// Whether the bed needs bed particles: a non-flat bed or a roughness map.
+    pub fn has_particles(&self) -> bool {
+        self.elevation != Elevation::Flat || matches!(self.manning, Some(Roughness::Raster { .. }))
+    }
+}
+
+/// An axis-aligned rectangle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Extent {
+    pub min: DVec2,
+    pub max: DVec2,
+}
+
+/// Bed elevation b(x).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub enum Elevation {
+    /// b = 0.
+    #[default]
+    Flat,
+    /// The sum of analytic shapes.
+    Shapes(Vec<BedShape>),
+    /// An ESRI ASCII grid, its path relative to the scene file.
+    Raster {
+        file: String,
+        #[serde(skip)]
+        grid: Option<Arc<Raster>>,
+    },
+}
+
+/// Manning's n.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Roughness {
+    Uniform(f64),
+    /// An ESRI ASCII grid of n, its path relative to the scene file.
+    Raster {
+        file: String,
+        #[serde(skip)]
+        grid: Option<Arc<Raster>>,
+    },
+}
+
+/// How the momentum equation sees the bed slope (E5).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum BedModel {
+    /// The classical shallow-water bed term -g grad b, the system that analytic
+    /// benchmarks (Thacker, SWASHES) solve.
+    #[default]
+    Classical,
+    /// E5 of Rodriguez-Paz & Bonet: the column follows the bed, with the
+    /// 1 + |grad b|^2 denominator and the curvature term. It differs from the classical
+    /// term on steep beds.
+    FollowingBed,
+}
+
+/// An analytic bed shape; shapes are summed. In 1-D, r = |x - centre.x|.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum BedShape {
+    /// b = elevation + slope . x.
+    Plane { elevation: f64, slope: DVec2 },
+    /// b = height (1 - r^2 / radius^2) for r < radius.
+    ParabolicBump {
+        centre: DVec2,
+        radius: f64,
+        height: f64,
+    },
+    /// b = height exp(-r^2 / (2 width^2)).
+    GaussianBump {
+        centre: DVec2,
+        width: f64,
+        height: f64,
+    },
+    /// b = depth (r^2 / radius^2 - 1): Thacker's paraboloid, -depth at the centre and
+    /// zero at r = radius.
+    Bowl {
+        centre: DVec2,
+        radius: f64,
+        depth: f64,
+    },
+    /// b = height (1 - r / radius) for r < radius; a negative height is a V-shaped
+    /// valley.
+    Cone {
+        centre: DVec2,
+        radius: f64,
+        height: f64,
+    },
+}
+
+impl BedShape {
+    /// b at p in D dimensions.
+    pub fn elevation(&self, p: DVec2, dimension: usize) -> f64 {
+        let r2 = |centre: DVec2| {
+            let d = p - centre;
+            if dimension == 1 {
+                d.x * d.x
+            } else {
+                d.length_squared()
+            }
+        };
+        match *self {
+            BedShape::Plane { elevation, slope } => {
+                elevation + slope.x * p.x + if dimension == 1 { 0.0 } else { slope.y * p.y }
+            }
+            BedShape::ParabolicBump {
+                centre,
+                radius,
+                height,
+            } => height * (1.0 - r2(centre) / (radius * radius)).max(0.0),
+            BedShape::GaussianBump {
+                centre,
+                width,
+                height,
+            } => height * (-r2(centre) / (2.0 * width * width)).exp(),
+            BedShape::Bowl {
+                centre,
+                radius,
+                depth,
+            } => depth * (r2(centre) / (radius * radius) - 1.0),
+            BedShape::Cone {
+                centre,
+                radius,
+                height,
+            } => height * (1.0 - r2(centre).sqrt() / radius).max(0.0),
+        }
+    }
 }
 
 /// A region of the plane. In 1-D only the x extent counts.

@@ -5,11 +5,15 @@
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
+use super::bed::build_bed;
 use super::lattice::Lattice;
-use super::schema::Scene;
-use crate::components::{SmoothingLaw, fluid_column, wall_particle};
+use super::schema::{Elevation, Scene};
+use crate::components::{
+    BedElevation, BedParticle, BedSample, Manning, Position, SmoothingLaw, fluid_column,
+    wall_particle,
+};
 use crate::grid::NeighbourGrid;
-use crate::resources::{Numerics, Physics, SimClock, StepStats};
+use crate::resources::{Instability, Numerics, Physics, SimClock, StepStats};
 
 /// Relative skin of the neighbour lists: h may grow this much before a rebuild.
 const LIST_SKIN: f64 = 0.1;
@@ -19,11 +23,13 @@ const LIST_SKIN: f64 = 0.1;
 pub struct SpawnReport {
     pub fluid_particles: usize,
     pub wall_particles: usize,
+    pub bed_particles: usize,
     /// Total fluid mass (kg).
     pub fluid_mass: f64,
 }
 
-/// Spawns the particles of `scene` into `world` and inserts the run's resources.
+/// Spawns the particles of `scene` into `world` and inserts the run's resources. The scene
+/// must have passed `validate`, which builds its bed once already.
 pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     let d = scene.dimension;
     let physics = Physics::new(d, scene.gravity);
@@ -35,25 +41,42 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     // One uniform factor: the kernel sum of the initial lattice (method.md, prototype).
     let lattice_sum = lattice.kernel_sum(&physics.kernel, h0);
     let inside_wall = |p: DVec2| scene.walls.iter().any(|w| w.contains(p, d));
+    let bed = build_bed(scene).unwrap_or_else(|(field, message)| {
+        panic!("spawn_scene needs a validated scene: {field}: {message}")
+    });
+    // The bed as the particle will see it (E6), so that water given by level starts level.
+    let bed_at = |p: DVec2| {
+        bed.as_ref()
+            .and_then(|b| b.grid.sample(p, |k| b.elevation[k]))
+            .map(|s| s.elevation)
+            .unwrap_or(0.0)
+    };
 
     let mut fluid = Vec::new();
     let mut fluid_mass = 0.0;
     let mut fastest_wave: f64 = 0.0;
     for (r, region) in scene.fluid.iter().enumerate() {
-        let rho0 = physics.water_density * region.depth;
-        let mass = rho0 * cell / lattice_sum;
-        let law = SmoothingLaw {
-            scale: h0 * rho0.powf(1.0 / d as f64),
-            max: n.max_h_ratio * h0,
-        };
-        fastest_wave =
-            fastest_wave.max((scene.gravity * region.depth).sqrt() + region.velocity.length());
-        for p in lattice.points_in(&region.shape) {
+        let spacing = region.spacing.unwrap_or(dx);
+        let region_lattice = Lattice::new(d, spacing);
+        let h0 = n.h_over_dx * spacing;
+        let region_cell = region_lattice.cell();
+        let region_sum = region_lattice.kernel_sum(&physics.kernel, h0);
+        for p in region_lattice.points_in(&region.shape) {
             let claimed = scene.fluid[..r].iter().any(|e| e.shape.contains(p, d));
-            if !claimed && !inside_wall(p) {
-                fluid.push(fluid_column(p, region.velocity, mass, rho0, h0, law));
-                fluid_mass += mass;
+            let depth = region.depth_at(p, bed_at(p));
+            if claimed || inside_wall(p) || depth <= 0.0 {
+                continue;
             }
+            let rho0 = physics.water_density * depth;
+            let mass = rho0 * region_cell / region_sum;
+            let law = SmoothingLaw {
+                scale: h0 * rho0.powf(1.0 / d as f64),
+                max: n.max_h_ratio * h0,
+            };
+            fastest_wave =
+                fastest_wave.max((scene.gravity * depth).sqrt() + region.velocity.length());
+            fluid.push(fluid_column(p, region.velocity, mass, rho0, h0, law));
+            fluid_mass += mass;
         }
     }
     let mut walls = Vec::new();
@@ -69,10 +92,33 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     let report = SpawnReport {
         fluid_particles: fluid.len(),
         wall_particles: walls.len(),
+        bed_particles: bed.as_ref().map_or(0, |b| b.grid.len()),
         fluid_mass,
     };
-    world.spawn_batch(fluid);
+    let fluid: Vec<Entity> = world.spawn_batch(fluid).collect();
     world.spawn_batch(walls);
+    if scene.bed.elevation != Elevation::Flat {
+        world.insert_batch(fluid.iter().map(|&e| (e, BedSample::default())));
+    }
+    if let Some(roughness) = &scene.bed.manning {
+        let uniform = match roughness {
+            super::schema::Roughness::Uniform(n) => *n,
+            super::schema::Roughness::Raster { .. } => 0.0,
+        };
+        world.insert_batch(fluid.iter().map(|&e| (e, Manning(uniform))));
+    }
+    if let Some(bed) = bed {
+        // Row by row, so that a bed particle's table row is its grid index.
+        world.spawn_batch((0..bed.grid.len()).map(|k| {
+            (
+                BedParticle,
+                Position(bed.grid.position(k)),
+                BedElevation(bed.elevation[k]),
+                Manning(bed.manning[k]),
+            )
+        }));
+        world.insert_resource(bed.grid);
+    }
     world.insert_resource(physics);
     world.insert_resource(Numerics {
         cfl: n.cfl,
@@ -85,6 +131,7 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
         ..Default::default()
     });
     world.init_resource::<StepStats>();
+    world.init_resource::<Instability>();
     world.insert_resource(NeighbourGrid::new(LIST_SKIN));
     report
 }
@@ -117,5 +164,40 @@ mod tests {
         assert_eq!(first.0.0, DVec2::new(0.0025, 0.0));
         let mut w = world.query_filtered::<&Position, With<WallParticle>>();
         assert!(w.iter(&world).all(|p| p.0.x < 0.0));
+    }
+
+    #[test]
+    fn water_by_level_fills_below_it_and_bed_rows_follow_the_grid() {
+        let scene = parse_scene(
+            r#"Scene(version: 1, name: "t", dimension: 2,
+                numerics: (particle_spacing: 0.05),
+                fluid: [(shape: Box(min: (0.0, 0.0), max: (2.0, 1.0)), level: 0.1)],
+                bed: (elevation: Shapes([Plane(elevation: 0.0, slope: (0.1, 0.0))])),
+                end_time: 1.0)"#,
+            "t",
+        )
+        .unwrap();
+        let mut world = World::new();
+        let report = spawn_scene(&mut world, &scene);
+        // The bed rises above the level at x = 1 m: water only on x < 1.
+        let mut q = world.query_filtered::<(&Position, &Mass), With<FluidColumn>>();
+        assert!(q.iter(&world).all(|(p, _)| p.0.x < 1.0));
+        assert!((380..=420).contains(&report.fluid_particles), "{report:?}");
+        // Deeper water weighs more.
+        let (shallow, deep) = q.iter(&world).fold((f64::MAX, 0.0f64), |(s, d), (p, m)| {
+            if p.0.x > 0.9 {
+                (s.min(m.0), d)
+            } else if p.0.x < 0.1 {
+                (s, d.max(m.0))
+            } else {
+                (s, d)
+            }
+        });
+        assert!(deep > 5.0 * shallow, "{deep} {shallow}");
+        let grid = world.resource::<crate::bed::BedGrid>().clone();
+        let mut bed = world.query_filtered::<&Position, With<BedParticle>>();
+        let positions: Vec<DVec2> = bed.iter(&world).map(|p| p.0).collect();
+        assert_eq!(positions.len(), grid.len());
+        assert!((0..grid.len()).all(|k| positions[k] == grid.position(k)));
     }
 }

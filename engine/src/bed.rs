@@ -1,0 +1,263 @@
+//! Bed particles (E6): a fixed uniform grid of particles carrying the bed elevation b and
+//! the Manning coefficient n, and the interpolation of the bed at any point. The grid is
+//! regular, so the bed particles near a point are found by index arithmetic; they are
+//! spawned row by row, so that a bed particle's row in its table is its grid index.
+//!
+//! At a point x, over the bed particles k within 2 h_b (d_k = x_k - x, W_k = W(|d_k|, h_b)):
+//! - n (and any other bed field) by the Shepard sum sum_k n_k W_k / sum_k W_k;
+//! - b, grad b and the curvature tensor k = grad grad b together, by the kernel-weighted
+//!   least-squares fit of a quadratic, b_k ~ b + grad b . d_k + d_k . k d_k / 2
+//!   (moving least squares; Dilts 1999). This is the kernel correction of Bonet & Lok
+//!   (1999) carried to second order: their corrected gradient is exact for a linear bed,
+//!   this fit for a quadratic one, whatever the offset of x from the bed grid. (With the
+//!   first-order correction, the O(h) gradient error on the parabolic bump of the lake
+//!   at rest drove currents of 1e-3 m/s.) Its second derivatives take the place of the
+//!   integral curvature of Cleary & Monaghan (1999), which on the bed lattice is off by
+//!   the lattice error of its kernel moment (about 3 % at h_b = 1.2 dx).
+//!   Where the bed particles in reach cannot carry a quadratic (the grid's edge), the
+//!   fit drops to a plane, then to the Shepard value.
+
+use bevy_ecs::prelude::*;
+use glam::{DMat2, DVec2};
+
+use crate::kernel::{SUPPORT, Wendland};
+
+/// The layout of the bed particles: particle (i, j) sits at origin + spacing (i, j) and
+/// is row j nx + i of the bed table. In 1-D, ny = 1 and y = 0.
+#[derive(Resource, Clone, Debug, PartialEq)]
+pub struct BedGrid {
+    pub origin: DVec2,
+    pub spacing: f64,
+    pub nx: usize,
+    pub ny: usize,
+    /// Smoothing length h_b of the bed interpolation (m).
+    pub h: f64,
+    pub kernel: Wendland,
+}
+
+/// The bed as a fluid particle sees it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BedPoint {
+    /// b (m).
+    pub elevation: f64,
+    /// grad b.
+    pub gradient: DVec2,
+    /// k = grad grad b (1/m); only the xx entry in 1-D.
+    pub curvature: DMat2,
+}
+
+impl BedGrid {
+    pub fn len(&self) -> usize {
+        self.nx * self.ny
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    pub fn dimension(&self) -> usize {
+        self.kernel.dim()
+    }
+
+    /// Position of bed particle k.
+    pub fn position(&self, k: usize) -> DVec2 {
+        let (i, j) = (k % self.nx, k / self.nx);
+        self.origin + self.spacing * DVec2::new(i as f64, j as f64)
+    }
+
+    /// Lower and upper corners of the grid.
+    pub fn bounds(&self) -> (DVec2, DVec2) {
+        (self.origin, self.position(self.len() - 1))
+    }
+
+    /// Calls f(k, x - x_k) for every bed particle k with |x - x_k| < 2 h_b, row by row.
+    #[inline]
+    fn for_each_near(&self, x: DVec2, mut f: impl FnMut(usize, DVec2)) {
+        let reach = SUPPORT * self.h;
+        let range = |centre: f64, origin: f64, n: usize| {
+            let lo = ((centre - reach - origin) / self.spacing).ceil().max(0.0);
+            let hi = ((centre + reach - origin) / self.spacing)
+                .floor()
+                .min(n as f64 - 1.0);
+            (lo as usize, hi)
+        };
+        let (i0, i1) = range(x.x, self.origin.x, self.nx);
+        let (j0, j1) = if self.ny == 1 {
+            (0, 0.0)
+        } else {
+            range(x.y, self.origin.y, self.ny)
+        };
+        if i1 < i0 as f64 || j1 < j0 as f64 {
+            return;
+        }
+        for j in j0..=j1 as usize {
+            for i in i0..=i1 as usize {
+                let k = j * self.nx + i;
+                let d = x - self.position(k);
+                if d.length_squared() < reach * reach {
+                    f(k, d);
+                }
+            }
+        }
+    }
+
+    /// The Shepard-normalised value of a bed field at x; None where no bed particle is
+    /// within reach.
+    pub fn shepard(&self, x: DVec2, field: impl Fn(usize) -> f64) -> Option<f64> {
+        let (mut weight, mut sum) = (0.0, 0.0);
+        self.for_each_near(x, |k, d| {
+            let w = self.kernel.w(d.length(), self.h);
+            weight += w;
+            sum += w * field(k);
+        });
+        (weight > 0.0).then(|| sum / weight)
+    }
+
+    /// b, grad b and k at x (see the module notes); None where no bed particle is within
+    /// reach.
+    pub fn sample(&self, x: DVec2, elevation: impl Fn(usize) -> f64) -> Option<BedPoint> {
+        let one_d = self.dimension() == 1;
+        // The basis in s = (x_k - x) / h_b, so that the normal equations are of order one.
+        // 1-D: 1, s, s^2/2; 2-D: 1, s_x, s_y, s_x^2/2, s_x s_y, s_y^2/2.
+        let n = if one_d { 3 } else { 6 };
+        let basis = |s: DVec2| -> [f64; 6] {
+            if one_d {
+                [1.0, s.x, 0.5 * s.x * s.x, 0.0, 0.0, 0.0]
+            } else {
+                [1.0, s.x, s.y, 0.5 * s.x * s.x, s.x * s.y, 0.5 * s.y * s.y]
+            }
+        };
+        let mut normal = [[0.0; 6]; 6];
+        let mut rhs = [0.0; 6];
+        self.for_each_near(x, |k, d| {
+            let w = self.kernel.w(d.length(), self.h);
+            let p = basis(-d / self.h);
+            let b = elevation(k);
+            for r in 0..n {
+                rhs[r] += w * p[r] * b;
+                for c in 0..n {
+                    normal[r][c] += w * p[r] * p[c];
+                }
+            }
+        });
+        if normal[0][0] == 0.0 {
+            return None;
+        }
+        let plane = 1 + self.dimension();
+        let (c, order) = match solve(normal, rhs, n) {
+            Some(c) => (c, 2),
+            None => match solve(normal, rhs, plane) {
+                Some(c) => (c, 1),
+                None => ([rhs[0] / normal[0][0], 0.0, 0.0, 0.0, 0.0, 0.0], 0),
+            },
+        };
+        let (h, h2) = (self.h, self.h * self.h);
+        let curved = if order == 2 { 1.0 } else { 0.0 };
+        Some(if one_d {
+            BedPoint {
+                elevation: c[0],
+                gradient: DVec2::new(c[1] / h, 0.0),
+                curvature: DMat2::from_diagonal(DVec2::new(curved * c[2] / h2, 0.0)),
+            }
+        } else {
+            let (kxx, kxy, kyy) = (c[3] / h2, c[4] / h2, c[5] / h2);
+            BedPoint {
+                elevation: c[0],
+                gradient: DVec2::new(c[1], c[2]) / h,
+                curvature: curved * DMat2::from_cols(DVec2::new(kxx, kxy), DVec2::new(kxy, kyy)),
+            }
+        })
+    }
+}
+
+/// Solves the leading m x m block of `a` c = `r` by Gaussian elimination with partial
+/// pivoting; None when the block is (near) singular.
+fn solve(mut a: [[f64; 6]; 6], mut r: [f64; 6], m: usize) -> Option<[f64; 6]> {
+    let scale = a[0][0];
+    for col in 0..m {
+        let pivot = (col..m).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        if a[pivot][col].abs() <= 1e-9 * scale {
+            return None;
+        }
+        a.swap(col, pivot);
+        r.swap(col, pivot);
+        let (top, below) = a.split_at_mut(col + 1);
+        let pivot_row = &top[col];
+        for (offset, row) in below[..m - col - 1].iter_mut().enumerate() {
+            let f = row[col] / pivot_row[col];
+            for (x, p) in row[col..m].iter_mut().zip(&pivot_row[col..m]) {
+                *x -= f * p;
+            }
+            r[col + 1 + offset] -= f * r[col];
+        }
+    }
+    let mut c = [0.0; 6];
+    for row in (0..m).rev() {
+        let tail: f64 = (row + 1..m).map(|k| a[row][k] * c[k]).sum();
+        c[row] = (r[row] - tail) / a[row][row];
+    }
+    Some(c)
+}
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid(dimension: usize, n: usize) -> BedGrid {
+        BedGrid {
+            origin: DVec2::ZERO,
+            spacing: 0.1,
+            nx: n,
+            ny: if dimension == 1 { 1 } else { n },
+            h: 0.12,
+            kernel: Wendland::new(dimension),
+        }
+    }
+
+    #[test]
+    fn linear_bed_has_exact_gradient_and_no_curvature() {
+        for dim in [1, 2] {
+            let g = grid(dim, 40);
+            let bed = |p: DVec2| 0.3 + 0.7 * p.x - if dim == 2 { 0.4 * p.y } else { 0.0 };
+            let values: Vec<f64> = (0..g.len()).map(|k| bed(g.position(k))).collect();
+            let x = DVec2::new(1.234, if dim == 2 { 2.071 } else { 0.0 });
+            let s = g.sample(x, |k| values[k]).unwrap();
+            assert!((s.elevation - bed(x)).abs() < 1e-12, "{dim}-D: {s:?}");
+            let expected = DVec2::new(0.7, if dim == 2 { -0.4 } else { 0.0 });
+            assert!((s.gradient - expected).length() < 1e-12, "{dim}-D: {s:?}");
+            assert!(s.curvature.abs().to_cols_array().iter().all(|c| *c < 1e-9));
+        }
+    }
+
+    #[test]
+    fn quadratic_bed_is_fitted_exactly() {
+        let g = grid(2, 60);
+        let bed = |p: DVec2| 0.5 * (p.x - 3.0).powi(2) + 0.25 * (p.y - 3.0).powi(2);
+        let values: Vec<f64> = (0..g.len()).map(|k| bed(g.position(k))).collect();
+        let x = DVec2::new(3.37, 2.81);
+        let s = g.sample(x, |k| values[k]).unwrap();
+        assert!((s.elevation - bed(x)).abs() < 1e-12, "{s:?}");
+        assert!((s.curvature.x_axis.x - 1.0).abs() < 1e-9, "{s:?}");
+        assert!((s.curvature.y_axis.y - 0.5).abs() < 1e-9, "{s:?}");
+        assert!(s.curvature.x_axis.y.abs() < 1e-9, "{s:?}");
+        assert!(
+            (s.gradient - DVec2::new(0.37, -0.095)).length() < 1e-10,
+            "{s:?}"
+        );
+        let line = grid(1, 60);
+        let bed1 = |p: DVec2| 0.5 * (p.x - 3.0).powi(2);
+        let values: Vec<f64> = (0..line.len()).map(|k| bed1(line.position(k))).collect();
+        let s = line.sample(DVec2::new(3.37, 0.0), |k| values[k]).unwrap();
+        assert!((s.curvature.x_axis.x - 1.0).abs() < 1e-9, "{s:?}");
+        assert!((s.gradient.x - 0.37).abs() < 1e-10, "{s:?}");
+        // At the grid's edge the fit still holds a plane.
+        let edge = line.sample(DVec2::new(5.95, 0.0), |k| values[k]).unwrap();
+        assert!((edge.gradient.x - 2.95).abs() < 0.1, "{edge:?}");
+    }
+
+    #[test]
+    fn nothing_beyond_the_grid() {
+        let g = grid(2, 10);
+        assert!(g.sample(DVec2::new(5.0, 5.0), |_| 0.0).is_none());
+        assert!(g.shepard(DVec2::new(0.95, 0.5), |_| 2.0).unwrap() == 2.0);
+    }
+}

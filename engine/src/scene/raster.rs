@@ -1,0 +1,197 @@
+//! ESRI ASCII grids (`.asc`): the raster format every GIS exports, for bed elevation and
+//! Manning coefficient maps. A header of `ncols`, `nrows`, `xllcorner` or `xllcenter`,
+//! `yllcorner` or `yllcenter`, `cellsize` and an optional `NODATA_value`, then the rows
+//! from north to south.
+
+use std::path::Path;
+
+use glam::DVec2;
+
+/// A raster held south row first; no-data cells are NaN.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Raster {
+    pub ncols: usize,
+    pub nrows: usize,
+    /// Centre of the south-west cell.
+    pub origin: DVec2,
+    pub cell: f64,
+    values: Vec<f64>,
+}
+
+/// A no-data cell met while sampling: row counted from the top, as in the file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NoData {
+    pub row: usize,
+    pub col: usize,
+    pub centre: DVec2,
+}
+
+impl Raster {
+    /// Reads `path`; the error says which line is wrong and why.
+    pub fn read(path: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read: {e}"))?;
+        Self::parse(&text)
+    }
+
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty());
+        let mut header = std::collections::HashMap::new();
+        let mut first_data = None;
+        for (n, line) in lines.by_ref() {
+            let mut words = line.split_whitespace();
+            let key = words.next().unwrap_or_default().to_ascii_lowercase();
+            if key.parse::<f64>().is_ok() {
+                first_data = Some((n, line));
+                break;
+            }
+            let value: f64 = words
+                .next()
+                .and_then(|v| v.parse().ok())
+                .ok_or_else(|| format!("line {}: {key} needs a number", n + 1))?;
+            header.insert(key, value);
+        }
+        let get = |k: &str| header.get(k).copied();
+        let need = |k: &str| get(k).ok_or_else(|| format!("header has no {k}"));
+        let count = |k: &str| -> Result<usize, String> {
+            let v = need(k)?;
+            if v >= 1.0 && v.fract() == 0.0 {
+                Ok(v as usize)
+            } else {
+                Err(format!("{k} must be a positive whole number, got {v}"))
+            }
+        };
+        let (ncols, nrows) = (count("ncols")?, count("nrows")?);
+        let cell = need("cellsize")?;
+        if !(cell.is_finite() && cell > 0.0) {
+            return Err(format!("cellsize must be positive, got {cell}"));
+        }
+        let corner = |axis: &str| -> Result<f64, String> {
+            match (
+                get(&format!("{axis}llcorner")),
+                get(&format!("{axis}llcenter")),
+            ) {
+                (Some(c), None) => Ok(c + 0.5 * cell),
+                (None, Some(c)) => Ok(c),
+                _ => Err(format!(
+                    "header needs one of {axis}llcorner, {axis}llcenter"
+                )),
+            }
+        };
+        let origin = DVec2::new(corner("x")?, corner("y")?);
+        let nodata = get("nodata_value");
+        let mut values = vec![f64::NAN; ncols * nrows];
+        let mut row = 0;
+        for (n, line) in first_data.into_iter().chain(lines) {
+            if row == nrows {
+                return Err(format!("line {}: more than nrows = {nrows} rows", n + 1));
+            }
+            let cells: Vec<&str> = line.split_whitespace().collect();
+            if cells.len() != ncols {
+                return Err(format!(
+                    "line {}: {} values where ncols = {ncols}",
+                    n + 1,
+                    cells.len()
+                ));
+            }
+            let south_row = nrows - 1 - row;
+            for (col, word) in cells.iter().enumerate() {
+                let v: f64 = word
+                    .parse()
+                    .map_err(|_| format!("line {}: {word:?} is not a number", n + 1))?;
+                values[south_row * ncols + col] = if Some(v) == nodata { f64::NAN } else { v };
+            }
+            row += 1;
+        }
+        if row != nrows {
+            return Err(format!("{row} rows where nrows = {nrows}"));
+        }
+        Ok(Self {
+            ncols,
+            nrows,
+            origin,
+            cell,
+            values,
+        })
+    }
+
+    /// Outer corners of the raster (cell edges).
+    pub fn bounds(&self) -> (DVec2, DVec2) {
+        let half = DVec2::splat(0.5 * self.cell);
+        let size = DVec2::new(self.ncols as f64 - 1.0, self.nrows as f64 - 1.0) * self.cell;
+        (self.origin - half, self.origin + size + half)
+    }
+
+    /// Whether p lies on the raster, edges included (to a round-off of the cell size).
+    pub fn covers(&self, p: DVec2) -> bool {
+        let (lo, hi) = self.bounds();
+        let slack = DVec2::splat(1e-9 * self.cell);
+        p.cmpge(lo - slack).all() && p.cmple(hi + slack).all()
+    }
+
+    /// Bilinear interpolation between cell centres, holding the edge values over the outer
+    /// half cell and beyond.
+    pub fn sample(&self, p: DVec2) -> Result<f64, NoData> {
+        let s = (p - self.origin) / self.cell;
+        let axis = |s: f64, n: usize| {
+            let s = s.clamp(0.0, n as f64 - 1.0);
+            let i = (s.floor() as usize).min(n.saturating_sub(2));
+            (i, (s - i as f64).min(1.0), (i + 1).min(n - 1))
+        };
+        let (i0, fx, i1) = axis(s.x, self.ncols);
+        let (j0, fy, j1) = axis(s.y, self.nrows);
+        let at = |i: usize, j: usize| {
+            let v = self.values[j * self.ncols + i];
+            if v.is_nan() {
+                Err(NoData {
+                    row: self.nrows - 1 - j,
+                    col: i,
+                    centre: self.origin + self.cell * DVec2::new(i as f64, j as f64),
+                })
+            } else {
+                Ok(v)
+            }
+        };
+        let south = at(i0, j0)? * (1.0 - fx) + at(i1, j0)? * fx;
+        let north = at(i0, j1)? * (1.0 - fx) + at(i1, j1)? * fx;
+        Ok(south * (1.0 - fy) + north * fy)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GRID: &str = "ncols 3\nnrows 2\nxllcorner 0\nyllcorner 10\ncellsize 2\nNODATA_value -9999\n1 2 3\n4 5 -9999\n";
+
+    #[test]
+    fn reads_rows_from_the_north_and_interpolates() {
+        let r = Raster::parse(GRID).unwrap();
+        assert_eq!(r.origin, DVec2::new(1.0, 11.0));
+        assert_eq!(r.bounds(), (DVec2::new(0.0, 10.0), DVec2::new(6.0, 14.0)));
+        // South row is 4 5 -9999, north row 1 2 3.
+        assert_eq!(r.sample(DVec2::new(1.0, 11.0)), Ok(4.0));
+        assert_eq!(r.sample(DVec2::new(1.0, 13.0)), Ok(1.0));
+        assert_eq!(r.sample(DVec2::new(2.0, 12.0)), Ok(3.0));
+        let e = r.sample(DVec2::new(4.5, 11.0)).unwrap_err();
+        assert_eq!((e.row, e.col), (1, 2));
+    }
+
+    #[test]
+    fn malformed_grids_say_what_is_wrong() {
+        let short = GRID.replace("4 5 -9999\n", "4 5\n");
+        assert_eq!(
+            Raster::parse(&short).unwrap_err(),
+            "line 8: 2 values where ncols = 3"
+        );
+        let bad = GRID.replace("cellsize 2", "cellsize x");
+        assert_eq!(
+            Raster::parse(&bad).unwrap_err(),
+            "line 5: cellsize needs a number"
+        );
+        let missing = GRID.replace("yllcorner 10\n", "");
+        assert!(Raster::parse(&missing).unwrap_err().contains("yllcorner"));
+    }
+}
