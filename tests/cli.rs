@@ -128,6 +128,7 @@ fn results_do_not_depend_on_the_thread_count() {
     for (scene, dx, until) in [
         ("scenes/radial_dam_break.ron", "0.02", "0.1"),
         ("scenes/dam_break_wet_1d.ron", "0.01", "1"),
+        ("scenes/dem_example.ron", "0.04", "0.5"),
     ] {
         let mut csvs = Vec::new();
         for threads in ["1", "2"] {
@@ -319,4 +320,112 @@ fn a_scene_without_fluid_particles_is_refused_and_touches_nothing() {
         std::fs::read(out.join("run.mcap")).unwrap(),
         b"an earlier run"
     );
+}
+
+#[test]
+fn a_particle_that_leaves_the_bed_stops_the_run_and_keeps_its_log() {
+    let dir = scratch("off_the_bed");
+    let good = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/thacker_1d.ron"),
+    )
+    .unwrap();
+    // A bed that ends at x = 2.6 m: the lens swings past it within the period.
+    let scene = variant(
+        &dir,
+        "short_bed.ron",
+        &good.replace(
+            "model: Classical,",
+            "model: Classical, extent: (min: (-0.1, 0.0), max: (2.6, 0.0)),",
+        ),
+    );
+    let out = dir.join("run");
+    let o = swesph(&[
+        "run",
+        &scene,
+        "--dx",
+        "0.02",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    println!("{}", err.trim());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        err.contains("left the bed at t = ")
+            && err.contains("fluid particle")
+            && err.contains("bed.extent"),
+        "{err}"
+    );
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("left the bed"), "{summary}");
+    let csv = dir.join("last.csv");
+    ok(swesph(&[
+        "replay",
+        out.join("run.mcap").to_str().unwrap(),
+        "--at",
+        "100",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]));
+    let last = std::fs::read_to_string(csv).unwrap();
+    assert!(last.starts_with("x,y,depth,vx,vy,h,mass,bed\n"), "{last}");
+    assert_eq!(last.lines().count(), 101);
+}
+
+#[test]
+fn bad_rasters_are_errors_that_say_where() {
+    let dir = scratch("bad_raster");
+    let scene_text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/dem_example.ron"),
+    )
+    .unwrap();
+    let grid = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/data/dem_example.asc"),
+    )
+    .unwrap();
+    let scene = variant(&dir, "dem.ron", &scene_text);
+    std::fs::create_dir_all(dir.join("data")).unwrap();
+    let cases = [
+        // (the raster file's text, or none, and what the error must say)
+        (
+            None,
+            "dem.ron: bed.elevation: data/dem_example.asc: cannot read",
+        ),
+        (
+            Some(grid.replacen("cellsize 0.05", "cellsize", 1)),
+            "dem.ron: bed.elevation: data/dem_example.asc: line 5: cellsize needs a number",
+        ),
+        (
+            Some(grid.replacen("ncols 130", "ncols 100", 1)),
+            "dem.ron: bed.elevation: data/dem_example.asc: line 7: 130 values where ncols = 100",
+        ),
+        (
+            Some(grid.replacen("xllcorner -0.25", "xllcorner 1.0", 1)),
+            "dem.ron: bed.elevation: data/dem_example.asc covers x 1.000 to 7.500, y -0.250 to 2.250, but the fluid and walls span x -0.200 to 6.200",
+        ),
+        (
+            Some({
+                // One no-data cell under the reservoir: row 20 from the top, column 10.
+                let mut lines: Vec<String> = grid.lines().map(str::to_string).collect();
+                let mut cells: Vec<&str> = lines[6 + 19].split(' ').collect();
+                cells[9] = "-9999";
+                lines[6 + 19] = cells.join(" ");
+                lines.join("\n")
+            }),
+            "dem.ron: bed.elevation: data/dem_example.asc: no-data cell at row 20, column 10 (centre (0.225, 1.275))",
+        ),
+    ];
+    for (raster, expected) in cases {
+        let path = dir.join("data/dem_example.asc");
+        let _ = std::fs::remove_file(&path);
+        if let Some(text) = raster {
+            std::fs::write(&path, text).unwrap();
+        }
+        let o = swesph(&["check", &scene]);
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        println!("{}", err.trim());
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(err.contains(expected), "expected {expected:?} in {err:?}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
 }

@@ -18,12 +18,12 @@ fn convergence(scene_file: &str, label: &str) -> (Vec<f64>, f64) {
             "{label}: dx = {:>4.1} mm  relative L1 = {:.4} %  front = {:?} m  mass change {:.1e}",
             dx * 1e3,
             r.error * 100.0,
-            r.front,
+            r.figure("front"),
             r.mass_change
         );
         assert!(r.mass_change < 1e-12, "mass changed by {}", r.mass_change);
         errors.push(r.error);
-        front = r.front.unwrap_or(f64::NAN);
+        front = r.figure("front").unwrap_or(f64::NAN);
     }
     println!("{label}: observed orders {:.2?}", common::orders(&errors));
     assert!(

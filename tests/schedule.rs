@@ -89,3 +89,63 @@ fn stage_timers_account_for_the_step_without_changing_it() {
     }
     assert!(times.iter().sum::<f64>() <= elapsed);
 }
+
+fn bed_particles(sim: &mut Simulation) -> usize {
+    use bevy_ecs::prelude::With;
+    use swesph_engine::components::{BedParticle, Position};
+    sim.world
+        .query_filtered::<&Position, With<BedParticle>>()
+        .iter(&sim.world)
+        .count()
+}
+
+#[test]
+fn bed_and_friction_are_scheduled_only_where_a_scene_has_them() {
+    // Flat and frictionless: no bed particle, no bed or friction system.
+    let mut flat = Simulation::new(common::with(
+        common::scene("dam_break_dry_1d.ron"),
+        Some(0.05),
+        None,
+    ));
+    let forces = short(system_names(&mut flat.world, EvaluateForces)).join(" ");
+    let step = short(system_names(&mut flat.world, Step)).join(" ");
+    println!("flat bed: {forces} | {step}");
+    assert_eq!(bed_particles(&mut flat), 0);
+    for name in ["bed", "manning", "friction"] {
+        assert!(!forces.contains(name) && !step.contains(name), "{name}");
+    }
+    // A slope with friction: the classical slope term and Manning's friction.
+    let mut slope = Simulation::new(common::with(
+        common::scene("normal_flow_slope.ron"),
+        Some(0.1),
+        None,
+    ));
+    let forces = short(system_names(&mut slope.world, EvaluateForces));
+    let step = short(system_names(&mut slope.world, Step));
+    println!("slope with friction: {forces:?} | {step:?}");
+    assert!(bed_particles(&mut slope) > 0);
+    assert_eq!(
+        forces,
+        [
+            "rebuild_neighbour_grid",
+            "solve_density",
+            "extrapolate_wall_particles",
+            "sample_bed",
+            "compute_momentum",
+            "add_classical_bed_slope"
+        ]
+    );
+    assert!(step.contains(&"apply_manning_friction".to_string()));
+    // A bowl without friction, bed-following model: its slope term and no friction.
+    let mut scene = common::scene("thacker_1d.ron");
+    scene.bed.model = swesph_engine::scene::BedModel::FollowingBed;
+    let mut bowl = Simulation::new(common::with(scene, Some(0.05), None));
+    let forces = short(system_names(&mut bowl.world, EvaluateForces));
+    let step = short(system_names(&mut bowl.world, Step)).join(" ");
+    assert!(
+        forces.contains(&"add_bed_following_slope".to_string()),
+        "{forces:?}"
+    );
+    assert!(!forces.contains(&"add_classical_bed_slope".to_string()));
+    assert!(!step.contains("friction"));
+}

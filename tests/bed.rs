@@ -1,0 +1,96 @@
+//! The bed (E6) and its balance: lakes at rest over bumps (SWASHES) must stay at rest, and
+//! a raster bed must give the flow of the analytic bed it samples.
+
+mod common;
+
+use swesph::validation::lake_at_rest;
+use swesph_engine::scene::{BedShape, Elevation, Extent, build_bed};
+
+fn lake(file: &str, label: &str) {
+    let r = lake_at_rest(common::scene(file), 0.025).unwrap();
+    let speed = r.figure("max |v|").unwrap();
+    println!(
+        "{label}: dx = {} m, {} particles, {} steps to 50 s: max |v| = {speed:.2e} m/s, max |surface - level| = {:.2e} m over the wet particles (at x = {:.3} m), mass change {:.1e}",
+        r.particle_spacing,
+        r.fluid_particles,
+        r.steps,
+        r.error,
+        r.figure("worst surface at x").unwrap(),
+        r.mass_change
+    );
+    assert!(speed <= 1e-3, "{label}: max |v| = {speed} m/s");
+    assert!(
+        r.error <= 1e-3,
+        "{label}: surface off level by {} m",
+        r.error
+    );
+    assert!(r.mass_change < 1e-12);
+}
+
+#[test]
+fn lake_at_rest_over_an_immersed_bump() {
+    lake("lake_at_rest_immersed_bump.ron", "immersed bump");
+}
+
+#[test]
+fn lake_at_rest_over_an_emerged_bump() {
+    lake("lake_at_rest_emerged_bump.ron", "emerged bump");
+}
+
+#[test]
+fn raster_bed_gives_the_flow_of_the_analytic_bed() {
+    let raster = common::with(common::scene("dem_example.ron"), Some(0.04), Some(1.0));
+    let built = build_bed(&raster).unwrap().unwrap();
+    // The same bed as shapes, on the same bed particles.
+    let mut analytic = raster.clone();
+    let (min, max) = built.grid.bounds();
+    analytic.bed.elevation = Elevation::Shapes(vec![
+        BedShape::Plane {
+            elevation: 0.1,
+            slope: glam::DVec2::new(-0.02, 0.0),
+        },
+        BedShape::GaussianBump {
+            centre: glam::DVec2::new(2.5, 1.0),
+            width: 0.25,
+            height: 0.15,
+        },
+    ]);
+    analytic.bed.spacing = Some(built.grid.spacing);
+    analytic.bed.extent = Some(Extent { min, max });
+    analytic.validate().unwrap();
+    let twin = build_bed(&analytic).unwrap().unwrap();
+    assert_eq!((twin.grid.nx, twin.grid.ny), (built.grid.nx, built.grid.ny));
+    // Bed particles beyond the raster (in the margin the kernel support adds round the
+    // walls) take its edge values; no fluid particle reaches them.
+    let Elevation::Raster { grid: Some(r), .. } = &raster.bed.elevation else {
+        panic!("dem_example has a raster bed")
+    };
+    let on_raster: Vec<usize> = (0..built.grid.len())
+        .filter(|&k| r.covers(built.grid.position(k)))
+        .collect();
+    let bed_gap = on_raster
+        .iter()
+        .map(|&k| (built.elevation[k] - twin.elevation[k]).abs())
+        .fold(0.0, f64::max);
+    let (_, a) = common::run_to_end(raster);
+    let (_, b) = common::run_to_end(analytic);
+    assert_eq!(a.x.len(), b.x.len());
+    let gap = |u: &[f64], v: &[f64]| {
+        u.iter()
+            .zip(v)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max)
+    };
+    let (dx, dd) = (
+        gap(&a.x, &b.x).max(gap(&a.y, &b.y)),
+        gap(&a.depth, &b.depth),
+    );
+    println!(
+        "raster vs analytic bed: {} bed particles, {} on the raster, whose values differ by {bed_gap:.1e} m; after 1 s, {} particles differ by {dx:.1e} m in position and {dd:.1e} m in depth",
+        built.grid.len(),
+        on_raster.len(),
+        a.x.len()
+    );
+    assert!(bed_gap < 1e-11);
+    assert!(dx < 1e-6 && dd < 1e-6);
+}
