@@ -9,16 +9,16 @@ use swesph_engine::scene::{BedModel, Scene};
 
 fn report(label: &str, r: &CaseResult) {
     println!(
-        "{label}: dx = {} m, {} particles, {} steps, {:.2} s: depth L1 after one period {:.4} %, shoreline error {:.4} m, period {:.4} s (exact {:.4} s), L1 at the end {:.3} %, mass change {:.1e}",
+        "{label}: dx = {} m, {} particles, {} steps, {:.2} s: depth L1 after one period {:.4} %, shoreline error {:.4} m, period {:?} s (exact {:.4} s), L1 at the end {:?} %, mass change {:.1e}",
         r.particle_spacing,
         r.fluid_particles,
         r.steps,
         r.wall_seconds,
         r.error * 100.0,
         r.figure("shoreline error").unwrap(),
-        r.figure("period").unwrap(),
+        r.figure("period"),
         r.figure("exact period").unwrap(),
-        r.figure("L1 at the end").unwrap(),
+        r.figure("L1 at the end"),
         r.mass_change
     );
 }

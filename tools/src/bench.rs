@@ -10,8 +10,15 @@ use swesph_engine::scene::parse_scene;
 use swesph_engine::timing::{STAGES, StageTimes, install_stage_timers};
 
 use crate::simulation::Simulation;
-use crate::validation::{CaseResult, builtin_scene, dam_break, radial_dam_break, radial_reference};
-use crate::{BENCH_SCENE, DEFAULT_SCENE, WET_DAM_BREAK, thread_pool};
+use crate::validation::{
+    CaseResult, builtin_scene, dam_break, lake_at_rest, normal_flow, radial_dam_break,
+    radial_reference, thacker,
+};
+use crate::{
+    BENCH_SCENE, DEFAULT_SCENE, LAKE_EMERGED, LAKE_IMMERSED, NORMAL_FLOW, THACKER_1D,
+    THACKER_1D_MILD, THACKER_2D, WET_DAM_BREAK, thread_pool,
+};
+use swesph_engine::scene::{BedModel, Scene};
 
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchResult {
@@ -80,8 +87,53 @@ pub fn validation_table(reference_dir: &Path, threads: Option<usize>) -> Result<
                 reference_dir,
             )?);
         }
+        for lake in [LAKE_IMMERSED, LAKE_EMERGED] {
+            for dx in [0.05, 0.025, 0.0125] {
+                rows.push(lake_at_rest(builtin_scene(lake)?, dx)?);
+            }
+        }
+        for model in [BedModel::Classical, BedModel::FollowingBed] {
+            for dx in [0.02, 0.01, 0.005, 0.0025] {
+                rows.push(thacker(
+                    with_model(builtin_scene(THACKER_1D)?, model),
+                    dx,
+                    3,
+                )?);
+            }
+            for dx in [0.1, 0.05] {
+                rows.push(thacker(
+                    with_model(builtin_scene(THACKER_1D_MILD)?, model),
+                    dx,
+                    3,
+                )?);
+            }
+        }
+        for dx in [0.04, 0.03, 0.02] {
+            rows.push(thacker(builtin_scene(THACKER_2D)?, dx, 1)?);
+        }
+        for dx in [0.1, 0.05, 0.02] {
+            rows.push(normal_flow(builtin_scene(NORMAL_FLOW)?, dx)?);
+        }
         Ok(rows)
     })
+}
+
+/// Four significant figures, in scientific notation below 0.01.
+fn number(x: f64) -> String {
+    if x != 0.0 && x.abs() < 0.01 {
+        format!("{x:.3e}")
+    } else {
+        format!("{x:.4}")
+    }
+}
+
+/// `scene` under bed model `model`, named for it.
+fn with_model(mut scene: Scene, model: BedModel) -> Scene {
+    if model != scene.bed.model {
+        scene.name = format!("{}-{model:?}", scene.name);
+        scene.bed.model = model;
+    }
+    scene
 }
 
 /// The table as Markdown.
@@ -93,12 +145,12 @@ pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
         let extra: Vec<String> = r
             .figures
             .iter()
-            .map(|f| format!("{} {:.4} {}", f.name, f.value, f.unit))
+            .map(|f| format!("{} {} {}", f.name, number(f.value), f.unit))
             .collect();
         let error = if r.error_measure.starts_with("relative") || r.error_measure.starts_with('|') {
             format!("{:.3} %", r.error * 100.0)
         } else {
-            format!("{:.2e}", r.error)
+            number(r.error)
         };
         md.push_str(&format!(
             "| {} | {} | {} | {} | {} | {} | {} | {:.2} s |\n",
@@ -107,8 +159,8 @@ pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
             r.fluid_particles,
             r.steps,
             error,
-            r.error_measure,
-            extra.join("; "),
+            r.error_measure.replace('|', "\\|"),
+            extra.join("; ").replace('|', "\\|"),
             r.wall_seconds
         ));
     }

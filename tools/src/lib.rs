@@ -9,23 +9,32 @@ pub mod run;
 pub mod simulation;
 pub mod validation;
 
+/// A scene of `scenes/`, built into the program.
+macro_rules! builtin {
+    ($file:literal) => {
+        (
+            concat!("scenes/", $file),
+            include_str!(concat!("../../scenes/", $file)),
+        )
+    };
+}
+
 /// The scene that `swesph` runs when called with no arguments.
-pub const DEFAULT_SCENE: (&str, &str) = (
-    "scenes/dam_break_dry_1d.ron",
-    include_str!("../../scenes/dam_break_dry_1d.ron"),
-);
+pub const DEFAULT_SCENE: (&str, &str) = builtin!("dam_break_dry_1d.ron");
 
 /// Stoker's dam break, for the validation table.
-pub const WET_DAM_BREAK: (&str, &str) = (
-    "scenes/dam_break_wet_1d.ron",
-    include_str!("../../scenes/dam_break_wet_1d.ron"),
-);
+pub const WET_DAM_BREAK: (&str, &str) = builtin!("dam_break_wet_1d.ron");
 
 /// The scene that `swesph bench` scales, and the radial case of the validation table.
-pub const BENCH_SCENE: (&str, &str) = (
-    "scenes/radial_dam_break.ron",
-    include_str!("../../scenes/radial_dam_break.ron"),
-);
+pub const BENCH_SCENE: (&str, &str) = builtin!("radial_dam_break.ron");
+
+/// The bed cases of the validation table.
+pub const LAKE_IMMERSED: (&str, &str) = builtin!("lake_at_rest_immersed_bump.ron");
+pub const LAKE_EMERGED: (&str, &str) = builtin!("lake_at_rest_emerged_bump.ron");
+pub const THACKER_1D: (&str, &str) = builtin!("thacker_1d.ron");
+pub const THACKER_1D_MILD: (&str, &str) = builtin!("thacker_1d_mild.ron");
+pub const THACKER_2D: (&str, &str) = builtin!("thacker_2d.ron");
+pub const NORMAL_FLOW: (&str, &str) = builtin!("normal_flow_slope.ron");
 
 /// A worker pool of `threads` threads (default one per core): every parallel loop of a
 /// run executes inside it.

@@ -318,8 +318,8 @@ pub fn thacker_of(scene: &Scene) -> Result<Thacker> {
 /// Thacker's oscillation (`scene`, at spacing dx) run for `periods` periods: the depth
 /// error after the first period (relative L1: 1-D along the channel, 2-D on a 160 x 160
 /// grid of SPH-interpolated depths), the shoreline error then, the measured period (mean
-/// time between upward zero crossings of the x momentum; two periods or more) and the
-/// error at the end.
+/// time between upward zero crossings of the x momentum; two periods or more) and, over
+/// more than one period, the error at the end.
 pub fn thacker(scene: Scene, dx: f64, periods: usize) -> Result<CaseResult> {
     let exact = thacker_of(&scene)?;
     let period = exact.period();
@@ -359,12 +359,17 @@ pub fn thacker(scene: Scene, dx: f64, periods: usize) -> Result<CaseResult> {
     Ok(run.result(
         error,
         "relative L1 depth after one period",
-        vec![
-            figure("shoreline error", shoreline, "m"),
-            figure("period", measured, "s"),
-            figure("exact period", period, "s"),
-            figure("L1 at the end", 100.0 * end_error, "%"),
-        ],
+        [
+            Some(figure("shoreline error", shoreline, "m")),
+            measured
+                .is_finite()
+                .then(|| figure("period", measured, "s")),
+            Some(figure("exact period", period, "s")),
+            (periods > 1).then(|| figure("L1 at the end", 100.0 * end_error, "%")),
+        ]
+        .into_iter()
+        .flatten()
+        .collect(),
     ))
 }
 
