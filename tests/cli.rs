@@ -401,7 +401,7 @@ fn bad_rasters_are_errors_that_say_where() {
         ),
         (
             Some(grid.replacen("xllcorner -0.25", "xllcorner 1.0", 1)),
-            "dem.ron: bed.elevation: data/dem_example.asc covers x 1.000 to 7.500, y -0.250 to 2.250, but the fluid and walls span x -0.200 to 6.200",
+            "dem.ron: bed.elevation: data/dem_example.asc covers x 1.000 to 7.500, y -0.250 to 2.250, but the fluid and walls span x -0.200 to 4.200",
         ),
         (
             Some({

@@ -52,11 +52,15 @@ fn walls_are_scheduled_only_where_a_scene_has_them() {
             "evaluate_forces",
             "choose_time_step",
             "predict_half_step",
+            "keep_fluid_out_of_walls",
             "evaluate_forces",
             "correct_full_step",
+            "keep_fluid_out_of_walls",
             "check_stability"
         ]
     );
+    let open_step = short(system_names(&mut open.world, Step));
+    assert!(!open_step.contains(&"keep_fluid_out_of_walls".to_string()));
 }
 
 #[test]

@@ -2,8 +2,10 @@
 //! `grid`, apart from this state.
 
 use bevy_ecs::prelude::*;
+use glam::DVec2;
 
 use crate::kernel::Wendland;
+use crate::scene::Shape;
 
 /// Physical constants of the scene.
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
@@ -81,5 +83,42 @@ impl Instability {
         if self.message.is_none() {
             self.message = Some(message());
         }
+    }
+}
+
+/// The walls of the scene as shapes, for keeping fluid out of them.
+#[derive(Resource, Clone, Debug, PartialEq)]
+pub struct WallGeometry {
+    pub shapes: Vec<Shape>,
+    bounds: Vec<(DVec2, DVec2)>,
+    pub dimension: usize,
+    /// How far outside a wall a particle is put back (m).
+    pub clearance: f64,
+}
+
+impl WallGeometry {
+    pub fn new(shapes: Vec<Shape>, dimension: usize, clearance: f64) -> Self {
+        let bounds = shapes.iter().map(Shape::bounds).collect();
+        Self {
+            shapes,
+            bounds,
+            dimension,
+            clearance,
+        }
+    }
+
+    /// The first wall that contains p.
+    pub fn containing(&self, p: DVec2) -> Option<&Shape> {
+        let one_d = self.dimension == 1;
+        self.shapes
+            .iter()
+            .zip(&self.bounds)
+            .find(|(shape, (lo, hi))| {
+                p.x >= lo.x
+                    && p.x <= hi.x
+                    && (one_d || (p.y >= lo.y && p.y <= hi.y))
+                    && shape.contains(p, self.dimension)
+            })
+            .map(|(shape, _)| shape)
     }
 }

@@ -50,10 +50,13 @@ pub enum ForceStage {
 /// 2. `TimeStep`: dt = min(C min h/(c + |v|), min sqrt(h/|a|)), shortened to land on the next
 ///    output time (E9).
 /// 3. `Predict`: v^{n+1/2} = v^n + dt/2 a^n, x^{n+1/2} = x^n + dt/2 v^n.
-/// 4. `EvaluateHalf`: the accelerations a^{n+1/2}.
-/// 5. `Correct`: v^{n+1} = v^n + dt a^{n+1/2}, x^{n+1} = x^n + dt (v^{n+1} + v^n)/2.
-/// 6. `Friction`: point-implicit sinks on v^{n+1} (E7); empty without friction.
-/// 7. `Diagnostics`: the stability check.
+/// 4. `ConstrainHalf`: kinematic constraints on the half-step state (fluid kept out of
+///    walls); empty without walls.
+/// 5. `EvaluateHalf`: the accelerations a^{n+1/2}.
+/// 6. `Correct`: v^{n+1} = v^n + dt a^{n+1/2}, x^{n+1} = x^n + dt (v^{n+1} + v^n)/2.
+/// 7. `Constrain`: the same constraints on the new state.
+/// 8. `Friction`: point-implicit sinks on v^{n+1} (E7); empty without friction.
+/// 9. `Diagnostics`: the stability check.
 ///
 /// Output writers run after the step, in the run driver, on their own time schedules.
 #[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
@@ -61,8 +64,10 @@ pub enum StepStage {
     EvaluateStart,
     TimeStep,
     Predict,
+    ConstrainHalf,
     EvaluateHalf,
     Correct,
+    Constrain,
     Friction,
     Diagnostics,
 }
@@ -101,8 +106,10 @@ pub fn install_schedules(world: &mut World) {
             StepStage::EvaluateStart,
             StepStage::TimeStep,
             StepStage::Predict,
+            StepStage::ConstrainHalf,
             StepStage::EvaluateHalf,
             StepStage::Correct,
+            StepStage::Constrain,
             StepStage::Friction,
             StepStage::Diagnostics,
         )

@@ -18,7 +18,7 @@ pub const STAGES: [&str; 10] = [
     "forces",
     "bed forces",
     "source terms",
-    "time step and integration",
+    "time step and integration", // wall contact included
     "friction and diagnostics",
 ];
 
@@ -74,13 +74,13 @@ pub fn install_stage_timers(world: &mut World) {
                 .after(StepStage::EvaluateStart)
                 .before(StepStage::TimeStep),
             lap::<8>
-                .after(StepStage::Predict)
+                .after(StepStage::ConstrainHalf)
                 .before(StepStage::EvaluateHalf),
             start_timer
                 .after(StepStage::EvaluateHalf)
                 .before(StepStage::Correct),
             lap::<8>
-                .after(StepStage::Correct)
+                .after(StepStage::Constrain)
                 .before(StepStage::Friction),
             lap::<9>.after(StepStage::Diagnostics),
         ),

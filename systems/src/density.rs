@@ -43,7 +43,11 @@ pub struct ColumnSolve {
 /// Solves E2-E4 for one column from the warm start `rho_start`; `sums(h)` evaluates the
 /// kernel sums at a trial h. Each iteration costs one neighbour loop and ends with a
 /// Newton update, so a warm start within tolerance needs one loop. A capped or isolated
-/// column takes alpha = 1 (alpha = 0 there would make E5 singular).
+/// column takes alpha = 1 (alpha = 0 there would make E5 singular). One solve moves rho
+/// at most a factor 2 from its warm start: within a CFL-limited half step the true
+/// density changes far less, and a column squeezed hard against a wall otherwise ran
+/// away over several iterations (each allowed to double rho) to a spurious dense root
+/// with h near zero, which threw it out at 250 m/s.
 pub fn solve_column(
     law: SmoothingLaw,
     dimension: usize,
@@ -86,7 +90,7 @@ pub fn solve_column(
         } else {
             s.density
         };
-        let next = next.clamp(0.5 * rho, 2.0 * rho);
+        let next = next.clamp(0.5 * rho_start, 2.0 * rho_start);
         let converged = (next - rho).abs() <= tolerance * rho;
         rho = next;
         if converged {
@@ -262,6 +266,26 @@ mod tests {
         assert!(solved.iterations <= 6, "{solved:?}");
         // alpha is the lattice form of -(1/D rho) integral of m r W' = 1: 0.93 at h/dx = 1.2.
         assert!((solved.alpha - 1.0).abs() < 0.1, "{solved:?}");
+    }
+
+    #[test]
+    fn one_solve_moves_rho_at_most_a_factor_two_and_warm_starts_get_there() {
+        let kernel = Wendland::new(1);
+        let (dx, h0, rho0) = (0.01, 0.012, 5.0);
+        let m = rho0 * dx / swesph_engine::scene::Lattice::new(1, dx).kernel_sum(&kernel, h0);
+        let law = SmoothingLaw {
+            scale: h0 * rho0,
+            max: 100.0 * h0,
+        };
+        // Squeezed to a fifth of its spacing: rho0 x 5 in truth.
+        let squeezed = lattice(kernel, 0.2 * dx, m);
+        let first = solve_column(law, 1, rho0, 1e-10, 20, &squeezed);
+        assert!(first.rho <= 2.0 * rho0 + 1e-12, "{first:?}");
+        let mut rho = first.rho;
+        for _ in 0..10 {
+            rho = solve_column(law, 1, rho, 1e-10, 20, &squeezed).rho;
+        }
+        assert!((rho / (5.0 * rho0) - 1.0).abs() < 1e-9, "rho = {rho}");
     }
 
     #[test]

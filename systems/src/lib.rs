@@ -34,7 +34,8 @@ impl Plugin for DensityPlugin {
     }
 }
 
-/// Wall boundary particles (E8).
+/// Wall boundary particles (E8), and the contact that keeps fluid out of the walls after
+/// both half-steps.
 pub struct WallPlugin;
 
 impl Plugin for WallPlugin {
@@ -43,6 +44,14 @@ impl Plugin for WallPlugin {
             world,
             EvaluateForces,
             walls::extrapolate_wall_particles.in_set(ForceStage::WallExtrapolation),
+        );
+        add_systems(
+            world,
+            Step,
+            (
+                walls::keep_fluid_out_of_walls.in_set(StepStage::ConstrainHalf),
+                walls::keep_fluid_out_of_walls.in_set(StepStage::Constrain),
+            ),
         );
     }
 }

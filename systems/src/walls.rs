@@ -13,10 +13,11 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use rayon::prelude::*;
 use swesph_engine::components::{
-    Alpha, Density, FluidColumn, Mass, Position, SmoothingLength, Velocity, Volume, WallParticle,
+    Alpha, Density, FluidColumn, Mass, Position, SmoothingLength, StepStart, Velocity, Volume,
+    WallParticle,
 };
 use swesph_engine::grid::NeighbourGrid;
-use swesph_engine::resources::Physics;
+use swesph_engine::resources::{Physics, WallGeometry};
 use swesph_engine::tables::one_table;
 
 pub type FluidStateQuery<'w, 's> = Query<
@@ -87,4 +88,76 @@ pub fn extrapolate_wall_particles(
             }
             m_k.0 = rho_k.0 * volume[k].0;
         });
+}
+
+pub type ContactQuery<'w, 's> = Query<
+    'w,
+    's,
+    (
+        &'static StepStart,
+        &'static mut Position,
+        &'static mut Velocity,
+    ),
+    With<FluidColumn>,
+>;
+
+/// Keeps fluid out of walls: a column found inside a wall is put back outside the face
+/// it crossed, as far from that face as it was at the start of the step (at least a small
+/// clearance), and the part of its velocity into the wall is removed: an inelastic
+/// contact that leaves the motion along the wall alone. The face is found where the
+/// straight path from the step's start enters the wall (bisection), not as the face
+/// nearest to the column, which near a thin wall's end can be another face. Holding the
+/// start's normal distance, rather than placing the column on the face, keeps columns
+/// that arrive one behind another from landing on one point. E8's wall particles push
+/// fluid away by the pressure of the depth they mirror, which a thin, fast sheet does not
+/// have: without this, dam-break tips went through 0.1 m walls. A column still inside
+/// after a few faces (a corner between walls) goes back to where the step started, at
+/// rest.
+pub fn keep_fluid_out_of_walls(walls: Res<WallGeometry>, mut fluid: ContactQuery) {
+    let Some((start, mut x, mut v)) = one_table(fluid.contiguous_iter_mut().expect("dense query"))
+    else {
+        return;
+    };
+    (start, &mut *x, &mut *v)
+        .into_par_iter()
+        .for_each(|(start, x, v)| {
+            for _ in 0..4 {
+                if walls.containing(x.0).is_none() {
+                    return;
+                }
+                let entry = entry_point(&walls, start.position, x.0);
+                let Some(wall) = walls.containing(entry) else {
+                    return;
+                };
+                let (face, normal) = wall.nearest_exit(entry, walls.dimension);
+                let gap = (start.position - face).dot(normal).max(walls.clearance);
+                x.0 += ((face - x.0).dot(normal) + gap) * normal;
+                let into = v.0.dot(normal);
+                if into < 0.0 {
+                    v.0 -= into * normal;
+                }
+            }
+            if walls.containing(x.0).is_some() {
+                x.0 = start.position;
+                v.0 = DVec2::ZERO;
+            }
+        });
+}
+
+/// The first point inside a wall on the segment from `from` to `to` (inside a wall), to
+/// within 1e-9 of the segment's length; `to` itself when `from` is inside a wall too.
+fn entry_point(walls: &WallGeometry, from: DVec2, to: DVec2) -> DVec2 {
+    if walls.containing(from).is_some() {
+        return to;
+    }
+    let (mut outside, mut inside) = (0.0, 1.0);
+    for _ in 0..30 {
+        let mid = 0.5 * (outside + inside);
+        if walls.containing(from + mid * (to - from)).is_some() {
+            inside = mid;
+        } else {
+            outside = mid;
+        }
+    }
+    from + inside * (to - from)
 }

@@ -272,10 +272,16 @@ impl Scene {
     }
 
     fn check_shape(&self, shape: &Shape, field: &str) -> Check {
-        match *shape {
+        let points_finite = |points: &[glam::DVec2]| {
+            points
+                .iter()
+                .enumerate()
+                .try_for_each(|(i, p)| finite2(*p, &format!("{field}.points[{i}]")))
+        };
+        match shape {
             Shape::Box { min, max } => {
-                finite2(min, &format!("{field}.min"))?;
-                finite2(max, &format!("{field}.max"))?;
+                finite2(*min, &format!("{field}.min"))?;
+                finite2(*max, &format!("{field}.max"))?;
                 require(
                     max.x > min.x && (self.dimension == 1 || max.y > min.y),
                     field,
@@ -283,8 +289,39 @@ impl Scene {
                 )
             }
             Shape::Circle { centre, radius } => {
-                finite2(centre, &format!("{field}.centre"))?;
-                positive(radius, &format!("{field}.radius"))
+                finite2(*centre, &format!("{field}.centre"))?;
+                positive(*radius, &format!("{field}.radius"))
+            }
+            Shape::Rectangle {
+                centre,
+                size,
+                angle,
+            } => {
+                finite2(*centre, &format!("{field}.centre"))?;
+                positive(size.x, &format!("{field}.size.x"))?;
+                positive(size.y, &format!("{field}.size.y"))?;
+                require(
+                    angle.is_finite(),
+                    format!("{field}.angle"),
+                    format!("must be finite, got {angle}"),
+                )
+            }
+            Shape::Polygon { points } => {
+                require(
+                    points.len() >= 3,
+                    format!("{field}.points"),
+                    format!("a polygon needs at least 3 points, got {}", points.len()),
+                )?;
+                points_finite(points)
+            }
+            Shape::Polyline { points, thickness } => {
+                require(
+                    points.len() >= 2,
+                    format!("{field}.points"),
+                    format!("a polyline needs at least 2 points, got {}", points.len()),
+                )?;
+                points_finite(points)?;
+                positive(*thickness, &format!("{field}.thickness"))
             }
         }
     }

@@ -7,6 +7,7 @@ mod lattice;
 mod load;
 mod raster;
 mod schema;
+mod shape;
 mod spawn;
 
 pub use bed::{BuiltBed, bed_elevation_at, build_bed, domain};

@@ -274,7 +274,8 @@ impl BedShape {
     }
 }
 
-/// A region of the plane. In 1-D only the x extent counts.
+/// A region of the plane. In 1-D only the x extent counts. Geometry (containment, bounds,
+/// the nearest boundary point) is in `shape.rs`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum Shape {
@@ -282,35 +283,16 @@ pub enum Shape {
     Box { min: DVec2, max: DVec2 },
     /// Disc (an interval in 1-D).
     Circle { centre: DVec2, radius: f64 },
-}
-
-impl Shape {
-    /// Whether p is inside, in D dimensions. Boxes are half-open, [min, max), so that
-    /// boxes that share a side tile the plane with no lattice site in both or neither.
-    pub fn contains(&self, p: DVec2, dimension: usize) -> bool {
-        match *self {
-            Shape::Box { min, max } => {
-                p.x >= min.x && p.x < max.x && (dimension == 1 || (p.y >= min.y && p.y < max.y))
-            }
-            Shape::Circle { centre, radius } => {
-                let d = p - centre;
-                let r2 = if dimension == 1 {
-                    d.x * d.x
-                } else {
-                    d.length_squared()
-                };
-                r2 < radius * radius
-            }
-        }
-    }
-
-    /// Corners of the bounding box.
-    pub fn bounds(&self) -> (DVec2, DVec2) {
-        match *self {
-            Shape::Box { min, max } => (min, max),
-            Shape::Circle { centre, radius } => (centre - radius, centre + radius),
-        }
-    }
+    /// A rectangle of `size` centred at `centre`, turned `angle` degrees anticlockwise.
+    Rectangle {
+        centre: DVec2,
+        size: DVec2,
+        angle: f64,
+    },
+    /// A closed polygon through `points` (the last joins the first), either orientation.
+    Polygon { points: Vec<DVec2> },
+    /// A wall of `thickness` along the open polyline through `points`, with round ends.
+    Polyline { points: Vec<DVec2>, thickness: f64 },
 }
 
 /// What a run writes.

@@ -13,10 +13,13 @@ use crate::components::{
     wall_particle,
 };
 use crate::grid::NeighbourGrid;
-use crate::resources::{Instability, Numerics, Physics, SimClock, StepStats};
+use crate::resources::{Instability, Numerics, Physics, SimClock, StepStats, WallGeometry};
 
 /// Relative skin of the neighbour lists: h may grow this much before a rebuild.
 const LIST_SKIN: f64 = 0.1;
+
+/// How far outside a wall, in particle spacings, a column that entered it is put back.
+const WALL_CLEARANCE: f64 = 0.01;
 
 /// What was spawned.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -132,6 +135,13 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     });
     world.init_resource::<StepStats>();
     world.init_resource::<Instability>();
+    if !scene.walls.is_empty() {
+        world.insert_resource(WallGeometry::new(
+            scene.walls.clone(),
+            d,
+            WALL_CLEARANCE * dx,
+        ));
+    }
     world.insert_resource(NeighbourGrid::new(LIST_SKIN));
     report
 }

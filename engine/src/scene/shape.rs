@@ -1,0 +1,218 @@
+//! Geometry of scene shapes: containment (for the lattice and the fluid/wall split),
+//! bounding boxes, and the nearest boundary point with its outward normal (for keeping
+//! fluid out of walls). In 1-D a shape is its x interval.
+
+use glam::DVec2;
+
+use super::schema::Shape;
+
+/// The point of a segment nearest to p.
+fn nearest_on_segment(p: DVec2, a: DVec2, b: DVec2) -> DVec2 {
+    let ab = b - a;
+    let t = if ab.length_squared() > 0.0 {
+        ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    a + t * ab
+}
+
+/// The unit vector from `from` to `to`, or `fallback` where they coincide.
+fn direction(from: DVec2, to: DVec2, fallback: DVec2) -> DVec2 {
+    (to - from).try_normalize().unwrap_or(fallback)
+}
+
+impl Shape {
+    /// Whether p is inside, in D dimensions. Boxes are half-open, [min, max), so that
+    /// boxes that share a side tile the plane with no lattice site in both or neither.
+    pub fn contains(&self, p: DVec2, dimension: usize) -> bool {
+        if dimension == 1 {
+            let (lo, hi) = self.bounds();
+            return p.x >= lo.x && p.x < hi.x;
+        }
+        match self {
+            Shape::Box { min, max } => p.x >= min.x && p.x < max.x && p.y >= min.y && p.y < max.y,
+            Shape::Circle { centre, radius } => (p - *centre).length_squared() < radius * radius,
+            Shape::Rectangle {
+                centre,
+                size,
+                angle,
+            } => {
+                let local = DVec2::from_angle(-angle.to_radians()).rotate(p - *centre);
+                local.abs().cmplt(0.5 * *size).all()
+            }
+            Shape::Polygon { points } => {
+                // Even-odd rule: count the edges a ray towards +x crosses.
+                let mut inside = false;
+                for (i, a) in points.iter().enumerate() {
+                    let b = points[(i + 1) % points.len()];
+                    if (a.y > p.y) != (b.y > p.y) {
+                        let x = a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y);
+                        if p.x < x {
+                            inside = !inside;
+                        }
+                    }
+                }
+                inside
+            }
+            Shape::Polyline { points, thickness } => points
+                .windows(2)
+                .any(|w| (p - nearest_on_segment(p, w[0], w[1])).length() < 0.5 * thickness),
+        }
+    }
+
+    /// Corners of the bounding box.
+    pub fn bounds(&self) -> (DVec2, DVec2) {
+        let hull = |points: &[DVec2], pad: f64| {
+            let lo = points.iter().copied().fold(DVec2::INFINITY, DVec2::min);
+            let hi = points.iter().copied().fold(DVec2::NEG_INFINITY, DVec2::max);
+            (lo - pad, hi + pad)
+        };
+        match self {
+            Shape::Box { min, max } => (*min, *max),
+            Shape::Circle { centre, radius } => (*centre - *radius, *centre + *radius),
+            Shape::Rectangle {
+                centre,
+                size,
+                angle,
+            } => {
+                let turn = DVec2::from_angle(angle.to_radians());
+                let half = 0.5 * *size;
+                let corners = [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)]
+                    .map(|(sx, sy)| *centre + turn.rotate(DVec2::new(sx * half.x, sy * half.y)));
+                hull(&corners, 0.0)
+            }
+            Shape::Polygon { points } => hull(points, 0.0),
+            Shape::Polyline { points, thickness } => hull(points, 0.5 * thickness),
+        }
+    }
+
+    /// For p inside the shape: the nearest point of its boundary and the outward normal
+    /// there (from p towards that point).
+    pub fn nearest_exit(&self, p: DVec2, dimension: usize) -> (DVec2, DVec2) {
+        if dimension == 1 {
+            let (lo, hi) = self.bounds();
+            return if p.x - lo.x < hi.x - p.x {
+                (DVec2::new(lo.x, p.y), DVec2::NEG_X)
+            } else {
+                (DVec2::new(hi.x, p.y), DVec2::X)
+            };
+        }
+        match self {
+            Shape::Box { min, max } => box_exit(p, *min, *max),
+            Shape::Circle { centre, radius } => {
+                let n = direction(*centre, p, DVec2::X);
+                (*centre + *radius * n, n)
+            }
+            Shape::Rectangle {
+                centre,
+                size,
+                angle,
+            } => {
+                let turn = DVec2::from_angle(angle.to_radians());
+                let back = DVec2::from_angle(-angle.to_radians());
+                let (q, n) = box_exit(back.rotate(p - *centre), -0.5 * *size, 0.5 * *size);
+                (*centre + turn.rotate(q), turn.rotate(n))
+            }
+            Shape::Polygon { points } => {
+                let (q, edge) = (0..points.len())
+                    .map(|i| {
+                        let (a, b) = (points[i], points[(i + 1) % points.len()]);
+                        (nearest_on_segment(p, a, b), b - a)
+                    })
+                    .min_by(|u, v| {
+                        (u.0 - p)
+                            .length_squared()
+                            .total_cmp(&(v.0 - p).length_squared())
+                    })
+                    .expect("a polygon has points");
+                // On the boundary itself, the edge's normal that points away from the inside.
+                let across = edge.perp().normalize_or_zero();
+                let fallback = if self.contains(p + 1e-9 * across, 2) {
+                    -across
+                } else {
+                    across
+                };
+                (q, direction(p, q, fallback))
+            }
+            Shape::Polyline { points, thickness } => {
+                let (c, edge) = points
+                    .windows(2)
+                    .map(|w| (nearest_on_segment(p, w[0], w[1]), w[1] - w[0]))
+                    .min_by(|u, v| {
+                        (u.0 - p)
+                            .length_squared()
+                            .total_cmp(&(v.0 - p).length_squared())
+                    })
+                    .expect("a polyline has two points");
+                let n = direction(c, p, edge.perp().normalize_or_zero());
+                (c + 0.5 * thickness * n, n)
+            }
+        }
+    }
+}
+
+/// The nearest face of an axis-aligned box from a point inside it.
+fn box_exit(p: DVec2, min: DVec2, max: DVec2) -> (DVec2, DVec2) {
+    let faces = [
+        (p.x - min.x, DVec2::new(min.x, p.y), DVec2::NEG_X),
+        (max.x - p.x, DVec2::new(max.x, p.y), DVec2::X),
+        (p.y - min.y, DVec2::new(p.x, min.y), DVec2::NEG_Y),
+        (max.y - p.y, DVec2::new(p.x, max.y), DVec2::Y),
+    ];
+    let (_, q, n) = faces
+        .into_iter()
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .expect("four faces");
+    (q, n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotated_rectangle_and_polygon_contain_and_exit() {
+        let r = Shape::Rectangle {
+            centre: DVec2::new(1.0, 1.0),
+            size: DVec2::new(2.0, 0.5),
+            angle: 90.0,
+        };
+        assert!(r.contains(DVec2::new(1.1, 1.9), 2));
+        assert!(!r.contains(DVec2::new(1.9, 1.1), 2));
+        let (q, n) = r.nearest_exit(DVec2::new(1.2, 1.0), 2);
+        assert!((q - DVec2::new(1.25, 1.0)).length() < 1e-12 && (n - DVec2::X).length() < 1e-12);
+        let (lo, hi) = r.bounds();
+        assert!((lo - DVec2::new(0.75, 0.0)).length() < 1e-12);
+        assert!((hi - DVec2::new(1.25, 2.0)).length() < 1e-12);
+        // A triangle, clockwise.
+        let t = Shape::Polygon {
+            points: vec![DVec2::ZERO, DVec2::new(0.0, 1.0), DVec2::new(1.0, 0.0)],
+        };
+        assert!(t.contains(DVec2::new(0.2, 0.2), 2) && !t.contains(DVec2::new(0.6, 0.6), 2));
+        let (q, n) = t.nearest_exit(DVec2::new(0.1, 0.5), 2);
+        assert!((q - DVec2::new(0.0, 0.5)).length() < 1e-12 && (n - DVec2::NEG_X).length() < 1e-12);
+    }
+
+    #[test]
+    fn thick_polyline_and_one_dimensional_exits() {
+        let l = Shape::Polyline {
+            points: vec![DVec2::ZERO, DVec2::new(2.0, 0.0)],
+            thickness: 0.2,
+        };
+        assert!(l.contains(DVec2::new(1.0, 0.05), 2) && !l.contains(DVec2::new(1.0, 0.15), 2));
+        let (q, n) = l.nearest_exit(DVec2::new(1.0, -0.05), 2);
+        assert!(
+            (q - DVec2::new(1.0, -0.1)).length() < 1e-12 && (n - DVec2::NEG_Y).length() < 1e-12
+        );
+        let wall = Shape::Box {
+            min: DVec2::new(10.0, 0.0),
+            max: DVec2::new(10.1, 0.0),
+        };
+        assert!(wall.contains(DVec2::new(10.02, 0.0), 1));
+        assert_eq!(
+            wall.nearest_exit(DVec2::new(10.02, 0.0), 1),
+            (DVec2::new(10.0, 0.0), DVec2::NEG_X)
+        );
+    }
+}

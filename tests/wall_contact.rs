@@ -1,0 +1,89 @@
+//! Walls hold: no fluid particle is ever inside a wall, even where a thin, fast sheet
+//! strikes it, and mass is conserved.
+
+mod common;
+
+use swesph::simulation::Simulation;
+use swesph_engine::scene::parse_scene;
+
+/// Steps `sim` to its end, checking after every step that no particle is inside a wall;
+/// returns the steps taken and the largest speed seen.
+fn run_checking_walls(mut sim: Simulation, label: &str) -> (u64, f64) {
+    let walls = sim.scene.walls.clone();
+    let dimension = sim.scene.dimension;
+    let mut fastest: f64 = 0.0;
+    let mut where_fastest = (0.0, glam::DVec2::ZERO, 0.0);
+    while !sim.finished() {
+        sim.due_outputs();
+        sim.step().unwrap_or_else(|e| panic!("{label}: {e}"));
+        let f = sim.frame();
+        for i in 0..f.x.len() {
+            let p = glam::DVec2::new(f.x[i], f.y[i]);
+            let speed = f.vx[i].hypot(f.vy[i]);
+            if speed > fastest {
+                fastest = speed;
+                where_fastest = (sim.clock().time, p, f.depth[i]);
+            }
+            if let Some(w) = walls.iter().position(|w| w.contains(p, dimension)) {
+                panic!(
+                    "{label}: particle {i} inside wall {w} at ({:.4}, {:.4}) m, t = {} s",
+                    p.x,
+                    p.y,
+                    sim.clock().time
+                );
+            }
+        }
+    }
+    let (mass, _) = sim.totals();
+    let change = (mass - sim.spawned.fluid_mass).abs() / sim.spawned.fluid_mass;
+    println!(
+        "{label}: {} particles, {} steps to t = {} s, none ever inside a wall; fastest {fastest:.3} m/s (t = {:.3} s at ({:.3}, {:.3}) m, depth {:.2e} m), mass change {change:.1e}",
+        sim.spawned.fluid_particles,
+        sim.clock().step,
+        sim.clock().time,
+        where_fastest.0,
+        where_fastest.1.x,
+        where_fastest.1.y,
+        where_fastest.2
+    );
+    assert!(change < 1e-12);
+    (sim.clock().step, fastest)
+}
+
+/// A jet 0.2 m wide and 5 cm deep at 3 m/s (Froude number 4.3) straight at a wall three particles thick, and
+/// past its ends at a slanted polygon and a rotated rectangle.
+#[test]
+fn a_fast_jet_never_enters_a_thin_wall() {
+    let scene = parse_scene(
+        r#"Scene(version: 1, name: "jet", dimension: 2,
+            numerics: (particle_spacing: 0.01),
+            fluid: [(shape: Box(min: (0.0, 0.4), max: (0.4, 0.6)), depth: 0.05, velocity: (3.0, 0.0))],
+            walls: [
+                Box(min: (0.8, 0.3), max: (0.83, 0.7)),
+                Polygon(points: [(0.6, 0.75), (0.9, 0.95), (0.88, 0.98), (0.58, 0.78)]),
+                Rectangle(centre: (0.7, 0.2), size: (0.3, 0.03), angle: -30.0),
+            ],
+            end_time: 0.6)"#,
+        "jet",
+    )
+    .unwrap();
+    let (_, fastest) = run_checking_walls(Simulation::new(scene), "jet at a thin wall");
+    // The impact throws a few splash particles back at up to 12 m/s for a moment (README,
+    // Known limits); a blow-up is orders of magnitude faster.
+    assert!(
+        fastest < 15.0,
+        "contact threw particles out at {fastest} m/s"
+    );
+}
+
+/// Ritter's dam break run on until its tip has struck the end wall and reflected: the
+/// thin tip used to pass through the 0.1 m wall to x = 12.4 m.
+#[test]
+fn a_dam_break_tip_stays_in_its_channel() {
+    let scene = common::with(
+        common::scene("dam_break_dry_1d.ron"),
+        Some(0.01),
+        Some(20.0),
+    );
+    run_checking_walls(Simulation::new(scene), "Ritter to 20 s");
+}
