@@ -249,6 +249,27 @@ fn check_prints_particle_counts() {
     );
 }
 
+/// Runs `scene` at dx = 0.02 m into `dir/run`, which must fail with exit code 1; returns
+/// the error, `summary.json` and the CSV of the last recorded frame.
+fn failing_run(dir: &Path, scene: &str) -> (String, String, String) {
+    let out = dir.join("run");
+    let o = swesph(&["run", scene, "--dx", "0.02", "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    println!("{}", err.trim());
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    let csv = dir.join("last.csv");
+    ok(swesph(&[
+        "replay",
+        out.join("run.mcap").to_str().unwrap(),
+        "--at",
+        "100",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]));
+    (err, summary, std::fs::read_to_string(csv).unwrap())
+}
+
 #[test]
 fn an_unstable_run_stops_naming_particle_time_and_quantity_and_keeps_its_log() {
     let dir = scratch("unstable");
@@ -262,34 +283,13 @@ fn an_unstable_run_stops_naming_particle_time_and_quantity_and_keeps_its_log() {
         "limited.ron",
         &good.replace("cfl: 0.2,", "cfl: 0.2, max_speed: 0.3,"),
     );
-    let out = dir.join("run");
-    let o = swesph(&[
-        "run",
-        &scene,
-        "--dx",
-        "0.02",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr).to_string();
-    println!("{}", err.trim());
-    assert_eq!(o.status.code(), Some(1));
+    let (err, summary, last) = failing_run(&dir, &scene);
     assert!(
         err.contains("fluid particle") && err.contains("t = ") && err.contains("speed ="),
         "{err}"
     );
-    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(summary.contains("unstable at t = "), "{summary}");
-    let csv = dir.join("last.csv");
-    ok(swesph(&[
-        "replay",
-        out.join("run.mcap").to_str().unwrap(),
-        "--at",
-        "100",
-        "--csv",
-        csv.to_str().unwrap(),
-    ]));
-    assert!(std::fs::read_to_string(csv).unwrap().lines().count() == 251);
+    assert_eq!(last.lines().count(), 251);
 }
 
 #[test]
@@ -338,36 +338,14 @@ fn a_particle_that_leaves_the_bed_stops_the_run_and_keeps_its_log() {
             "model: Classical, extent: (min: (-0.1, 0.0), max: (2.6, 0.0)),",
         ),
     );
-    let out = dir.join("run");
-    let o = swesph(&[
-        "run",
-        &scene,
-        "--dx",
-        "0.02",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr).to_string();
-    println!("{}", err.trim());
-    assert_eq!(o.status.code(), Some(1));
+    let (err, summary, last) = failing_run(&dir, &scene);
     assert!(
         err.contains("left the bed at t = ")
             && err.contains("fluid particle")
             && err.contains("bed.extent"),
         "{err}"
     );
-    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(summary.contains("left the bed"), "{summary}");
-    let csv = dir.join("last.csv");
-    ok(swesph(&[
-        "replay",
-        out.join("run.mcap").to_str().unwrap(),
-        "--at",
-        "100",
-        "--csv",
-        csv.to_str().unwrap(),
-    ]));
-    let last = std::fs::read_to_string(csv).unwrap();
     assert!(last.starts_with("x,y,depth,vx,vy,h,mass,bed\n"), "{last}");
     assert_eq!(last.lines().count(), 101);
 }

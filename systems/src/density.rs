@@ -250,8 +250,8 @@ mod tests {
         }
     }
 
-    #[test]
-    fn newton_finds_the_density_of_a_compressed_lattice() {
+    /// A 1-D column of depth rho0 = 5 on a lattice dx = 0.01 m, h0 = 1.2 dx: its mass and law.
+    fn column() -> (Wendland, f64, f64, f64, f64, SmoothingLaw) {
         let kernel = Wendland::new(1);
         let (dx, h0, rho0) = (0.01, 0.012, 5.0);
         let m = rho0 * dx / swesph_engine::scene::Lattice::new(1, dx).kernel_sum(&kernel, h0);
@@ -259,6 +259,12 @@ mod tests {
             scale: h0 * rho0,
             max: 100.0 * h0,
         };
+        (kernel, dx, h0, rho0, m, law)
+    }
+
+    #[test]
+    fn newton_finds_the_density_of_a_compressed_lattice() {
+        let (kernel, dx, h0, rho0, m, law) = column();
         // The lattice compressed to 0.8 dx: the exact answer is rho0 / 0.8 with h = 0.8 h0.
         let solved = solve_column(law, 1, rho0, 1e-10, 20, lattice(kernel, 0.8 * dx, m));
         assert!((solved.rho / (rho0 / 0.8) - 1.0).abs() < 1e-9, "{solved:?}");
@@ -270,13 +276,7 @@ mod tests {
 
     #[test]
     fn one_solve_moves_rho_at_most_a_factor_two_and_warm_starts_get_there() {
-        let kernel = Wendland::new(1);
-        let (dx, h0, rho0) = (0.01, 0.012, 5.0);
-        let m = rho0 * dx / swesph_engine::scene::Lattice::new(1, dx).kernel_sum(&kernel, h0);
-        let law = SmoothingLaw {
-            scale: h0 * rho0,
-            max: 100.0 * h0,
-        };
+        let (kernel, dx, _, rho0, m, law) = column();
         // Squeezed to a fifth of its spacing: rho0 x 5 in truth.
         let squeezed = lattice(kernel, 0.2 * dx, m);
         let first = solve_column(law, 1, rho0, 1e-10, 20, &squeezed);
