@@ -6,11 +6,10 @@ mod common;
 use swesph::simulation::Simulation;
 use swesph_engine::scene::parse_scene;
 
-/// Steps `sim` to its end, checking after every step that no particle is inside a wall;
+/// Steps `sim` to its end, checking after every step that no particle is inside a wall
+/// (deeper than the contact's tolerance of 1e-6 dx: a particle on a face is not inside);
 /// returns the steps taken and the largest speed seen.
 fn run_checking_walls(mut sim: Simulation, label: &str) -> (u64, f64) {
-    let walls = sim.scene.walls.clone();
-    let dimension = sim.scene.dimension;
     let mut fastest: f64 = 0.0;
     let mut where_fastest = (0.0, glam::DVec2::ZERO, 0.0);
     while !sim.finished() {
@@ -24,7 +23,10 @@ fn run_checking_walls(mut sim: Simulation, label: &str) -> (u64, f64) {
                 fastest = speed;
                 where_fastest = (sim.clock().time, p, f.depth[i]);
             }
-            if let Some(w) = walls.iter().position(|w| w.contains(p, dimension)) {
+            let walls = sim
+                .world
+                .resource::<swesph_engine::resources::WallGeometry>();
+            if let Some(w) = walls.containing(p) {
                 panic!(
                     "{label}: particle {i} inside wall {w} at ({:.4}, {:.4}) m, t = {} s",
                     p.x,

@@ -69,6 +69,14 @@ pub struct StepStart {
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct Volume(pub f64);
 
+/// Where a wall particle sits when its wall is at rest, and the gate it belongs to
+/// (`None` for a fixed wall).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct WallAnchor {
+    pub rest: DVec2,
+    pub gate: Option<u32>,
+}
+
 /// Marker of a bed particle (E6).
 #[derive(Component, Clone, Copy, Debug, Default)]
 pub struct BedParticle;
@@ -111,6 +119,7 @@ pub type WallBundle = (
     SmoothingLength,
     Alpha,
     Volume,
+    WallAnchor,
 );
 
 /// The archetype of a bed particle.
@@ -141,7 +150,7 @@ pub fn fluid_column(
 
 /// Everything a wall boundary particle is spawned with: depth, velocity and mass start at
 /// zero and are extrapolated from the fluid (E8).
-pub fn wall_particle(position: DVec2, h: f64, volume: f64) -> WallBundle {
+pub fn wall_particle(position: DVec2, h: f64, volume: f64, gate: Option<u32>) -> WallBundle {
     (
         WallParticle,
         Position(position),
@@ -151,5 +160,9 @@ pub fn wall_particle(position: DVec2, h: f64, volume: f64) -> WallBundle {
         SmoothingLength(h),
         Alpha(1.0),
         Volume(volume),
+        WallAnchor {
+            rest: position,
+            gate,
+        },
     )
 }

@@ -86,39 +86,68 @@ impl Instability {
     }
 }
 
-/// The walls of the scene as shapes, for keeping fluid out of them.
+/// The walls of the scene as shapes, for keeping fluid out of them: the fixed walls, then
+/// the gates, each gate displaced by its slide or gone once removed.
 #[derive(Resource, Clone, Debug, PartialEq)]
 pub struct WallGeometry {
-    pub shapes: Vec<Shape>,
+    shapes: Vec<Shape>,
     bounds: Vec<(DVec2, DVec2)>,
+    offsets: Vec<DVec2>,
+    removed: Vec<bool>,
+    first_gate: usize,
     pub dimension: usize,
-    /// How far outside a wall a particle is put back (m).
+    /// How far inside a wall a particle must be to count as inside, and how far outside
+    /// it is put back at least (m).
     pub clearance: f64,
 }
 
 impl WallGeometry {
-    pub fn new(shapes: Vec<Shape>, dimension: usize, clearance: f64) -> Self {
-        let bounds = shapes.iter().map(Shape::bounds).collect();
+    /// `shapes` are the fixed walls followed by `gates` gates.
+    pub fn new(shapes: Vec<Shape>, gates: usize, dimension: usize, clearance: f64) -> Self {
+        let n = shapes.len();
         Self {
+            bounds: shapes.iter().map(Shape::bounds).collect(),
             shapes,
-            bounds,
+            offsets: vec![DVec2::ZERO; n],
+            removed: vec![false; n],
+            first_gate: n - gates,
             dimension,
             clearance,
         }
     }
 
-    /// The first wall that contains p.
-    pub fn containing(&self, p: DVec2) -> Option<&Shape> {
+    /// The first wall present that p lies inside by more than the clearance: a point on a
+    /// face (lattice sites are), or off it by round-off, is not inside.
+    pub fn containing(&self, p: DVec2) -> Option<usize> {
         let one_d = self.dimension == 1;
-        self.shapes
-            .iter()
-            .zip(&self.bounds)
-            .find(|(shape, (lo, hi))| {
-                p.x >= lo.x
-                    && p.x <= hi.x
-                    && (one_d || (p.y >= lo.y && p.y <= hi.y))
-                    && shape.contains(p, self.dimension)
-            })
-            .map(|(shape, _)| shape)
+        (0..self.shapes.len()).find(|&k| {
+            let (lo, hi) = self.bounds[k];
+            let q = p - self.offsets[k];
+            !self.removed[k]
+                && q.x >= lo.x
+                && q.x <= hi.x
+                && (one_d || (q.y >= lo.y && q.y <= hi.y))
+                && self.shapes[k].contains(q, self.dimension)
+                && {
+                    let (face, normal) = self.shapes[k].nearest_exit(q, self.dimension);
+                    (face - q).dot(normal) > self.clearance
+                }
+        })
+    }
+
+    /// For p inside wall k: the nearest point of its boundary and the outward normal.
+    pub fn nearest_exit(&self, k: usize, p: DVec2) -> (DVec2, DVec2) {
+        let (face, normal) = self.shapes[k].nearest_exit(p - self.offsets[k], self.dimension);
+        (face + self.offsets[k], normal)
+    }
+
+    /// Moves gate g by `offset` from where it was spawned.
+    pub fn displace_gate(&mut self, g: usize, offset: DVec2) {
+        self.offsets[self.first_gate + g] = offset;
+    }
+
+    /// Takes gate g away.
+    pub fn remove_gate(&mut self, g: usize) {
+        self.removed[self.first_gate + g] = true;
     }
 }

@@ -5,6 +5,7 @@
 pub mod bed;
 pub mod density;
 pub mod friction;
+pub mod gates;
 pub mod integrate;
 pub mod momentum;
 pub mod neighbours;
@@ -116,6 +117,33 @@ impl Plugin for FrictionPlugin {
     }
 }
 
+/// Gates: removal at their time, or a slide (stage 1).
+pub struct GatePlugin(pub Vec<swesph_engine::scene::Gate>);
+
+impl Plugin for GatePlugin {
+    fn build(&self, world: &mut World) {
+        world.insert_resource(gates::Gates::new(self.0.clone()));
+        let (removable, sliding) = (
+            self.0.iter().any(|g| g.slide.is_none()),
+            self.0.iter().any(|g| g.slide.is_some()),
+        );
+        if removable {
+            add_systems(
+                world,
+                EvaluateForces,
+                gates::remove_opened_gates.in_set(ForceStage::Kinematics),
+            );
+        }
+        if sliding {
+            add_systems(
+                world,
+                EvaluateForces,
+                gates::slide_gates.in_set(ForceStage::Kinematics),
+            );
+        }
+    }
+}
+
 /// The predictor-corrector, its time step (E9) and the stability check.
 pub struct IntegratorPlugin;
 
@@ -137,8 +165,11 @@ impl Plugin for IntegratorPlugin {
 /// The plugins a scene needs.
 pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
     let mut plugins: Vec<Box<dyn Plugin>> = vec![Box::new(DensityPlugin)];
-    if !scene.walls.is_empty() {
+    if !scene.walls.is_empty() || !scene.gates.is_empty() {
         plugins.push(Box::new(WallPlugin));
+    }
+    if !scene.gates.is_empty() {
+        plugins.push(Box::new(GatePlugin(scene.gates.clone())));
     }
     plugins.push(Box::new(MomentumPlugin));
     if scene.bed.elevation != Elevation::Flat {

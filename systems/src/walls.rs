@@ -129,7 +129,7 @@ pub fn keep_fluid_out_of_walls(walls: Res<WallGeometry>, mut fluid: ContactQuery
                 let Some(wall) = walls.containing(entry) else {
                     return;
                 };
-                let (face, normal) = wall.nearest_exit(entry, walls.dimension);
+                let (face, normal) = walls.nearest_exit(wall, entry);
                 let gap = (start.position - face).dot(normal).max(walls.clearance);
                 x.0 += ((face - x.0).dot(normal) + gap) * normal;
                 let into = v.0.dot(normal);

@@ -20,9 +20,14 @@ pub struct BuiltBed {
 
 type Problem = (String, String);
 
-/// The box around the fluid regions and walls (y = 0 in 1-D).
+/// The box around the fluid regions, walls and gates (y = 0 in 1-D).
 pub fn domain(scene: &Scene) -> (DVec2, DVec2) {
-    let shapes = scene.fluid.iter().map(|r| &r.shape).chain(&scene.walls);
+    let shapes = scene
+        .fluid
+        .iter()
+        .map(|r| &r.shape)
+        .chain(&scene.walls)
+        .chain(scene.gates.iter().map(|g| &g.shape));
     let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
     for shape in shapes {
         let (a, b) = shape.bounds();

@@ -204,6 +204,29 @@ impl Scene {
         for (i, wall) in self.walls.iter().enumerate() {
             self.check_shape(wall, &format!("walls[{i}]"))?;
         }
+        for (i, gate) in self.gates.iter().enumerate() {
+            let field = format!("gates[{i}]");
+            self.check_shape(&gate.shape, &format!("{field}.shape"))?;
+            require(
+                gate.opens_at.is_finite() && gate.opens_at >= 0.0,
+                format!("{field}.opens_at"),
+                format!("must be zero or positive, got {}", gate.opens_at),
+            )?;
+            require(
+                gate.duration.is_finite() && gate.duration >= 0.0,
+                format!("{field}.duration"),
+                format!("must be zero or positive, got {}", gate.duration),
+            )?;
+            if let Some(slide) = gate.slide {
+                finite2(slide, &format!("{field}.slide"))?;
+            } else {
+                require(
+                    gate.duration == 0.0,
+                    format!("{field}.duration"),
+                    "a gate without a slide is removed at once; give a slide to open it over a duration",
+                )?;
+            }
+        }
         self.check_bed()?;
         positive(self.end_time, "end_time")?;
         let o = &self.outputs;

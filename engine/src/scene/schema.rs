@@ -30,6 +30,9 @@ pub struct Scene {
     /// Walls filled with wall boundary particles (E8); fluid is not placed inside them.
     #[serde(default)]
     pub walls: Vec<Shape>,
+    /// Walls that open during the run (dam gates): wall boundary particles too.
+    #[serde(default)]
+    pub gates: Vec<Gate>,
     /// The bed: flat and frictionless unless given.
     #[serde(default)]
     pub bed: BedSpec,
@@ -293,6 +296,37 @@ pub enum Shape {
     Polygon { points: Vec<DVec2> },
     /// A wall of `thickness` along the open polyline through `points`, with round ends.
     Polyline { points: Vec<DVec2>, thickness: f64 },
+}
+
+/// A wall that opens at `opens_at`: removed at once, or, with a `slide`, moved by
+/// that displacement at uniform speed over `duration` seconds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gate {
+    pub shape: Shape,
+    /// Time the gate starts to open (s).
+    pub opens_at: f64,
+    /// Displacement of the open gate (m); none: the gate is removed at `opens_at`.
+    #[serde(default)]
+    pub slide: Option<DVec2>,
+    /// Time the slide takes (s).
+    #[serde(default)]
+    pub duration: f64,
+}
+
+impl Gate {
+    /// The gate's displacement at time t, if it slides.
+    pub fn displacement(&self, t: f64) -> Option<DVec2> {
+        let slide = self.slide?;
+        let progress = if self.duration > 0.0 {
+            ((t - self.opens_at) / self.duration).clamp(0.0, 1.0)
+        } else if t >= self.opens_at {
+            1.0
+        } else {
+            0.0
+        };
+        Some(progress * slide)
+    }
 }
 
 /// What a run writes.

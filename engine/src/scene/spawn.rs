@@ -18,8 +18,11 @@ use crate::resources::{Instability, Numerics, Physics, SimClock, StepStats, Wall
 /// Relative skin of the neighbour lists: h may grow this much before a rebuild.
 const LIST_SKIN: f64 = 0.1;
 
-/// How far outside a wall, in particle spacings, a column that entered it is put back.
-const WALL_CLEARANCE: f64 = 0.01;
+/// The wall contact's tolerance, in particle spacings: a column less deep in a wall than
+/// this is on its face (lattice sites lie on wall faces, and round-off moves them by
+/// 1e-20 m; pushing those out stirred still water to 5 mm/s), and one deeper is put back
+/// at least this far outside.
+const WALL_CLEARANCE: f64 = 1e-6;
 
 /// What was spawned.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -43,7 +46,20 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     let cell = lattice.cell();
     // One uniform factor: the kernel sum of the initial lattice (method.md, prototype).
     let lattice_sum = lattice.kernel_sum(&physics.kernel, h0);
-    let inside_wall = |p: DVec2| scene.walls.iter().any(|w| w.contains(p, d));
+    // Fixed walls, then gates: where they overlap, the first wins.
+    let wall_shapes: Vec<(&super::schema::Shape, Option<u32>)> = scene
+        .walls
+        .iter()
+        .map(|w| (w, None))
+        .chain(
+            scene
+                .gates
+                .iter()
+                .enumerate()
+                .map(|(g, gate)| (&gate.shape, Some(g as u32))),
+        )
+        .collect();
+    let inside_wall = |p: DVec2| wall_shapes.iter().any(|(w, _)| w.contains(p, d));
     let bed = build_bed(scene).unwrap_or_else(|(field, message)| {
         panic!("spawn_scene needs a validated scene: {field}: {message}")
     });
@@ -83,12 +99,12 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
         }
     }
     let mut walls = Vec::new();
-    for (w, shape) in scene.walls.iter().enumerate() {
+    for (w, (shape, gate)) in wall_shapes.iter().enumerate() {
         for p in lattice.points_in(shape) {
-            if !scene.walls[..w].iter().any(|e| e.contains(p, d)) {
+            if !wall_shapes[..w].iter().any(|(e, _)| e.contains(p, d)) {
                 // The same lattice factor as the fluid, so that a wall particle carrying
                 // the depth of the fluid beside it weighs what a fluid particle would.
-                walls.push(wall_particle(p, h0, cell / lattice_sum));
+                walls.push(wall_particle(p, h0, cell / lattice_sum, *gate));
             }
         }
     }
@@ -135,9 +151,10 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     });
     world.init_resource::<StepStats>();
     world.init_resource::<Instability>();
-    if !scene.walls.is_empty() {
+    if !wall_shapes.is_empty() {
         world.insert_resource(WallGeometry::new(
-            scene.walls.clone(),
+            wall_shapes.iter().map(|(w, _)| (*w).clone()).collect(),
+            scene.gates.len(),
             d,
             WALL_CLEARANCE * dx,
         ));
