@@ -109,10 +109,13 @@ fn run_writes_a_log_and_summary_and_refuses_to_overwrite() {
         .split(',')
         .map(|v| v.parse().unwrap())
         .collect();
-    assert!(gauges.starts_with("t,x4,x6\n"), "{gauges}");
+    assert!(
+        gauges.starts_with("t,x4,x6,x4_vx,x4_vy,x6_vx,x6_vy\n"),
+        "{gauges}"
+    );
     assert_eq!(first[0], 0.0);
     assert!(
-        (first[1] - 0.005).abs() < 1e-12 && first[2] == 0.0,
+        (first[1] - 0.005).abs() < 1e-12 && first[2] == 0.0 && first[3..] == [0.0; 4],
         "still reservoir and dry bed: {first:?}"
     );
     assert_eq!(

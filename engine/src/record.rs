@@ -30,11 +30,14 @@ pub struct ParticleFrame {
     pub bed: Vec<f64>,
 }
 
-/// Depth at every gauge at one time, in the order of the channel's `gauges` metadata.
+/// Depth and velocity at every gauge at one time, in the order of the channel's `gauges`
+/// metadata.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GaugeSample {
     pub time: f64,
     pub depth: Vec<f64>,
+    pub vx: Vec<f64>,
+    pub vy: Vec<f64>,
 }
 
 /// Conservation and solver figures at one time.
@@ -85,7 +88,7 @@ fn particle_schema() -> String {
 }
 
 fn gauge_schema() -> String {
-    array_schema("swesph.GaugeSample", &["depth"], &[])
+    array_schema("swesph.GaugeSample", &["depth", "vx", "vy"], &[])
 }
 
 fn diagnostics_schema() -> String {

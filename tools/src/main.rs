@@ -53,7 +53,7 @@ enum Command {
         /// Write the particles of that frame: x,y,depth,vx,vy,h,mass,bed.
         #[arg(long, requires = "at")]
         csv: Option<PathBuf>,
-        /// Write the gauge depth series: t,<gauge>...
+        /// Write the gauge series: t, depth at each gauge, then <gauge>_vx,<gauge>_vy.
         #[arg(long)]
         gauges: Option<PathBuf>,
         /// Replace existing output files.

@@ -36,23 +36,39 @@ pub fn relative_l1(
     err / total
 }
 
-/// The Shepard-normalised SPH depth at p from a frame:
-/// d(p) = sum_j d_j V_j W(|p - x_j|, h_j) / sum_j V_j W(|p - x_j|, h_j), V_j = m_j / rho_j,
-/// which reproduces a uniform depth exactly; zero where no particle reaches p.
-pub fn shepard_depth(
+/// Depth and velocity at a point, interpolated from a frame.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PointSample {
+    pub depth: f64,
+    pub velocity: glam::DVec2,
+}
+
+/// The Shepard-normalised SPH interpolation at p from a frame:
+/// f(p) = sum_j f_j V_j W(|p - x_j|, h_j) / sum_j V_j W(|p - x_j|, h_j), V_j = m_j / rho_j,
+/// for the depth and the velocity; it reproduces uniform fields exactly. Zero where no
+/// particle reaches p (a dry gauge).
+pub fn shepard_sample(
     frame: &swesph_engine::record::ParticleFrame,
     kernel: &swesph_engine::kernel::Wendland,
     water_density: f64,
     p: glam::DVec2,
-) -> f64 {
-    let (mut volume, mut depth) = (0.0, 0.0);
+) -> PointSample {
+    let (mut volume, mut sum) = (0.0, PointSample::default());
     for j in 0..frame.x.len() {
         let r = (p - glam::DVec2::new(frame.x[j], frame.y[j])).length();
         let wv = kernel.w(r, frame.h[j]) * frame.mass[j] / (water_density * frame.depth[j]);
         volume += wv;
-        depth += wv * frame.depth[j];
+        sum.depth += wv * frame.depth[j];
+        sum.velocity += wv * glam::DVec2::new(frame.vx[j], frame.vy[j]);
     }
-    if volume > 0.0 { depth / volume } else { 0.0 }
+    if volume > 0.0 {
+        PointSample {
+            depth: sum.depth / volume,
+            velocity: sum.velocity / volume,
+        }
+    } else {
+        PointSample::default()
+    }
 }
 
 #[cfg(test)]

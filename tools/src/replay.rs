@@ -36,18 +36,24 @@ pub fn frame_csv(frame: &ParticleFrame) -> String {
     out
 }
 
-/// The gauge depth series, columns `t,<gauge name>...`.
+/// The gauge series: columns `t`, the depth at each gauge under its name, then its
+/// velocity as `<name>_vx` and `<name>_vy`.
 pub fn gauges_csv(log: &RunLog) -> String {
     let mut out = String::from("t");
     for name in &log.gauge_names {
-        out.push(',');
-        out.push_str(name);
+        write!(out, ",{name}").expect("writing to a String");
+    }
+    for name in &log.gauge_names {
+        write!(out, ",{name}_vx,{name}_vy").expect("writing to a String");
     }
     out.push('\n');
     for sample in &log.gauges {
         write!(out, "{}", sample.time).expect("writing to a String");
         for d in &sample.depth {
             write!(out, ",{d}").expect("writing to a String");
+        }
+        for (vx, vy) in sample.vx.iter().zip(&sample.vy) {
+            write!(out, ",{vx},{vy}").expect("writing to a String");
         }
         out.push('\n');
     }

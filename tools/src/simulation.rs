@@ -152,27 +152,30 @@ impl Simulation {
         f
     }
 
-    /// Depth at each gauge: the Shepard-normalised SPH interpolation of
-    /// [`crate::metrics::shepard_depth`].
+    /// Depth and velocity at each gauge: the Shepard-normalised SPH interpolation of
+    /// [`crate::metrics::shepard_sample`].
     pub fn gauge_sample(&mut self) -> GaugeSample {
         let physics = *self.world.resource::<Physics>();
         let frame = self.frame();
+        let samples: Vec<_> = self
+            .scene
+            .outputs
+            .gauges
+            .iter()
+            .map(|g| {
+                crate::metrics::shepard_sample(
+                    &frame,
+                    &physics.kernel,
+                    physics.water_density,
+                    g.position,
+                )
+            })
+            .collect();
         GaugeSample {
             time: frame.time,
-            depth: self
-                .scene
-                .outputs
-                .gauges
-                .iter()
-                .map(|g| {
-                    crate::metrics::shepard_depth(
-                        &frame,
-                        &physics.kernel,
-                        physics.water_density,
-                        g.position,
-                    )
-                })
-                .collect(),
+            depth: samples.iter().map(|s| s.depth).collect(),
+            vx: samples.iter().map(|s| s.velocity.x).collect(),
+            vy: samples.iter().map(|s| s.velocity.y).collect(),
         }
     }
 

@@ -13,7 +13,7 @@ use swesph_engine::record::ParticleFrame;
 use swesph_engine::scene::{BedShape, Elevation, Roughness, Scene, parse_scene};
 
 use crate::analytic::{DamBreak, RadialProfile, Thacker, radial_dam_break_reference};
-use crate::metrics::{relative_l1, shepard_depth};
+use crate::metrics::{relative_l1, shepard_sample};
 use crate::run::apply_overrides;
 use crate::simulation::Simulation;
 
@@ -414,7 +414,7 @@ fn thacker_errors(sim: &Simulation, f: &ParticleFrame, exact: &Thacker) -> (f64,
         let p = exact.centre - DVec2::splat(0.5 * side)
             + side / n as f64 * DVec2::new((k % n) as f64 + 0.5, (k / n) as f64 + 0.5);
         let d = exact.depth(p, t);
-        err += (shepard_depth(f, &kernel, 1000.0, p) - d).abs();
+        err += (shepard_sample(f, &kernel, 1000.0, p).depth - d).abs();
         total += d;
     }
     (err / total, shore)

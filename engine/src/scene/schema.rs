@@ -339,7 +339,7 @@ pub struct Outputs {
     /// Interval of gauge samples (s); default the frame interval.
     #[serde(default)]
     pub gauge_interval: Option<f64>,
-    /// Point gauges of depth.
+    /// Point gauges of depth and velocity.
     #[serde(default)]
     pub gauges: Vec<Gauge>,
 }
@@ -354,7 +354,7 @@ impl Default for Outputs {
     }
 }
 
-/// A named point where depth is sampled.
+/// A named point where depth and velocity are sampled.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Gauge {
