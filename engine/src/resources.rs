@@ -146,6 +146,11 @@ impl WallGeometry {
         self.offsets[self.first_gate + g] = offset;
     }
 
+    /// Whether gate g has been taken away.
+    pub fn gate_removed(&self, g: usize) -> bool {
+        self.removed[self.first_gate + g]
+    }
+
     /// Takes gate g away.
     pub fn remove_gate(&mut self, g: usize) {
         self.removed[self.first_gate + g] = true;

@@ -10,33 +10,21 @@ use swesph_engine::resources::{SimClock, WallGeometry};
 use swesph_engine::scene::Gate;
 use swesph_engine::tables::one_table;
 
-/// The scene's gates, and which of the removable ones are gone.
+/// The scene's gates; which are gone is the wall geometry's record.
 #[derive(Resource, Clone, Debug, PartialEq)]
-pub struct Gates {
-    pub gates: Vec<Gate>,
-    pub removed: Vec<bool>,
-}
-
-impl Gates {
-    pub fn new(gates: Vec<Gate>) -> Self {
-        let removed = vec![false; gates.len()];
-        Self { gates, removed }
-    }
-}
+pub struct Gates(pub Vec<Gate>);
 
 /// Despawns the wall particles of every gate without a slide whose time has come.
 pub fn remove_opened_gates(world: &mut World) {
     let time = world.resource::<SimClock>().time;
-    let due: Vec<u32> = {
-        let gates = world.resource::<Gates>();
-        (0..gates.gates.len())
-            .filter(|&g| {
-                let gate = &gates.gates[g];
-                gate.slide.is_none() && !gates.removed[g] && time >= gate.opens_at
-            })
-            .map(|g| g as u32)
-            .collect()
-    };
+    let (gates, geometry) = (world.resource::<Gates>(), world.resource::<WallGeometry>());
+    let due: Vec<u32> = (0..gates.0.len())
+        .filter(|&g| {
+            let gate = &gates.0[g];
+            gate.slide.is_none() && !geometry.gate_removed(g) && time >= gate.opens_at
+        })
+        .map(|g| g as u32)
+        .collect();
     if due.is_empty() {
         return;
     }
@@ -49,9 +37,9 @@ pub fn remove_opened_gates(world: &mut World) {
     for e in doomed {
         world.despawn(e);
     }
+    let mut geometry = world.resource_mut::<WallGeometry>();
     for g in due {
-        world.resource_mut::<Gates>().removed[g as usize] = true;
-        world.resource_mut::<WallGeometry>().remove_gate(g as usize);
+        geometry.remove_gate(g as usize);
     }
 }
 
@@ -66,19 +54,18 @@ pub fn slide_gates(
     mut geometry: ResMut<WallGeometry>,
     mut walls: GateParticleQuery,
 ) {
-    let offsets: Vec<Option<glam::DVec2>> = gates
-        .gates
-        .iter()
-        .map(|g| g.displacement(clock.time))
-        .collect();
-    for (g, offset) in offsets.iter().enumerate() {
-        if let Some(offset) = offset {
-            geometry.displace_gate(g, *offset);
+    let t = clock.time;
+    for (g, gate) in gates.0.iter().enumerate() {
+        if let Some(offset) = gate.displacement(t) {
+            geometry.displace_gate(g, offset);
         }
     }
     if let Some((anchor, mut x)) = one_table(walls.contiguous_iter_mut().expect("dense query")) {
         (anchor, &mut *x).into_par_iter().for_each(|(anchor, x)| {
-            if let Some(Some(offset)) = anchor.gate.map(|g| offsets[g as usize]) {
+            if let Some(offset) = anchor
+                .gate
+                .and_then(|g| gates.0[g as usize].displacement(t))
+            {
                 x.0 = anchor.rest + offset;
             }
         });

@@ -122,7 +122,7 @@ pub struct GatePlugin(pub Vec<swesph_engine::scene::Gate>);
 
 impl Plugin for GatePlugin {
     fn build(&self, world: &mut World) {
-        world.insert_resource(gates::Gates::new(self.0.clone()));
+        world.insert_resource(gates::Gates(self.0.clone()));
         let (removable, sliding) = (
             self.0.iter().any(|g| g.slide.is_none()),
             self.0.iter().any(|g| g.slide.is_some()),
