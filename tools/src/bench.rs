@@ -147,7 +147,7 @@ pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
             .iter()
             .map(|f| format!("{} {} {}", f.name, number(f.value), f.unit))
             .collect();
-        let error = if r.error_measure.starts_with("relative") || r.error_measure.starts_with('|') {
+        let error = if r.error_measure.relative {
             format!("{:.3} %", r.error * 100.0)
         } else {
             number(r.error)
@@ -159,7 +159,7 @@ pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
             r.fluid_particles,
             r.steps,
             error,
-            r.error_measure.replace('|', "\\|"),
+            r.error_measure.name.replace('|', "\\|"),
             extra.join("; ").replace('|', "\\|"),
             r.wall_seconds
         ));

@@ -27,7 +27,7 @@ pub struct CaseResult {
     pub wall_seconds: f64,
     /// The case's error figure, as `error_measure` says.
     pub error: f64,
-    pub error_measure: &'static str,
+    pub error_measure: Measure,
     /// Relative change of the total mass.
     pub mass_change: f64,
     /// Further figures of the case.
@@ -52,7 +52,21 @@ impl CaseResult {
     }
 }
 
-const RELATIVE_L1: &str = "relative L1 depth";
+/// What a case's error figure measures, and whether it is a ratio (shown in %).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Measure {
+    pub name: &'static str,
+    pub relative: bool,
+}
+
+const fn relative(name: &'static str) -> Measure {
+    Measure {
+        name,
+        relative: true,
+    }
+}
+
+const RELATIVE_L1: Measure = relative("relative L1 depth");
 
 fn figure(name: &'static str, value: f64, unit: &'static str) -> Figure {
     Figure { name, value, unit }
@@ -88,12 +102,7 @@ impl TimedRun {
         })
     }
 
-    fn result(
-        &mut self,
-        error: f64,
-        error_measure: &'static str,
-        figures: Vec<Figure>,
-    ) -> CaseResult {
+    fn result(&mut self, error: f64, error_measure: Measure, figures: Vec<Figure>) -> CaseResult {
         let (mass, _) = self.sim.totals();
         let initial = self.sim.spawned.fluid_mass;
         CaseResult {
@@ -248,7 +257,7 @@ pub fn radial_dam_break(
     let against_digitised = digitised_error(&run.frame, &digitised, dx);
     Ok(run.result(
         error,
-        "relative L1 depth vs converged FV",
+        relative("relative L1 depth vs converged FV"),
         vec![figure("L1 vs RPB 2005", 100.0 * against_digitised, "%")],
     ))
 }
@@ -277,7 +286,10 @@ pub fn lake_at_rest(scene: Scene, dx: f64) -> Result<CaseResult> {
         .fold(0.0, f64::max);
     Ok(run.result(
         surface,
-        "max |surface - level| (m)",
+        Measure {
+            name: "max |surface - level| (m)",
+            relative: false,
+        },
         vec![
             figure("max |v|", speed, "m/s"),
             figure("worst surface at x", worst, "m"),
@@ -345,8 +357,8 @@ pub fn thacker(scene: Scene, dx: f64, periods: usize) -> Result<CaseResult> {
     let wall_seconds = started.elapsed().as_secs_f64();
     let frame = sim.frame();
     let first = first.expect("the first period ran");
-    let (error, shoreline) = thacker_errors(&sim, &first, &exact);
-    let (end_error, _) = thacker_errors(&sim, &frame, &exact);
+    let (error, shoreline) = thacker_errors(&first, &exact);
+    let (end_error, _) = thacker_errors(&frame, &exact);
     let measured = match (crossings.first(), crossings.last()) {
         (Some(a), Some(b)) if crossings.len() > 1 => (b - a) / (crossings.len() - 1) as f64,
         _ => f64::NAN,
@@ -358,7 +370,7 @@ pub fn thacker(scene: Scene, dx: f64, periods: usize) -> Result<CaseResult> {
     };
     Ok(run.result(
         error,
-        "relative L1 depth after one period",
+        relative("relative L1 depth after one period"),
         [
             Some(figure("shoreline error", shoreline, "m")),
             measured
@@ -376,10 +388,10 @@ pub fn thacker(scene: Scene, dx: f64, periods: usize) -> Result<CaseResult> {
 /// Relative L1 depth error and shoreline error (m) of a frame against Thacker's solution.
 /// The shoreline error is the largest |r - a| over angular sectors about the exact lens
 /// centre (2 in 1-D, 36 in 2-D), r the distance of the sector's furthest wet particle.
-fn thacker_errors(sim: &Simulation, f: &ParticleFrame, exact: &Thacker) -> (f64, f64) {
+fn thacker_errors(f: &ParticleFrame, exact: &Thacker) -> (f64, f64) {
     let t = f.time;
     let centre = exact.lens_centre(t);
-    let one_d = sim.scene.dimension == 1;
+    let one_d = exact.dimension == 1;
     let sectors = if one_d { 2 } else { 36 };
     let mut reach = vec![0.0f64; sectors];
     for i in (0..f.x.len()).filter(|&i| f.depth[i] > 1e-6) {
@@ -452,7 +464,7 @@ pub fn normal_flow(scene: Scene, dx: f64) -> Result<CaseResult> {
     let d = middle.iter().map(|&i| f.depth[i]).sum::<f64>() / middle.len() as f64;
     Ok(run.result(
         (v - manning).abs() / manning,
-        "|v - v_Manning| / v_Manning",
+        relative("|v - v_Manning| / v_Manning"),
         vec![
             figure("velocity", v, "m/s"),
             figure("Manning velocity", manning, "m/s"),
