@@ -69,12 +69,12 @@ pub struct StepStart {
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct Volume(pub f64);
 
-/// Where a wall particle sits when its wall is at rest, and the gate it belongs to
-/// (`None` for a fixed wall).
+/// Where a wall particle sits when its wall is at rest, and the wall piece it belongs to
+/// when that piece can move or be removed (`None` for a fixed wall).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct WallAnchor {
     pub rest: DVec2,
-    pub gate: Option<u32>,
+    pub piece: Option<u32>,
 }
 
 /// Marker of a bed particle (E6).
@@ -150,7 +150,7 @@ pub fn fluid_column(
 
 /// Everything a wall boundary particle is spawned with: depth, velocity and mass start at
 /// zero and are extrapolated from the fluid (E8).
-pub fn wall_particle(position: DVec2, h: f64, volume: f64, gate: Option<u32>) -> WallBundle {
+pub fn wall_particle(position: DVec2, h: f64, volume: f64, piece: Option<u32>) -> WallBundle {
     (
         WallParticle,
         Position(position),
@@ -162,7 +162,7 @@ pub fn wall_particle(position: DVec2, h: f64, volume: f64, gate: Option<u32>) ->
         Volume(volume),
         WallAnchor {
             rest: position,
-            gate,
+            piece,
         },
     )
 }

@@ -86,15 +86,16 @@ impl Instability {
     }
 }
 
-/// The walls of the scene as shapes, for keeping fluid out of them: the fixed walls, then
-/// the gates, each gate displaced by its slide or gone once removed.
+/// The walls of the scene as shapes, for keeping fluid out of them, in the order of
+/// [`crate::scene::Scene::wall_pieces`]: each piece where its motion has taken it, or
+/// gone once removed.
 #[derive(Resource, Clone, Debug, PartialEq)]
 pub struct WallGeometry {
     shapes: Vec<Shape>,
     bounds: Vec<(DVec2, DVec2)>,
     offsets: Vec<DVec2>,
+    velocities: Vec<DVec2>,
     removed: Vec<bool>,
-    first_gate: usize,
     pub dimension: usize,
     /// How far inside a wall a particle must be to count as inside, and how far outside
     /// it is put back at least (m).
@@ -102,15 +103,15 @@ pub struct WallGeometry {
 }
 
 impl WallGeometry {
-    /// `shapes` are the fixed walls followed by `gates` gates.
-    pub fn new(shapes: Vec<Shape>, gates: usize, dimension: usize, clearance: f64) -> Self {
+    /// Every wall piece, at rest where it was spawned.
+    pub fn new(shapes: Vec<Shape>, dimension: usize, clearance: f64) -> Self {
         let n = shapes.len();
         Self {
             bounds: shapes.iter().map(Shape::bounds).collect(),
             shapes,
             offsets: vec![DVec2::ZERO; n],
+            velocities: vec![DVec2::ZERO; n],
             removed: vec![false; n],
-            first_gate: n - gates,
             dimension,
             clearance,
         }
@@ -141,18 +142,29 @@ impl WallGeometry {
         (face + self.offsets[k], normal)
     }
 
-    /// Moves gate g by `offset` from where it was spawned.
-    pub fn displace_gate(&mut self, g: usize, offset: DVec2) {
-        self.offsets[self.first_gate + g] = offset;
+    /// Places piece k at `offset` from where it was spawned, moving at `velocity`.
+    pub fn place(&mut self, k: usize, offset: DVec2, velocity: DVec2) {
+        self.offsets[k] = offset;
+        self.velocities[k] = velocity;
     }
 
-    /// Whether gate g has been taken away.
-    pub fn gate_removed(&self, g: usize) -> bool {
-        self.removed[self.first_gate + g]
+    /// How far piece k is from where it was spawned.
+    pub fn offset(&self, k: usize) -> DVec2 {
+        self.offsets[k]
     }
 
-    /// Takes gate g away.
-    pub fn remove_gate(&mut self, g: usize) {
-        self.removed[self.first_gate + g] = true;
+    /// The velocity of piece k.
+    pub fn velocity(&self, k: usize) -> DVec2 {
+        self.velocities[k]
+    }
+
+    /// Whether piece k has been taken away.
+    pub fn is_removed(&self, k: usize) -> bool {
+        self.removed[k]
+    }
+
+    /// Takes piece k away.
+    pub fn remove(&mut self, k: usize) {
+        self.removed[k] = true;
     }
 }

@@ -10,6 +10,7 @@ pub mod integrate;
 pub mod momentum;
 pub mod neighbours;
 pub mod stability;
+pub mod wall_motion;
 pub mod walls;
 
 use bevy_ecs::prelude::*;
@@ -117,30 +118,36 @@ impl Plugin for FrictionPlugin {
     }
 }
 
-/// Gates: removal at their time, or a slide (stage 1).
-pub struct GatePlugin(pub Vec<swesph_engine::scene::Gate>);
+/// Gates removed at their time (stage 1).
+pub struct GatePlugin(pub gates::RemovableGates);
 
 impl Plugin for GatePlugin {
     fn build(&self, world: &mut World) {
-        world.insert_resource(gates::Gates(self.0.clone()));
-        let (removable, sliding) = (
-            self.0.iter().any(|g| g.slide.is_none()),
-            self.0.iter().any(|g| g.slide.is_some()),
+        world.insert_resource(self.0.clone());
+        add_systems(
+            world,
+            EvaluateForces,
+            gates::remove_opened_gates.in_set(ForceStage::Kinematics),
         );
-        if removable {
-            add_systems(
-                world,
-                EvaluateForces,
-                gates::remove_opened_gates.in_set(ForceStage::Kinematics),
-            );
-        }
-        if sliding {
-            add_systems(
-                world,
-                EvaluateForces,
-                gates::slide_gates.in_set(ForceStage::Kinematics),
-            );
-        }
+    }
+}
+
+/// Walls that move along a path, sliding gates among them (stages 1 and 4).
+pub struct WallMotionPlugin(pub wall_motion::WallMotions);
+
+impl Plugin for WallMotionPlugin {
+    fn build(&self, world: &mut World) {
+        world.insert_resource(self.0.clone());
+        add_systems(
+            world,
+            EvaluateForces,
+            (
+                wall_motion::move_walls.in_set(ForceStage::Kinematics),
+                wall_motion::mirror_about_wall_motion
+                    .after(walls::extrapolate_wall_particles)
+                    .in_set(ForceStage::WallExtrapolation),
+            ),
+        );
     }
 }
 
@@ -165,11 +172,16 @@ impl Plugin for IntegratorPlugin {
 /// The plugins a scene needs.
 pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
     let mut plugins: Vec<Box<dyn Plugin>> = vec![Box::new(DensityPlugin)];
-    if !scene.walls.is_empty() || !scene.gates.is_empty() {
+    if !scene.wall_pieces().is_empty() {
         plugins.push(Box::new(WallPlugin));
     }
-    if !scene.gates.is_empty() {
-        plugins.push(Box::new(GatePlugin(scene.gates.clone())));
+    let removable = gates::RemovableGates::of(scene);
+    if !removable.0.is_empty() {
+        plugins.push(Box::new(GatePlugin(removable)));
+    }
+    let motions = wall_motion::WallMotions::of(scene);
+    if !motions.0.is_empty() {
+        plugins.push(Box::new(WallMotionPlugin(motions)));
     }
     plugins.push(Box::new(MomentumPlugin));
     if scene.bed.elevation != Elevation::Flat {

@@ -103,8 +103,8 @@ pub type ContactQuery<'w, 's> = Query<
 
 /// Keeps fluid out of walls: a column found inside a wall is put back outside the face
 /// it crossed, as far from that face as it was at the start of the step (at least a small
-/// clearance), and the part of its velocity into the wall is removed: an inelastic
-/// contact that leaves the motion along the wall alone. The face is found where the
+/// clearance), and the part of its velocity into the wall (relative to the wall's own) is
+/// removed: an inelastic contact that leaves the motion along the wall alone. The face is found where the
 /// straight path from the step's start enters the wall (bisection), not as the face
 /// nearest to the column, which near a thin wall's end can be another face. Holding the
 /// start's normal distance, rather than placing the column on the face, keeps columns
@@ -132,7 +132,7 @@ pub fn keep_fluid_out_of_walls(walls: Res<WallGeometry>, mut fluid: ContactQuery
                 let (face, normal) = walls.nearest_exit(wall, entry);
                 let gap = (start.position - face).dot(normal).max(walls.clearance);
                 x.0 += ((face - x.0).dot(normal) + gap) * normal;
-                let into = v.0.dot(normal);
+                let into = (v.0 - walls.velocity(wall)).dot(normal);
                 if into < 0.0 {
                     v.0 -= into * normal;
                 }

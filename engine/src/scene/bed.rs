@@ -20,17 +20,26 @@ pub struct BuiltBed {
 
 type Problem = (String, String);
 
-/// The box around the fluid regions, walls and gates (y = 0 in 1-D).
+/// The box around the fluid regions and every wall, moving ones over their whole path
+/// (y = 0 in 1-D).
 pub fn domain(scene: &Scene) -> (DVec2, DVec2) {
-    let shapes = scene
-        .fluid
-        .iter()
-        .map(|r| &r.shape)
-        .chain(&scene.walls)
-        .chain(scene.gates.iter().map(|g| &g.shape));
-    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
-    for shape in shapes {
+    let still = scene.fluid.iter().map(|r| &r.shape).chain(&scene.walls);
+    let moving = (scene.gates.iter()).map(|g| (&g.shape, g.path())).chain(
+        scene
+            .moving_walls
+            .iter()
+            .map(|w| (&w.shape, Some(w.path.clone()))),
+    );
+    let mut boxes: Vec<(DVec2, DVec2)> = still.map(|s| s.bounds()).collect();
+    for (shape, path) in moving {
         let (a, b) = shape.bounds();
+        boxes.push((a, b));
+        for &(_, d) in path.iter().flat_map(|p| &p.0) {
+            boxes.push((a + d, b + d));
+        }
+    }
+    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+    for (a, b) in boxes {
         lo = lo.min(a);
         hi = hi.max(b);
     }

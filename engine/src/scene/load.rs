@@ -110,6 +110,32 @@ fn finite2(v: glam::DVec2, field: &str) -> Check {
     require(v.is_finite(), field, format!("must be finite, got {v:?}"))
 }
 
+/// A path has points, finite, with times that never go back.
+fn check_path(path: &super::schema::Path, field: &str) -> Check {
+    require(
+        !path.0.is_empty(),
+        field,
+        "needs at least one point (t, (dx, dy))",
+    )?;
+    for (i, &(t, d)) in path.0.iter().enumerate() {
+        require(
+            t.is_finite(),
+            format!("{field}[{i}]"),
+            format!("time must be finite, got {t}"),
+        )?;
+        finite2(d, &format!("{field}[{i}]"))?;
+        if i > 0 {
+            let before = path.0[i - 1].0;
+            require(
+                t >= before,
+                format!("{field}[{i}]"),
+                format!("times must not go back: {t} s after {before} s"),
+            )?;
+        }
+    }
+    Ok(())
+}
+
 impl Scene {
     /// Checks every value for sense; the error names the field.
     pub fn validate(&self) -> Result<(), (String, String)> {
@@ -226,6 +252,11 @@ impl Scene {
                     "a gate without a slide is removed at once; give a slide to open it over a duration",
                 )?;
             }
+        }
+        for (i, wall) in self.moving_walls.iter().enumerate() {
+            let field = format!("moving_walls[{i}]");
+            self.check_shape(&wall.shape, &format!("{field}.shape"))?;
+            check_path(&wall.path, &format!("{field}.path"))?;
         }
         self.check_bed()?;
         positive(self.end_time, "end_time")?;
@@ -426,5 +457,33 @@ mod tests {
             e,
             "t.ron: fluid[0].depth: must be a positive number, got -0.1"
         );
+    }
+
+    #[test]
+    fn a_path_that_goes_back_in_time_names_the_point() {
+        let bad = GOOD.replace(
+            "end_time",
+            "moving_walls: [(shape: Box(min: (-0.1, 0.0), max: (0.0, 0.0)), \
+             path: [(0.0, (0.0, 0.0)), (2.0, (1.0, 0.0)), (1.0, (2.0, 0.0))])], end_time",
+        );
+        let e = parse_scene(&bad, "t.ron").unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "t.ron: moving_walls[0].path[2]: times must not go back: 1 s after 2 s"
+        );
+    }
+
+    #[test]
+    fn a_path_is_linear_between_its_points_and_held_outside_them() {
+        use glam::DVec2;
+        let path = super::super::schema::Path(vec![
+            (1.0, DVec2::ZERO),
+            (3.0, DVec2::new(1.0, 0.0)),
+            (3.0, DVec2::new(1.0, 2.0)),
+        ]);
+        assert_eq!(path.at(0.0), (DVec2::ZERO, DVec2::ZERO));
+        assert_eq!(path.at(2.0), (DVec2::new(0.5, 0.0), DVec2::new(0.5, 0.0)));
+        assert_eq!(path.at(3.0), (DVec2::new(1.0, 2.0), DVec2::ZERO));
+        assert_eq!(path.at(9.0), (DVec2::new(1.0, 2.0), DVec2::ZERO));
     }
 }

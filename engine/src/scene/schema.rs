@@ -33,6 +33,10 @@ pub struct Scene {
     /// Walls that open during the run (dam gates): wall boundary particles too.
     #[serde(default)]
     pub gates: Vec<Gate>,
+    /// Walls that move along a prescribed path (pistons, paddles): wall boundary
+    /// particles too.
+    #[serde(default)]
+    pub moving_walls: Vec<MovingWall>,
     /// The bed: flat and frictionless unless given.
     #[serde(default)]
     pub bed: BedSpec,
@@ -40,6 +44,23 @@ pub struct Scene {
     pub end_time: f64,
     #[serde(default)]
     pub outputs: Outputs,
+}
+
+impl Scene {
+    /// Every wall piece in one order, the order of the wall geometry and of the wall
+    /// particles' pieces: the fixed walls, the moving walls, then the gates. The flag
+    /// says whether the piece can move or be removed.
+    pub fn wall_pieces(&self) -> Vec<(&Shape, bool)> {
+        (self.walls.iter().map(|w| (w, false)))
+            .chain(self.moving_walls.iter().map(|w| (&w.shape, true)))
+            .chain(self.gates.iter().map(|g| (&g.shape, true)))
+            .collect()
+    }
+
+    /// Index of the first gate among [`Scene::wall_pieces`].
+    pub fn first_gate_piece(&self) -> usize {
+        self.walls.len() + self.moving_walls.len()
+    }
 }
 
 fn default_gravity() -> f64 {
@@ -315,17 +336,46 @@ pub struct Gate {
 }
 
 impl Gate {
-    /// The gate's displacement at time t, if it slides.
-    pub fn displacement(&self, t: f64) -> Option<DVec2> {
+    /// The gate's path, if it slides: at rest until `opens_at`, then at uniform speed.
+    pub fn path(&self) -> Option<Path> {
         let slide = self.slide?;
-        let progress = if self.duration > 0.0 {
-            ((t - self.opens_at) / self.duration).clamp(0.0, 1.0)
-        } else if t >= self.opens_at {
-            1.0
-        } else {
-            0.0
-        };
-        Some(progress * slide)
+        Some(Path(vec![
+            (self.opens_at, DVec2::ZERO),
+            (self.opens_at + self.duration, slide),
+        ]))
+    }
+}
+
+/// A wall moved along a prescribed path: a piston wavemaker, a paddle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MovingWall {
+    pub shape: Shape,
+    pub path: Path,
+}
+
+/// A displacement from where a wall was spawned, as a time series `[(t, (dx, dy))]` (s,
+/// m) with times in order: linear between the points, held before the first and after
+/// the last. Two equal times make a jump.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct Path(pub Vec<(f64, DVec2)>);
+
+impl Path {
+    /// Displacement and velocity at time t.
+    pub fn at(&self, t: f64) -> (DVec2, DVec2) {
+        let points = &self.0;
+        let (first, last) = (points[0], points[points.len() - 1]);
+        if t <= first.0 {
+            return (first.1, DVec2::ZERO);
+        }
+        if t >= last.0 {
+            return (last.1, DVec2::ZERO);
+        }
+        let i = points.partition_point(|&(ti, _)| ti <= t);
+        let ((t0, d0), (t1, d1)) = (points[i - 1], points[i]);
+        let velocity = (d1 - d0) / (t1 - t0);
+        (d0 + (t - t0) * velocity, velocity)
     }
 }
 

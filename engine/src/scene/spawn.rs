@@ -46,19 +46,8 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     let cell = lattice.cell();
     // One uniform factor: the kernel sum of the initial lattice (method.md, prototype).
     let lattice_sum = lattice.kernel_sum(&physics.kernel, h0);
-    // Fixed walls, then gates: where they overlap, the first wins.
-    let wall_shapes: Vec<(&super::schema::Shape, Option<u32>)> = scene
-        .walls
-        .iter()
-        .map(|w| (w, None))
-        .chain(
-            scene
-                .gates
-                .iter()
-                .enumerate()
-                .map(|(g, gate)| (&gate.shape, Some(g as u32))),
-        )
-        .collect();
+    // Where wall pieces overlap, the first wins.
+    let wall_shapes = scene.wall_pieces();
     let inside_wall = |p: DVec2| wall_shapes.iter().any(|(w, _)| w.contains(p, d));
     let bed = build_bed(scene).unwrap_or_else(|(field, message)| {
         panic!("spawn_scene needs a validated scene: {field}: {message}")
@@ -99,12 +88,17 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
         }
     }
     let mut walls = Vec::new();
-    for (w, (shape, gate)) in wall_shapes.iter().enumerate() {
+    for (w, (shape, movable)) in wall_shapes.iter().enumerate() {
         for p in lattice.points_in(shape) {
             if !wall_shapes[..w].iter().any(|(e, _)| e.contains(p, d)) {
                 // The same lattice factor as the fluid, so that a wall particle carrying
                 // the depth of the fluid beside it weighs what a fluid particle would.
-                walls.push(wall_particle(p, h0, cell / lattice_sum, *gate));
+                walls.push(wall_particle(
+                    p,
+                    h0,
+                    cell / lattice_sum,
+                    movable.then_some(w as u32),
+                ));
             }
         }
     }
@@ -154,7 +148,6 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     if !wall_shapes.is_empty() {
         world.insert_resource(WallGeometry::new(
             wall_shapes.iter().map(|(w, _)| (*w).clone()).collect(),
-            scene.gates.len(),
             d,
             WALL_CLEARANCE * dx,
         ));
