@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 pub const PARTICLES_TOPIC: &str = "/particles";
 pub const GAUGES_TOPIC: &str = "/gauges";
+pub const LINES_TOPIC: &str = "/lines";
 pub const DIAGNOSTICS_TOPIC: &str = "/diagnostics";
 
 /// State of every fluid particle at one time.
@@ -36,6 +37,21 @@ pub struct ParticleFrame {
 pub struct GaugeSample {
     pub time: f64,
     pub depth: Vec<f64>,
+    pub vx: Vec<f64>,
+    pub vy: Vec<f64>,
+}
+
+/// One line gauge at one time: `line` indexes the channel's `lines` metadata, and the
+/// arrays run along the line from its first point. Surface = depth + bed; at a dry point
+/// it is the bed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LineSample {
+    pub time: f64,
+    pub line: u32,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub depth: Vec<f64>,
+    pub surface: Vec<f64>,
     pub vx: Vec<f64>,
     pub vy: Vec<f64>,
 }
@@ -91,6 +107,14 @@ fn gauge_schema() -> String {
     array_schema("swesph.GaugeSample", &["depth", "vx", "vy"], &[])
 }
 
+fn line_schema() -> String {
+    array_schema(
+        "swesph.LineSample",
+        &["x", "y", "depth", "surface", "vx", "vy"],
+        &["line"],
+    )
+}
+
 fn diagnostics_schema() -> String {
     let number = serde_json::json!({"type": "number"});
     let integer = serde_json::json!({"type": "integer"});
@@ -138,6 +162,7 @@ pub struct RunInfo<'a> {
     pub program_version: &'a str,
     pub command_line: &'a str,
     pub gauge_names: &'a [String],
+    pub line_names: &'a [String],
 }
 
 /// Writes a run log.
@@ -146,6 +171,7 @@ pub struct Recorder {
     writer: mcap::Writer<BufWriter<File>>,
     particles: u16,
     gauges: u16,
+    lines: u16,
     diagnostics: u16,
     sequence: u32,
 }
@@ -179,10 +205,12 @@ impl Recorder {
             let schema = writer.add_schema(name, "jsonschema", schema.as_bytes())?;
             writer.add_channel(schema, topic, "json", &meta)
         };
-        let gauge_meta = BTreeMap::from([(
-            "gauges".to_string(),
-            serde_json::to_string(info.gauge_names).expect("strings serialise"),
-        )]);
+        let names = |key: &str, names: &[String]| {
+            BTreeMap::from([(
+                key.to_string(),
+                serde_json::to_string(names).expect("strings serialise"),
+            )])
+        };
         let particles = channel(
             &mut writer,
             PARTICLES_TOPIC,
@@ -196,7 +224,15 @@ impl Recorder {
             GAUGES_TOPIC,
             "swesph.GaugeSample",
             gauge_schema(),
-            gauge_meta,
+            names("gauges", info.gauge_names),
+        )
+        .map_err(mcap_err)?;
+        let lines = channel(
+            &mut writer,
+            LINES_TOPIC,
+            "swesph.LineSample",
+            line_schema(),
+            names("lines", info.line_names),
         )
         .map_err(mcap_err)?;
         let diagnostics = channel(
@@ -224,6 +260,7 @@ impl Recorder {
             writer,
             particles,
             gauges,
+            lines,
             diagnostics,
             sequence: 0,
         })
@@ -259,6 +296,10 @@ impl Recorder {
         self.write(self.gauges, sample.time, sample)
     }
 
+    pub fn write_line(&mut self, sample: &LineSample) -> Result<(), RecordError> {
+        self.write(self.lines, sample.time, sample)
+    }
+
     pub fn write_diagnostics(&mut self, d: &Diagnostics) -> Result<(), RecordError> {
         self.write(self.diagnostics, d.time, d)
     }
@@ -273,12 +314,28 @@ impl Recorder {
     }
 }
 
+/// Reads the names a channel lists under `key` in its metadata, once.
+fn read_names(
+    channel: &mcap::Channel,
+    key: &str,
+    names: &mut Vec<String>,
+) -> Result<(), serde_json::Error> {
+    if let Some(text) = channel.metadata.get(key)
+        && names.is_empty()
+    {
+        *names = serde_json::from_str(text)?;
+    }
+    Ok(())
+}
+
 /// A run log read back into memory.
 pub struct RunLog {
     pub path: String,
     pub frames: Vec<ParticleFrame>,
     pub gauge_names: Vec<String>,
     pub gauges: Vec<GaugeSample>,
+    pub line_names: Vec<String>,
+    pub lines: Vec<LineSample>,
     pub diagnostics: Vec<Diagnostics>,
     /// Metadata records by name.
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
@@ -300,6 +357,8 @@ impl RunLog {
             frames: Vec::new(),
             gauge_names: Vec::new(),
             gauges: Vec::new(),
+            line_names: Vec::new(),
+            lines: Vec::new(),
             diagnostics: Vec::new(),
             metadata: BTreeMap::new(),
         };
@@ -321,15 +380,19 @@ impl RunLog {
                         .map_err(|e| json_err(PARTICLES_TOPIC, e))?,
                 ),
                 GAUGES_TOPIC => {
-                    if let Some(names) = message.channel.metadata.get("gauges")
-                        && log.gauge_names.is_empty()
-                    {
-                        log.gauge_names =
-                            serde_json::from_str(names).map_err(|e| json_err("gauge names", e))?;
-                    }
+                    read_names(&message.channel, "gauges", &mut log.gauge_names)
+                        .map_err(|e| json_err("gauge names", e))?;
                     log.gauges.push(
                         serde_json::from_slice(&message.data)
                             .map_err(|e| json_err(GAUGES_TOPIC, e))?,
+                    )
+                }
+                LINES_TOPIC => {
+                    read_names(&message.channel, "lines", &mut log.line_names)
+                        .map_err(|e| json_err("line names", e))?;
+                    log.lines.push(
+                        serde_json::from_slice(&message.data)
+                            .map_err(|e| json_err(LINES_TOPIC, e))?,
                     )
                 }
                 DIAGNOSTICS_TOPIC => log.diagnostics.push(
@@ -338,6 +401,17 @@ impl RunLog {
                 ),
                 _ => {}
             }
+        }
+        if let Some(bad) = (log.lines.iter()).find(|l| l.line as usize >= log.line_names.len()) {
+            return Err(RecordError::Format {
+                path: p,
+                message: format!(
+                    "a line sample at t = {} s is of line {}, but the log names {} lines",
+                    bad.time,
+                    bad.line,
+                    log.line_names.len()
+                ),
+            });
         }
         if log.frames.is_empty() {
             return Err(RecordError::Format {

@@ -5,12 +5,32 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use bevy_ecs::world::World;
-use clap::{Parser, Subcommand};
-use swesph::replay::{frame_csv, gauges_csv, write_new};
+use clap::{Args, Parser, Subcommand};
+use swesph::replay::{frame_csv, gauges_csv, lines_csv, write_new};
 use swesph::run::{RunOptions, run_scene};
 use swesph::{DEFAULT_SCENE, bench};
 use swesph_engine::record::RunLog;
 use swesph_engine::scene::{load_scene, parse_scene, spawn_scene};
+
+#[derive(Args)]
+struct ReplayArgs {
+    run: PathBuf,
+    /// Time of the frame to export (the nearest recorded one is taken).
+    #[arg(long, requires = "csv")]
+    at: Option<f64>,
+    /// Write the particles of that frame: x,y,depth,vx,vy,h,mass,bed.
+    #[arg(long, requires = "at")]
+    csv: Option<PathBuf>,
+    /// Write the gauge series: t, depth at each gauge, then <gauge>_vx,<gauge>_vy.
+    #[arg(long)]
+    gauges: Option<PathBuf>,
+    /// Write the line gauges, one row per point and time: t,line,x,y,depth,surface,vx,vy.
+    #[arg(long)]
+    lines: Option<PathBuf>,
+    /// Replace existing output files.
+    #[arg(long)]
+    force: bool,
+}
 
 /// Depth-averaged (shallow-water) SPH: dam breaks, floods, tsunami inundation.
 /// With no command, runs the built-in default scene (Ritter's dam break).
@@ -45,21 +65,7 @@ enum Command {
     /// Validate a scene and print its particle counts.
     Check { scene: PathBuf },
     /// Export a recorded run as CSV.
-    Replay {
-        run: PathBuf,
-        /// Time of the frame to export (the nearest recorded one is taken).
-        #[arg(long, requires = "csv")]
-        at: Option<f64>,
-        /// Write the particles of that frame: x,y,depth,vx,vy,h,mass,bed.
-        #[arg(long, requires = "at")]
-        csv: Option<PathBuf>,
-        /// Write the gauge series: t, depth at each gauge, then <gauge>_vx,<gauge>_vy.
-        #[arg(long)]
-        gauges: Option<PathBuf>,
-        /// Replace existing output files.
-        #[arg(long)]
-        force: bool,
-    },
+    Replay(ReplayArgs),
     /// Time the step on the radial dam break, or tabulate error against wall time for
     /// every validation case (--validation).
     Bench {
@@ -164,17 +170,11 @@ fn check(path: &Path) -> Result<()> {
     Ok(())
 }
 
-fn replay(
-    run: &Path,
-    at: Option<f64>,
-    csv: Option<PathBuf>,
-    gauges: Option<PathBuf>,
-    force: bool,
-) -> Result<()> {
-    let log = RunLog::read(run)?;
-    if let (Some(t), Some(path)) = (at, csv) {
+fn replay(args: &ReplayArgs) -> Result<()> {
+    let log = RunLog::read(&args.run)?;
+    if let (Some(t), Some(path)) = (args.at, &args.csv) {
         let frame = log.frame_nearest(t);
-        write_new(&path, &frame_csv(frame), force)?;
+        write_new(path, &frame_csv(frame), args.force)?;
         println!(
             "wrote {} ({} particles at t = {} s)",
             path.display(),
@@ -182,13 +182,22 @@ fn replay(
             frame.time
         );
     }
-    if let Some(path) = gauges {
-        write_new(&path, &gauges_csv(&log), force)?;
+    if let Some(path) = &args.gauges {
+        write_new(path, &gauges_csv(&log), args.force)?;
         println!(
             "wrote {} ({} gauges, {} samples)",
             path.display(),
             log.gauge_names.len(),
             log.gauges.len()
+        );
+    }
+    if let Some(path) = &args.lines {
+        write_new(path, &lines_csv(&log), args.force)?;
+        println!(
+            "wrote {} ({} lines, {} samples)",
+            path.display(),
+            log.line_names.len(),
+            log.lines.len()
         );
     }
     Ok(())
@@ -246,13 +255,7 @@ fn main() -> ExitCode {
             },
         ),
         Some(Command::Check { scene }) => check(&scene),
-        Some(Command::Replay {
-            run,
-            at,
-            csv,
-            gauges,
-            force,
-        }) => replay(&run, at, csv, gauges, force),
+        Some(Command::Replay(args)) => replay(&args),
         Some(Command::Bench {
             validation: Some(dir),
             reference_dir,

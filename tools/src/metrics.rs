@@ -40,12 +40,14 @@ pub fn relative_l1(
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PointSample {
     pub depth: f64,
+    /// Water surface, depth + bed, interpolated as a whole: still water reads level.
+    pub surface: f64,
     pub velocity: glam::DVec2,
 }
 
 /// The Shepard-normalised SPH interpolation at p from a frame:
 /// f(p) = sum_j f_j V_j W(|p - x_j|, h_j) / sum_j V_j W(|p - x_j|, h_j), V_j = m_j / rho_j,
-/// for the depth and the velocity; it reproduces uniform fields exactly. Zero where no
+/// for the depth, the surface and the velocity; it reproduces uniform fields exactly. Zero where no
 /// particle reaches p (a dry gauge).
 pub fn shepard_sample(
     frame: &swesph_engine::record::ParticleFrame,
@@ -59,11 +61,13 @@ pub fn shepard_sample(
         let wv = kernel.w(r, frame.h[j]) * frame.mass[j] / (water_density * frame.depth[j]);
         volume += wv;
         sum.depth += wv * frame.depth[j];
+        sum.surface += wv * (frame.depth[j] + frame.bed[j]);
         sum.velocity += wv * glam::DVec2::new(frame.vx[j], frame.vy[j]);
     }
     if volume > 0.0 {
         PointSample {
             depth: sum.depth / volume,
+            surface: sum.surface / volume,
             velocity: sum.velocity / volume,
         }
     } else {

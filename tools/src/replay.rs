@@ -59,3 +59,27 @@ pub fn gauges_csv(log: &RunLog) -> String {
     }
     out
 }
+
+/// The line gauges in long form, one row per point and sample:
+/// `t,line,x,y,depth,surface,vx,vy`, with the line by its name.
+pub fn lines_csv(log: &RunLog) -> String {
+    let mut out = String::from("t,line,x,y,depth,surface,vx,vy\n");
+    for sample in &log.lines {
+        let name = &log.line_names[sample.line as usize];
+        for i in 0..sample.x.len() {
+            writeln!(
+                out,
+                "{},{name},{},{},{},{},{},{}",
+                sample.time,
+                sample.x[i],
+                sample.y[i],
+                sample.depth[i],
+                sample.surface[i],
+                sample.vx[i],
+                sample.vy[i]
+            )
+            .expect("writing to a String");
+        }
+    }
+    out
+}

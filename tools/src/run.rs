@@ -131,6 +131,9 @@ fn run_in_pool(
         .iter()
         .map(|g| g.name.clone())
         .collect();
+    let line_names: Vec<String> = (sim.scene.outputs.lines.iter())
+        .map(|l| l.name.clone())
+        .collect();
     let mcap_path = options.out.join("run.mcap");
     let mut recorder = Recorder::create(
         &mcap_path,
@@ -139,6 +142,7 @@ fn run_in_pool(
             program_version: concat!("swesph ", env!("CARGO_PKG_VERSION")),
             command_line: &options.command_line,
             gauge_names: &gauge_names,
+            line_names: &line_names,
         },
     )?;
     let (mass_initial, _) = sim.totals();
@@ -152,6 +156,9 @@ fn run_in_pool(
         }
         if due.gauges {
             recorder.write_gauges(&sim.gauge_sample())?;
+            for line in sim.line_samples() {
+                recorder.write_line(&line)?;
+            }
         }
         if sim.finished() {
             break;

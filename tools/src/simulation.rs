@@ -4,10 +4,12 @@
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
+use swesph_engine::bed::BedGrid;
 use swesph_engine::components::{
-    BedSample, Density, FluidColumn, Mass, Position, SmoothingLength, Velocity,
+    BedElevation, BedParticle, BedSample, Density, FluidColumn, Mass, Position, SmoothingLength,
+    Velocity,
 };
-use swesph_engine::record::{Diagnostics, GaugeSample, ParticleFrame};
+use swesph_engine::record::{Diagnostics, GaugeSample, LineSample, ParticleFrame};
 use swesph_engine::resources::{Instability, Physics, SimClock, StepStats};
 use swesph_engine::scene::{Scene, SpawnReport, spawn_scene};
 use swesph_engine::schedule::Step;
@@ -85,7 +87,7 @@ impl Simulation {
             due.frame = true;
             self.next_frame = next_after(t, self.frame_interval(), self.scene.end_time);
         }
-        if !self.scene.outputs.gauges.is_empty() && (t >= self.next_gauge || end) {
+        if self.scene.outputs.has_gauges() && (t >= self.next_gauge || end) {
             due.gauges = true;
             self.next_gauge = next_after(t, self.gauge_interval(), self.scene.end_time);
         }
@@ -101,10 +103,10 @@ impl Simulation {
         }
         let stop = self
             .next_frame
-            .min(if self.scene.outputs.gauges.is_empty() {
-                f64::INFINITY
-            } else {
+            .min(if self.scene.outputs.has_gauges() {
                 self.next_gauge
+            } else {
+                f64::INFINITY
             })
             .min(self.scene.end_time);
         self.world.resource_mut::<SimClock>().next_stop = stop;
@@ -155,21 +157,10 @@ impl Simulation {
     /// Depth and velocity at each gauge: the Shepard-normalised SPH interpolation of
     /// [`crate::metrics::shepard_sample`].
     pub fn gauge_sample(&mut self) -> GaugeSample {
-        let physics = *self.world.resource::<Physics>();
         let frame = self.frame();
-        let samples: Vec<_> = self
-            .scene
-            .outputs
-            .gauges
-            .iter()
-            .map(|g| {
-                crate::metrics::shepard_sample(
-                    &frame,
-                    &physics.kernel,
-                    physics.water_density,
-                    g.position,
-                )
-            })
+        let sample = self.sampler(&frame);
+        let samples: Vec<_> = (self.scene.outputs.gauges.iter())
+            .map(|g| sample(g.position))
             .collect();
         GaugeSample {
             time: frame.time,
@@ -177,6 +168,58 @@ impl Simulation {
             vx: samples.iter().map(|s| s.velocity.x).collect(),
             vy: samples.iter().map(|s| s.velocity.y).collect(),
         }
+    }
+
+    /// Every line gauge sampled as the point gauges are. The water surface is
+    /// interpolated as a whole (so a lake at rest reads level up to its shore), and is
+    /// the bed, as the fluid sees it (E6), where the line is dry or the interpolated
+    /// surface would lie below it.
+    pub fn line_samples(&mut self) -> Vec<LineSample> {
+        let frame = self.frame();
+        let sample = self.sampler(&frame);
+        let bed: Vec<f64> = (self.world)
+            .query_filtered::<&BedElevation, With<BedParticle>>()
+            .iter(&self.world)
+            .map(|b| b.0)
+            .collect();
+        let grid = self.world.get_resource::<BedGrid>();
+        let bed_at = |p| {
+            grid.and_then(|g| g.sample(p, |k| bed[k]))
+                .map_or(0.0, |b| b.elevation)
+        };
+        (self.scene.outputs.lines.iter().enumerate())
+            .map(|(i, line)| {
+                let mut out = LineSample {
+                    time: frame.time,
+                    line: i as u32,
+                    x: Vec::new(),
+                    y: Vec::new(),
+                    depth: Vec::new(),
+                    surface: Vec::new(),
+                    vx: Vec::new(),
+                    vy: Vec::new(),
+                };
+                for p in line.positions() {
+                    let s = sample(p);
+                    out.x.push(p.x);
+                    out.y.push(p.y);
+                    out.depth.push(s.depth);
+                    out.surface.push(s.surface.max(bed_at(p)));
+                    out.vx.push(s.velocity.x);
+                    out.vy.push(s.velocity.y);
+                }
+                out
+            })
+            .collect()
+    }
+
+    /// Depth and velocity at a point of `frame`.
+    fn sampler<'f>(
+        &self,
+        frame: &'f ParticleFrame,
+    ) -> impl Fn(DVec2) -> crate::metrics::PointSample + 'f {
+        let physics = *self.world.resource::<Physics>();
+        move |p| crate::metrics::shepard_sample(frame, &physics.kernel, physics.water_density, p)
     }
 
     /// Total fluid mass and momentum, summed in particle order.

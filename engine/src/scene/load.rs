@@ -110,6 +110,25 @@ fn finite2(v: glam::DVec2, field: &str) -> Check {
     require(v.is_finite(), field, format!("must be finite, got {v:?}"))
 }
 
+/// A gauge's name heads CSV columns and must be unique among its kind.
+fn check_gauge_name<'a>(
+    name: &str,
+    mut earlier: impl Iterator<Item = &'a String>,
+    field: &str,
+) -> Check {
+    require(!name.is_empty(), field, "must not be empty")?;
+    require(
+        !name.contains([',', '"', '\n']),
+        field,
+        "must not contain commas, quotes or newlines (it heads a CSV column)",
+    )?;
+    require(
+        earlier.all(|e| e != name),
+        field,
+        format!("{name:?} is used twice"),
+    )
+}
+
 /// A path has points, finite, with times that never go back.
 fn check_path(path: &super::schema::Path, field: &str) -> Check {
     require(
@@ -271,22 +290,21 @@ impl Scene {
         }
         for (i, gauge) in o.gauges.iter().enumerate() {
             let field = format!("outputs.gauges[{i}]");
-            require(
-                !gauge.name.is_empty(),
-                format!("{field}.name"),
-                "must not be empty",
-            )?;
-            require(
-                !gauge.name.contains([',', '"', '\n']),
-                format!("{field}.name"),
-                "must not contain commas, quotes or newlines (it heads a CSV column)",
-            )?;
-            require(
-                o.gauges[..i].iter().all(|g| g.name != gauge.name),
-                format!("{field}.name"),
-                format!("{:?} is used twice", gauge.name),
-            )?;
+            let earlier = o.gauges[..i].iter().map(|g| &g.name);
+            check_gauge_name(&gauge.name, earlier, &format!("{field}.name"))?;
             finite2(gauge.position, &format!("{field}.position"))?;
+        }
+        for (i, line) in o.lines.iter().enumerate() {
+            let field = format!("outputs.lines[{i}]");
+            let earlier = o.lines[..i].iter().map(|l| &l.name);
+            check_gauge_name(&line.name, earlier, &format!("{field}.name"))?;
+            finite2(line.from, &format!("{field}.from"))?;
+            finite2(line.to, &format!("{field}.to"))?;
+            require(
+                line.points >= 2,
+                format!("{field}.points"),
+                format!("must be at least 2 (both ends), got {}", line.points),
+            )?;
         }
         Ok(())
     }

@@ -392,6 +392,10 @@ pub struct Outputs {
     /// Point gauges of depth and velocity.
     #[serde(default)]
     pub gauges: Vec<Gauge>,
+    /// Line gauges (transects) of depth, water surface and velocity, sampled with the
+    /// point gauges.
+    #[serde(default)]
+    pub lines: Vec<LineGauge>,
 }
 
 impl Default for Outputs {
@@ -400,6 +404,7 @@ impl Default for Outputs {
             frame_interval: 0.0,
             gauge_interval: None,
             gauges: Vec::new(),
+            lines: Vec::new(),
         }
     }
 }
@@ -410,4 +415,30 @@ impl Default for Outputs {
 pub struct Gauge {
     pub name: String,
     pub position: DVec2,
+}
+
+/// A named transect from `from` to `to`, sampled at `points` evenly spaced points (both
+/// ends included): water-surface profiles, run-up.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LineGauge {
+    pub name: String,
+    pub from: DVec2,
+    pub to: DVec2,
+    pub points: usize,
+}
+
+impl LineGauge {
+    /// The sample points, from `from` to `to`.
+    pub fn positions(&self) -> impl Iterator<Item = DVec2> + '_ {
+        let last = (self.points - 1) as f64;
+        (0..self.points).map(move |i| self.from.lerp(self.to, i as f64 / last))
+    }
+}
+
+impl Outputs {
+    /// Whether any gauge, point or line, is to be sampled.
+    pub fn has_gauges(&self) -> bool {
+        !self.gauges.is_empty() || !self.lines.is_empty()
+    }
 }
