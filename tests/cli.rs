@@ -410,3 +410,85 @@ fn bad_rasters_are_errors_that_say_where() {
         assert_eq!(err.trim().lines().count(), 1, "{err}");
     }
 }
+
+/// `compare` scores a run against a measured file, writes its figure once, and keeps it
+/// unless told to replace it; a bad measured file is an error naming its line.
+#[test]
+fn compare_scores_a_run_against_measured_depths_and_keeps_its_figure() {
+    let dir = scratch("compare");
+    let run = dir.join("run");
+    ok(swesph(&[
+        "run",
+        "scenes/dam_break_dry_1d.ron",
+        "--dx",
+        "0.02",
+        "--out",
+        run.to_str().unwrap(),
+    ]));
+    // Ritter's depth (dam at 5 m, d0 = 5 mm) as "measured" at the scene's gauges: x4,
+    // reached by the rarefaction at 1 / c0 = 4.5 s, and x6, on the dry bed, reached by
+    // the front at 1 / (2 c0) = 2.26 s.
+    let (d0, g) = (0.005_f64, 9.81_f64);
+    let c0 = (g * d0).sqrt();
+    let ritter = |x: f64, t: f64| {
+        let xi = (x - 5.0) / t.max(1e-9);
+        if xi <= -c0 {
+            d0
+        } else if xi >= 2.0 * c0 {
+            0.0
+        } else {
+            (2.0 * c0 - xi).powi(2) / (9.0 * g)
+        }
+    };
+    let mut measured = String::from("\tx4\tx6\nt (s)\th (m)\th (m)\n");
+    for i in 0..=120 {
+        let t = i as f64 * 0.05;
+        measured += &format!("{t}\t{}\t{}\n", ritter(4.0, t), ritter(6.0, t));
+    }
+    let measured_path = dir.join("measured.txt");
+    std::fs::write(&measured_path, measured).unwrap();
+    let png = dir.join("gauges.png");
+    let log = run.join("run.mcap");
+    let args = [
+        "compare",
+        log.to_str().unwrap(),
+        measured_path.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+        "--rise",
+        "0.0002",
+    ];
+    let table = ok(swesph(&args));
+    let scores = |gauge: &str| -> (f64, f64, f64) {
+        let row = (table.lines())
+            .find(|l| l.starts_with(&format!("| {gauge} |")))
+            .expect(&table);
+        let cells: Vec<f64> = row
+            .split('|')
+            .skip(2)
+            .take(4)
+            .map(|c| c.trim().parse().unwrap())
+            .collect();
+        (cells[0], cells[1], cells[3])
+    };
+    let ((a4, p4, _), (a6, p6, arrival6)) = (scores("x4"), scores("x6"));
+    println!(
+        "compare against Ritter, dx = 0.02 m: x4 A_s = {a4}, P_s = {p4}; x6 (dry bed) A_s = {a6}, \
+         P_s = {p6}, arrival {arrival6:+} s"
+    );
+    assert!((a4 - 1.0).abs() < 0.01 && p4 < 0.02, "{table}");
+    assert!(p6 < 0.5 && arrival6.abs() < 0.3, "{table}");
+    let figure = std::fs::read(&png).unwrap();
+    assert_eq!(&figure[..4], b"\x89PNG");
+    let again = swesph(&args);
+    assert!(!again.status.success() && text(&again).contains("exists; pass --force"));
+    assert_eq!(std::fs::read(&png).unwrap(), figure);
+
+    std::fs::write(&measured_path, "\tx4\nt (s)\th (m)\n0\t0.1\n0.5\tdeep\n").unwrap();
+    let bad = swesph(&args[..3]);
+    assert!(
+        text(&bad).contains("measured.txt:4: column 2: \"deep\" is not a number"),
+        "{}",
+        text(&bad)
+    );
+}

@@ -3,7 +3,9 @@
 
 pub mod analytic;
 pub mod bench;
+pub mod compare;
 pub mod metrics;
+pub mod plot;
 pub mod replay;
 pub mod run;
 pub mod simulation;

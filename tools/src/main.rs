@@ -32,6 +32,27 @@ struct ReplayArgs {
     force: bool,
 }
 
+#[derive(Args)]
+struct CompareArgs {
+    run: PathBuf,
+    /// Measured depths: tab-separated, gauge names on line 1, units on line 2, then
+    /// rows of t and one depth per gauge (0 = no reading yet).
+    measured: PathBuf,
+    /// Rise above its initial depth that marks the wave's arrival at a simulated gauge
+    /// (m).
+    #[arg(long, default_value_t = 0.005)]
+    rise: f64,
+    /// Draw simulated against measured depth, every gauge on one figure.
+    #[arg(long)]
+    png: Option<PathBuf>,
+    /// Write the scores as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Replace existing output files.
+    #[arg(long)]
+    force: bool,
+}
+
 /// Depth-averaged (shallow-water) SPH: dam breaks, floods, tsunami inundation.
 /// With no command, runs the built-in default scene (Ritter's dam break).
 #[derive(Parser)]
@@ -49,7 +70,8 @@ enum Command {
         /// Output folder [default: runs/<scene name>/].
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Override the particle spacing (m).
+        /// Override the particle spacing (m); the scene's region and bed spacings keep
+        /// their ratio to it.
         #[arg(long)]
         dx: Option<f64>,
         /// Override the end time (s).
@@ -66,6 +88,9 @@ enum Command {
     Check { scene: PathBuf },
     /// Export a recorded run as CSV.
     Replay(ReplayArgs),
+    /// Score a run's point gauges against measured depth series (E10: A_s, P_s), with
+    /// the arrival and peak errors; optionally plot every gauge into one PNG.
+    Compare(CompareArgs),
     /// Time the step on the radial dam break, or tabulate error against wall time for
     /// every validation case (--validation).
     Bench {
@@ -174,7 +199,7 @@ fn replay(args: &ReplayArgs) -> Result<()> {
     let log = RunLog::read(&args.run)?;
     if let (Some(t), Some(path)) = (args.at, &args.csv) {
         let frame = log.frame_nearest(t);
-        write_new(path, &frame_csv(frame), args.force)?;
+        write_new(path, frame_csv(frame), args.force)?;
         println!(
             "wrote {} ({} particles at t = {} s)",
             path.display(),
@@ -183,7 +208,7 @@ fn replay(args: &ReplayArgs) -> Result<()> {
         );
     }
     if let Some(path) = &args.gauges {
-        write_new(path, &gauges_csv(&log), args.force)?;
+        write_new(path, gauges_csv(&log), args.force)?;
         println!(
             "wrote {} ({} gauges, {} samples)",
             path.display(),
@@ -192,13 +217,40 @@ fn replay(args: &ReplayArgs) -> Result<()> {
         );
     }
     if let Some(path) = &args.lines {
-        write_new(path, &lines_csv(&log), args.force)?;
+        write_new(path, lines_csv(&log), args.force)?;
         println!(
             "wrote {} ({} lines, {} samples)",
             path.display(),
             log.line_names.len(),
             log.lines.len()
         );
+    }
+    Ok(())
+}
+
+fn compare(args: &CompareArgs) -> Result<()> {
+    if !(args.rise.is_finite() && args.rise > 0.0) {
+        anyhow::bail!("--rise must be a positive depth (m), got {}", args.rise);
+    }
+    let log = RunLog::read(&args.run)?;
+    let measured = swesph::compare::Measured::read(&args.measured)?;
+    let scores = swesph::compare::score(&log, &measured, args.rise)?;
+    print!("{}", swesph::compare::table(&scores));
+    if let Some(path) = &args.json {
+        write_new(
+            path,
+            serde_json::to_string_pretty(&scores)? + "\n",
+            args.force,
+        )?;
+        println!("wrote {}", path.display());
+    }
+    if let Some(path) = &args.png {
+        write_new(
+            path,
+            swesph::compare::plot(&log, &measured, &scores)?,
+            args.force,
+        )?;
+        println!("wrote {}", path.display());
     }
     Ok(())
 }
@@ -256,6 +308,7 @@ fn main() -> ExitCode {
         ),
         Some(Command::Check { scene }) => check(&scene),
         Some(Command::Replay(args)) => replay(&args),
+        Some(Command::Compare(args)) => compare(&args),
         Some(Command::Bench {
             validation: Some(dir),
             reference_dir,

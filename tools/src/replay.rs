@@ -6,12 +6,12 @@ use std::path::Path;
 use anyhow::{Context, Result, bail};
 use swesph_engine::record::{ParticleFrame, RunLog};
 
-/// Writes `text` to `path`, refusing to replace an existing file unless `force`.
-pub fn write_new(path: &Path, text: &str, force: bool) -> Result<()> {
+/// Writes `contents` to `path`, refusing to replace an existing file unless `force`.
+pub fn write_new(path: &Path, contents: impl AsRef<[u8]>, force: bool) -> Result<()> {
     if path.exists() && !force {
         bail!("{}: exists; pass --force to replace it", path.display());
     }
-    std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))
+    std::fs::write(path, contents).with_context(|| format!("{}: cannot write", path.display()))
 }
 
 /// The fluid particles of a frame, columns `x,y,depth,vx,vy,h,mass,bed`. Numbers are written

@@ -52,7 +52,14 @@ pub struct Summary {
 /// Applies the command-line overrides and checks the result again.
 pub fn apply_overrides(mut scene: Scene, dx: Option<f64>, until: Option<f64>) -> Result<Scene> {
     if let Some(dx) = dx {
+        // The whole model is refined: region and bed spacings keep their ratio to dx.
+        let ratio = dx / scene.numerics.particle_spacing;
         scene.numerics.particle_spacing = dx;
+        let spacings = (scene.fluid.iter_mut().filter_map(|r| r.spacing.as_mut()))
+            .chain(scene.bed.spacing.as_mut());
+        for spacing in spacings {
+            *spacing *= ratio;
+        }
     }
     if let Some(t) = until {
         scene.end_time = t;
@@ -215,4 +222,28 @@ fn progress_bar(show: bool, end_time: f64) -> ProgressBar {
             .expect("valid template"),
     );
     bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::apply_overrides;
+    use swesph_engine::scene::parse_scene;
+
+    #[test]
+    fn a_spacing_override_refines_regions_and_bed_alike() {
+        let scene = parse_scene(
+            r#"Scene(version: 1, name: "t", dimension: 1, numerics: (particle_spacing: 0.05),
+                fluid: [(shape: Box(min: (0.0, 0.0), max: (1.0, 0.0)), depth: 0.1),
+                        (shape: Box(min: (1.0, 0.0), max: (5.0, 0.0)), depth: 0.01, spacing: 0.2)],
+                bed: (elevation: Shapes([Plane(elevation: 0.0, slope: (0.01, 0.0))]), spacing: 0.1),
+                end_time: 1.0)"#,
+            "t.ron",
+        )
+        .unwrap();
+        let refined = apply_overrides(scene, Some(0.025), None).unwrap();
+        assert_eq!(refined.numerics.particle_spacing, 0.025);
+        assert_eq!(refined.fluid[0].spacing, None);
+        assert_eq!(refined.fluid[1].spacing, Some(0.1));
+        assert_eq!(refined.bed.spacing, Some(0.05));
+    }
 }

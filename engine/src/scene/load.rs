@@ -110,6 +110,10 @@ fn finite2(v: glam::DVec2, field: &str) -> Check {
     require(v.is_finite(), field, format!("must be finite, got {v:?}"))
 }
 
+fn points_finite(points: &[glam::DVec2], field: &str) -> Check {
+    (points.iter().enumerate()).try_for_each(|(i, p)| finite2(*p, &format!("{field}[{i}]")))
+}
+
 /// A gauge's name heads CSV columns and must be unique among its kind.
 fn check_gauge_name<'a>(
     name: &str,
@@ -344,12 +348,6 @@ impl Scene {
     }
 
     fn check_shape(&self, shape: &Shape, field: &str) -> Check {
-        let points_finite = |points: &[glam::DVec2]| {
-            points
-                .iter()
-                .enumerate()
-                .try_for_each(|(i, p)| finite2(*p, &format!("{field}.points[{i}]")))
-        };
         match shape {
             Shape::Box { min, max } => {
                 finite2(*min, &format!("{field}.min"))?;
@@ -384,7 +382,7 @@ impl Scene {
                     format!("{field}.points"),
                     format!("a polygon needs at least 3 points, got {}", points.len()),
                 )?;
-                points_finite(points)
+                points_finite(points, &format!("{field}.points"))
             }
             Shape::Polyline { points, thickness } => {
                 require(
@@ -392,7 +390,7 @@ impl Scene {
                     format!("{field}.points"),
                     format!("a polyline needs at least 2 points, got {}", points.len()),
                 )?;
-                points_finite(points)?;
+                points_finite(points, &format!("{field}.points"))?;
                 positive(*thickness, &format!("{field}.thickness"))
             }
         }
@@ -401,6 +399,24 @@ impl Scene {
 
 fn check_bed_shape(shape: &BedShape, field: &str) -> Check {
     let (centre, size, height) = match *shape {
+        BedShape::CrossSection { ref profile, angle } => {
+            require(
+                angle.is_finite(),
+                format!("{field}.angle"),
+                "must be finite",
+            )?;
+            require(
+                profile.len() >= 2,
+                format!("{field}.profile"),
+                "needs at least two points (across, elevation)",
+            )?;
+            points_finite(profile, &format!("{field}.profile"))?;
+            return require(
+                profile.windows(2).all(|w| w[1].x > w[0].x),
+                format!("{field}.profile"),
+                "the across coordinates must increase from point to point",
+            );
+        }
         BedShape::Plane { elevation, slope } => (slope, 1.0, elevation),
         BedShape::ParabolicBump {
             centre,

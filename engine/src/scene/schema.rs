@@ -226,7 +226,7 @@ pub enum BedModel {
 }
 
 /// An analytic bed shape; shapes are summed. In 1-D, r = |x - centre.x|.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum BedShape {
     /// b = elevation + slope . x.
@@ -257,6 +257,29 @@ pub enum BedShape {
         radius: f64,
         height: f64,
     },
+    /// A channel's cross-section extruded along its axis: `profile` is
+    /// [(across, elevation)] with `across` increasing, linear between points and held
+    /// beyond the ends. The axis runs along x, turned by `angle` degrees
+    /// anticlockwise; across is measured to its left (y when the angle is 0).
+    CrossSection {
+        profile: Vec<DVec2>,
+        #[serde(default)]
+        angle: f64,
+    },
+}
+
+/// The piecewise-linear function through `points` (x increasing) at x, held beyond the
+/// ends.
+fn piecewise_linear(points: &[DVec2], x: f64) -> f64 {
+    let i = points.partition_point(|q| q.x <= x);
+    if i == 0 {
+        return points[0].y;
+    }
+    if i == points.len() {
+        return points[i - 1].y;
+    }
+    let (a, b) = (points[i - 1], points[i]);
+    a.y + (x - a.x) * (b.y - a.y) / (b.x - a.x)
 }
 
 impl BedShape {
@@ -271,6 +294,11 @@ impl BedShape {
             }
         };
         match *self {
+            BedShape::CrossSection { ref profile, angle } => {
+                let (sin, cos) = angle.to_radians().sin_cos();
+                let y = if dimension == 1 { 0.0 } else { p.y };
+                piecewise_linear(profile, -sin * p.x + cos * y)
+            }
             BedShape::Plane { elevation, slope } => {
                 elevation + slope.x * p.x + if dimension == 1 { 0.0 } else { slope.y * p.y }
             }

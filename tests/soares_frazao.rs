@@ -1,0 +1,82 @@
+//! The measured dam break against an isolated obstacle (Soares-Frazao & Zech 2007;
+//! scenes/soares_frazao_2007_obstacle.ron) at dx = 0.05 m over its first 10 s, run to a
+//! log and scored against the measured depths at G1-G6 by `swesph compare`'s scores
+//! (E10). The full 30 s and dx = 0.025 m are the benchmark in README.
+
+mod common;
+
+use std::path::Path;
+
+use glam::DVec2;
+use swesph::compare::{Measured, score, table};
+use swesph::run::{RunOptions, run_scene};
+use swesph_engine::record::RunLog;
+use swesph_engine::resources::WallGeometry;
+use swesph_engine::scene::spawn_scene;
+
+const MEASURED: &str =
+    "../shared/data/soares_frazao_zech_2007_isolated_obstacle/building_gauges_h.txt";
+
+#[test]
+fn the_obstacle_dam_break_follows_the_measured_gauges() {
+    let scene = common::with(
+        common::scene("soares_frazao_2007_obstacle.ron"),
+        None,
+        Some(10.0),
+    );
+    let out = std::env::temp_dir().join(format!("swesph-soares-{}", std::process::id()));
+    let options = RunOptions {
+        out: out.clone(),
+        force: true,
+        ..Default::default()
+    };
+    let summary = run_scene(scene.clone(), "", &options).unwrap_or_else(|e| panic!("{e:#}"));
+    assert_eq!(summary.mass_final, summary.mass_initial);
+    let log = RunLog::read(&out.join("run.mcap")).unwrap();
+
+    // No recorded particle inside a wall, the building or the dam.
+    let mut world = bevy_ecs::world::World::new();
+    spawn_scene(&mut world, &scene);
+    let mut walls = world.resource::<WallGeometry>().clone();
+    walls.remove(scene.first_gate_piece());
+    for frame in &log.frames {
+        for i in 0..frame.x.len() {
+            let p = DVec2::new(frame.x[i], frame.y[i]);
+            assert!(
+                walls.containing(p).is_none(),
+                "particle {i} inside a wall at {p} m, t = {} s",
+                frame.time
+            );
+        }
+    }
+
+    let measured = Measured::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join(MEASURED))
+        .unwrap_or_else(|e| panic!("{e:#}"));
+    let scores = score(&log, &measured, 0.005).unwrap();
+    println!(
+        "Soares-Frazao obstacle, dx = 0.05 m, first 10 s: {} fluid particles, {} steps, {:.0} s\n{}",
+        summary.fluid_particles,
+        summary.steps,
+        summary.wall_seconds,
+        table(&scores)
+    );
+    assert_eq!(scores.len(), 6);
+    for s in &scores {
+        let arrival = s.arrival_error().expect("the wave reaches every gauge");
+        // The reservoir gauge follows the drawdown closely; downstream, the shape of
+        // the wave (and its arrival, about 0.5 s late at this resolution).
+        let (a_s, p_s) = if s.gauge == "G6" {
+            (0.02, 0.03)
+        } else {
+            (0.3, 0.45)
+        };
+        assert!(
+            (s.a_s - 1.0).abs() < a_s && s.p_s < p_s && arrival.abs() < 0.8,
+            "{}: A_s {:.3}, P_s {:.3}, arrival {arrival:+.2} s",
+            s.gauge,
+            s.a_s,
+            s.p_s
+        );
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}

@@ -1,0 +1,393 @@
+//! `swesph compare`: a run's point gauges against a measured series, scored per gauge by
+//! the accuracy figures of E10 (A_s, P_s), the wave's arrival time and its peak depth,
+//! and drawn as one figure of every gauge.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use plotters::prelude::*;
+use serde::Serialize;
+use swesph_engine::record::RunLog;
+
+/// Measured depth series: a tab-separated table whose first line names the gauges (after
+/// the time column), whose second line gives units, and whose rows are t, then the depth
+/// at each gauge (m). A gauge that reads exactly 0 has no reading yet.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Measured {
+    pub names: Vec<String>,
+    pub time: Vec<f64>,
+    /// depth[g][i]: gauge g at time[i].
+    pub depth: Vec<Vec<f64>>,
+}
+
+impl Measured {
+    pub fn read(path: &Path) -> Result<Self> {
+        let p = path.display();
+        let text = std::fs::read_to_string(path).with_context(|| format!("{p}: cannot read"))?;
+        let mut lines = text.lines();
+        let header = lines.next().with_context(|| format!("{p}: is empty"))?;
+        let names: Vec<String> = header
+            .split('\t')
+            .skip(1)
+            .map(|n| n.trim().into())
+            .collect();
+        if names.is_empty() || names.iter().any(String::is_empty) {
+            bail!(
+                "{p}:1: the first line must name the gauges, tab-separated after the time column"
+            );
+        }
+        lines
+            .next()
+            .with_context(|| format!("{p}: has no units line"))?;
+        let mut measured = Measured {
+            depth: vec![Vec::new(); names.len()],
+            names,
+            time: Vec::new(),
+        };
+        for (i, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+            let number = i + 3;
+            let fields: Vec<&str> = line.split('\t').collect();
+            if fields.len() != measured.names.len() + 1 {
+                bail!(
+                    "{p}:{number}: {} fields, expected {} (t and {} gauges)",
+                    fields.len(),
+                    measured.names.len() + 1,
+                    measured.names.len()
+                );
+            }
+            let values: Vec<f64> = (fields.iter().enumerate())
+                .map(|(c, f)| {
+                    (f.trim().parse::<f64>().ok().filter(|v| v.is_finite())).with_context(|| {
+                        format!("{p}:{number}: column {}: {f:?} is not a number", c + 1)
+                    })
+                })
+                .collect::<Result<_>>()?;
+            if measured.time.last().is_some_and(|&t| values[0] <= t) {
+                bail!(
+                    "{p}:{number}: time {} does not follow the row before",
+                    values[0]
+                );
+            }
+            measured.time.push(values[0]);
+            for (g, &d) in values[1..].iter().enumerate() {
+                measured.depth[g].push(d);
+            }
+        }
+        if measured.time.len() < 2 {
+            bail!("{p}: needs at least two rows of readings");
+        }
+        Ok(measured)
+    }
+}
+
+/// One gauge's scores, over the measured readings from the wave's arrival (the first
+/// non-zero reading) to the end of the shorter series.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GaugeScore {
+    pub gauge: String,
+    pub arrival_measured: f64,
+    /// First time the simulated depth rises `rise` above its initial value; 0 for a
+    /// gauge wet from the start.
+    pub arrival_simulated: Option<f64>,
+    pub peak_measured: f64,
+    pub peak_simulated: f64,
+    /// A_s = sqrt(sum d_sim^2 / sum d_exp^2), 1 is perfect (E10).
+    pub a_s: f64,
+    /// P_s = sqrt(sum (d_sim - d_exp)^2 / sum d_exp^2), 0 is perfect (E10).
+    pub p_s: f64,
+    pub readings: usize,
+}
+
+impl GaugeScore {
+    pub fn arrival_error(&self) -> Option<f64> {
+        self.arrival_simulated.map(|t| t - self.arrival_measured)
+    }
+
+    /// Relative error of the peak depth.
+    pub fn peak_error(&self) -> f64 {
+        self.peak_simulated / self.peak_measured - 1.0
+    }
+}
+
+/// A run's series of one gauge, linearly interpolated in time.
+struct Simulated<'a> {
+    log: &'a RunLog,
+    gauge: usize,
+}
+
+impl Simulated<'_> {
+    fn at(&self, t: f64) -> f64 {
+        let samples = &self.log.gauges;
+        let i = samples
+            .partition_point(|s| s.time <= t)
+            .clamp(1, samples.len() - 1);
+        let (a, b) = (&samples[i - 1], &samples[i]);
+        let w = ((t - a.time) / (b.time - a.time)).clamp(0.0, 1.0);
+        a.depth[self.gauge] + w * (b.depth[self.gauge] - a.depth[self.gauge])
+    }
+
+    fn arrival(&self, rise: f64) -> Option<f64> {
+        let start = self.log.gauges[0].depth[self.gauge];
+        (self.log.gauges.iter())
+            .find(|s| s.depth[self.gauge] > start + rise)
+            .map(|s| s.time)
+    }
+}
+
+/// Scores every measured gauge that the run also has, in the measured order.
+pub fn score(log: &RunLog, measured: &Measured, rise: f64) -> Result<Vec<GaugeScore>> {
+    if log.gauges.len() < 2 {
+        bail!("{}: holds fewer than two gauge samples", log.path);
+    }
+    let end = log.gauges.last().expect("samples").time;
+    let mut scores = Vec::new();
+    for (m, name) in measured.names.iter().enumerate() {
+        let Some(gauge) = log.gauge_names.iter().position(|n| n == name) else {
+            continue;
+        };
+        let simulated = Simulated { log, gauge };
+        let depth = &measured.depth[m];
+        let Some(first) = depth.iter().position(|&d| d != 0.0) else {
+            bail!("measured gauge {name} has no reading");
+        };
+        let arrival_measured = if first == 0 {
+            0.0
+        } else {
+            measured.time[first]
+        };
+        let arrival_simulated = if first == 0 {
+            Some(0.0)
+        } else {
+            simulated.arrival(rise)
+        };
+        let (mut sim2, mut exp2, mut diff2) = (0.0, 0.0, 0.0);
+        let (mut peak_measured, mut peak_simulated, mut readings) = (0.0_f64, 0.0_f64, 0);
+        for i in (first..depth.len()).take_while(|&i| measured.time[i] <= end) {
+            let (d_exp, d_sim) = (depth[i], simulated.at(measured.time[i]));
+            sim2 += d_sim * d_sim;
+            exp2 += d_exp * d_exp;
+            diff2 += (d_sim - d_exp) * (d_sim - d_exp);
+            peak_measured = peak_measured.max(d_exp);
+            peak_simulated = peak_simulated.max(d_sim);
+            readings += 1;
+        }
+        if readings == 0 {
+            bail!(
+                "gauge {name}: the run ends at {end} s, before the measured arrival at {arrival_measured} s"
+            );
+        }
+        scores.push(GaugeScore {
+            gauge: name.clone(),
+            arrival_measured,
+            arrival_simulated,
+            peak_measured,
+            peak_simulated,
+            a_s: (sim2 / exp2).sqrt(),
+            p_s: (diff2 / exp2).sqrt(),
+            readings,
+        });
+    }
+    if scores.is_empty() {
+        bail!(
+            "{}: none of its gauges {:?} is among the measured {:?}",
+            log.path,
+            log.gauge_names,
+            measured.names
+        );
+    }
+    Ok(scores)
+}
+
+/// The scores as a Markdown table.
+pub fn table(scores: &[GaugeScore]) -> String {
+    let mut out = String::from(
+        "| gauge | A_s | P_s | arrival measured (s) | arrival error (s) | peak measured (m) | peak simulated (m) | peak error |\n\
+         |---|---|---|---|---|---|---|---|\n",
+    );
+    for s in scores {
+        let arrival = s
+            .arrival_error()
+            .map_or("never".to_string(), |e| format!("{e:+.2}"));
+        writeln!(
+            out,
+            "| {} | {:.3} | {:.3} | {:.2} | {arrival} | {:.3} | {:.3} | {:+.1} % |",
+            s.gauge,
+            s.a_s,
+            s.p_s,
+            s.arrival_measured,
+            s.peak_measured,
+            s.peak_simulated,
+            100.0 * s.peak_error()
+        )
+        .expect("writing to a String");
+    }
+    out
+}
+
+/// Every scored gauge in its own panel, two to a row: the measured depth from its arrival
+/// and the simulated depth over the whole run.
+pub fn plot(log: &RunLog, measured: &Measured, scores: &[GaugeScore]) -> Result<Vec<u8>> {
+    let rows = scores.len().div_ceil(2) as u32;
+    let end = log.gauges.last().expect("samples").time;
+    let top = (scores.iter())
+        .map(|s| s.peak_measured.max(s.peak_simulated))
+        .fold(0.0, f64::max)
+        * 1.1;
+    crate::plot::render_png(1400, 360 * rows, |root| {
+        let panels = root.split_evenly((rows as usize, 2));
+        for (score, panel) in scores.iter().zip(&panels) {
+            let m = measured
+                .names
+                .iter()
+                .position(|n| *n == score.gauge)
+                .expect("scored");
+            let g = log
+                .gauge_names
+                .iter()
+                .position(|n| *n == score.gauge)
+                .expect("scored");
+            let caption = format!(
+                "{}: A_s = {:.3}, P_s = {:.3}",
+                score.gauge, score.a_s, score.p_s
+            );
+            let mut chart = ChartBuilder::on(panel)
+                .caption(caption, (crate::plot::FONT, 22))
+                .margin(12)
+                .x_label_area_size(36)
+                .y_label_area_size(56)
+                .build_cartesian_2d(0.0..end, 0.0..top)?;
+            chart
+                .configure_mesh()
+                .x_desc("t (s)")
+                .y_desc("depth (m)")
+                .label_style((crate::plot::FONT, 15))
+                .draw()?;
+            let readings = (measured.time.iter().zip(&measured.depth[m]))
+                .filter(|&(&t, _)| t >= score.arrival_measured && t <= end)
+                .map(|(&t, &d)| (t, d));
+            chart
+                .draw_series(LineSeries::new(readings, BLACK.stroke_width(2)))?
+                .label("measured")
+                .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK));
+            let series = log.gauges.iter().map(|s| (s.time, s.depth[g]));
+            chart
+                .draw_series(LineSeries::new(series, BLUE.stroke_width(2)))?
+                .label("simulated")
+                .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE));
+            chart
+                .configure_series_labels()
+                .label_font((crate::plot::FONT, 15))
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()?;
+        }
+        Ok(())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeMap;
+    use swesph_engine::record::GaugeSample;
+
+    /// A log whose one gauge "G" reads `depth(t)` every 0.1 s to 3 s.
+    fn log_of(depth: impl Fn(f64) -> f64) -> RunLog {
+        RunLog {
+            path: "test.mcap".into(),
+            frames: Vec::new(),
+            gauge_names: vec!["G".into()],
+            gauges: (0..=30)
+                .map(|i| {
+                    let t = i as f64 * 0.1;
+                    GaugeSample {
+                        time: t,
+                        depth: vec![depth(t)],
+                        vx: vec![0.0],
+                        vy: vec![0.0],
+                    }
+                })
+                .collect(),
+            line_names: Vec::new(),
+            lines: Vec::new(),
+            diagnostics: Vec::new(),
+            metadata: BTreeMap::new(),
+        }
+    }
+
+    /// Measured: no reading before 1 s, then 0.1 m, every 0.05 s to 4 s.
+    fn measured() -> Measured {
+        let time: Vec<f64> = (0..=80).map(|i| i as f64 * 0.05).collect();
+        let depth = time
+            .iter()
+            .map(|&t| if t < 1.0 { 0.0 } else { 0.1 })
+            .collect();
+        Measured {
+            names: vec!["G".into(), "elsewhere".into()],
+            depth: vec![depth, vec![0.3; time.len()]],
+            time,
+        }
+    }
+
+    #[test]
+    fn scores_count_from_the_measured_arrival_to_the_end_of_the_run() {
+        // 10 % too deep after an arrival 0.3 s late, on a 0.02 m film.
+        let log = log_of(|t| if t < 1.3 { 0.02 } else { 0.11 });
+        let scores = score(&log, &measured(), 0.005).unwrap();
+        assert_eq!(scores.len(), 1, "only the gauge both have");
+        let s = &scores[0];
+        assert_eq!(s.readings, 41, "1.00 to 3.00 s");
+        assert!((s.arrival_error().unwrap() - 0.3).abs() < 1e-12);
+        assert!((s.peak_error() - 0.1).abs() < 1e-12);
+        // Five readings (1.00-1.20 s) still see the film, 0.02 against 0.1; the one at
+        // 1.25 s is halfway up the simulated rise (0.065); the other 35 read 0.11.
+        let exp2 = 41.0 * 0.01;
+        let sim2 = 5.0 * 0.02f64.powi(2) + 0.065f64.powi(2) + 35.0 * 0.11f64.powi(2);
+        let diff2 = 5.0 * 0.08f64.powi(2) + 0.035f64.powi(2) + 35.0 * 0.01f64.powi(2);
+        let (a_s, p_s) = ((sim2 / exp2).sqrt(), (diff2 / exp2).sqrt());
+        assert!(
+            (s.a_s - a_s).abs() < 1e-9 && (s.p_s - p_s).abs() < 1e-9,
+            "{s:?}"
+        );
+    }
+
+    #[test]
+    fn a_wave_that_never_comes_has_no_arrival() {
+        let scores = score(&log_of(|_| 0.02), &measured(), 0.005).unwrap();
+        assert_eq!(scores[0].arrival_simulated, None);
+        assert!(table(&scores).contains("| never |"));
+    }
+
+    #[test]
+    fn measured_files_name_the_line_and_column_of_a_bad_value() {
+        let dir = std::env::temp_dir().join(format!("swesph-measured-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("m.txt");
+        std::fs::write(
+            &path,
+            "\tG1\tG2\nt (s)\th (m)\th (m)\n0\t0\t0.4\n0.01\t0\tx\n",
+        )
+        .unwrap();
+        let e = Measured::read(&path).unwrap_err().to_string();
+        assert!(
+            e.ends_with("m.txt:4: column 3: \"x\" is not a number"),
+            "{e}"
+        );
+        std::fs::write(&path, "\tG1\nt (s)\th (m)\n0\t0\n0\t0.1\n").unwrap();
+        let e = Measured::read(&path).unwrap_err().to_string();
+        assert!(
+            e.ends_with("m.txt:4: time 0 does not follow the row before"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn the_figure_is_a_png() {
+        let log = log_of(|t| if t < 1.3 { 0.02 } else { 0.11 });
+        let scores = score(&log, &measured(), 0.005).unwrap();
+        let png = plot(&log, &measured(), &scores).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    }
+}
