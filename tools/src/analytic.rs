@@ -310,3 +310,25 @@ impl Thacker {
         self.centre + self.offset(t)
     }
 }
+
+/// The bore a piston pushes into still water of depth h0 at constant speed u: behind it
+/// the water moves with the piston at depth h1, and it runs at S, by the shallow-water
+/// shock relations: mass S (h1 - h0) = u h1, momentum S^2 = g h1 (h1 + h0) / (2 h0).
+/// Returns (h1, S), found by bisection on h1 > h0.
+pub fn piston_bore(g: f64, h0: f64, u: f64) -> (f64, f64) {
+    let speed_by_mass = |h1: f64| u * h1 / (h1 - h0);
+    let speed_by_momentum = |h1: f64| (g * h1 * (h1 + h0) / (2.0 * h0)).sqrt();
+    let (mut lo, mut hi) = (
+        h0 * (1.0 + 1e-12),
+        h0 * (1.0 + 10.0 * (1.0 + u * u / (g * h0))),
+    );
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if speed_by_mass(mid) > speed_by_momentum(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    (lo, speed_by_momentum(lo))
+}

@@ -11,11 +11,11 @@ use swesph_engine::timing::{STAGES, StageTimes, install_stage_timers};
 
 use crate::simulation::Simulation;
 use crate::validation::{
-    CaseResult, builtin_scene, dam_break, lake_at_rest, normal_flow, radial_dam_break,
+    CaseResult, builtin_scene, dam_break, lake_at_rest, normal_flow, piston, radial_dam_break,
     radial_reference, thacker,
 };
 use crate::{
-    BENCH_SCENE, DEFAULT_SCENE, LAKE_EMERGED, LAKE_IMMERSED, NORMAL_FLOW, THACKER_1D,
+    BENCH_SCENE, DEFAULT_SCENE, LAKE_EMERGED, LAKE_IMMERSED, NORMAL_FLOW, PISTON, THACKER_1D,
     THACKER_1D_MILD, THACKER_2D, WET_DAM_BREAK, thread_pool,
 };
 use swesph_engine::scene::{BedModel, Scene};
@@ -113,6 +113,9 @@ pub fn validation_table(reference_dir: &Path, threads: Option<usize>) -> Result<
         }
         for dx in [0.1, 0.05, 0.02] {
             rows.push(normal_flow(builtin_scene(NORMAL_FLOW)?, dx)?);
+        }
+        for dx in [0.04, 0.02, 0.01] {
+            rows.push(piston(builtin_scene(PISTON)?, dx)?);
         }
         Ok(rows)
     })

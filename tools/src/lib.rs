@@ -38,6 +38,9 @@ pub const THACKER_1D_MILD: (&str, &str) = builtin!("thacker_1d_mild.ron");
 pub const THACKER_2D: (&str, &str) = builtin!("thacker_2d.ron");
 pub const NORMAL_FLOW: (&str, &str) = builtin!("normal_flow_slope.ron");
 
+/// The moving-wall case of the validation table.
+pub const PISTON: (&str, &str) = builtin!("piston_bore_1d.ron");
+
 /// A worker pool of `threads` threads (default one per core): every parallel loop of a
 /// run executes inside it.
 pub fn thread_pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
