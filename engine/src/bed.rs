@@ -16,9 +16,18 @@
 //!   the lattice error of its kernel moment (about 3 % at h_b = 1.2 dx).
 //!   Where the bed particles in reach cannot carry a quadratic (the grid's edge), the
 //!   fit drops to a plane, then to the Shepard value.
+//!
+//! The bed does not change during a run, so the fit is made once, at every bed particle
+//! ([`BedFit`]). A column between bed particles blends the quadratics of the 2^D around
+//! it with bilinear weights w_c: b = sum_c w_c Q_c(x), grad b = sum_c w_c grad Q_c(x),
+//! k = sum_c w_c k_c. On a quadratic bed every Q_c is the bed itself, so the blend is
+//! exact wherever the fit is; elsewhere it differs from a fit at x by O(h^3) in b. It
+//! costs 2^D quadratic evaluations per column instead of a fit over some 20 bed
+//! particles and a 6 x 6 solve.
 
 use bevy_ecs::prelude::*;
 use glam::{DMat2, DVec2};
+use rayon::prelude::*;
 
 use crate::kernel::{SUPPORT, Wendland};
 
@@ -35,8 +44,9 @@ pub struct BedGrid {
     pub kernel: Wendland,
 }
 
-/// The bed as a fluid particle sees it.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// The bed as a fluid particle sees it. The default is a flat bed at 0 (glam's default
+/// DMat2 is the identity, not zero, so it is spelt out).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BedPoint {
     /// b (m).
     pub elevation: f64,
@@ -44,6 +54,16 @@ pub struct BedPoint {
     pub gradient: DVec2,
     /// k = grad grad b (1/m); only the xx entry in 1-D.
     pub curvature: DMat2,
+}
+
+impl Default for BedPoint {
+    fn default() -> Self {
+        Self {
+            elevation: 0.0,
+            gradient: DVec2::ZERO,
+            curvature: DMat2::ZERO,
+        }
+    }
 }
 
 impl BedGrid {
@@ -170,6 +190,70 @@ impl BedGrid {
     }
 }
 
+/// The bed fitted at every bed particle, for sampling between them (see the module
+/// notes).
+#[derive(Resource, Clone, Debug, PartialEq)]
+pub struct BedFit {
+    pub grid: BedGrid,
+    nodes: Vec<BedPoint>,
+}
+
+impl BedFit {
+    /// Fits the bed `elevation` (by grid index) at every bed particle.
+    pub fn new(grid: BedGrid, elevation: impl Fn(usize) -> f64 + Sync) -> Self {
+        let nodes = (0..grid.len())
+            .into_par_iter()
+            .map(|k| {
+                grid.sample(grid.position(k), &elevation)
+                    .expect("a bed particle is within reach of itself")
+            })
+            .collect();
+        Self { grid, nodes }
+    }
+
+    /// b, grad b and k at x, blended from the bed particles around it; None outside the
+    /// bed particles.
+    pub fn at(&self, x: DVec2) -> Option<BedPoint> {
+        let g = &self.grid;
+        let s = (x - g.origin) / g.spacing;
+        // The cell [i, i + 1] holding s along an axis of n particles, and the offset in it.
+        let cell = |s: f64, n: usize| -> Option<(usize, f64)> {
+            if !(s >= 0.0 && s <= (n - 1) as f64) {
+                return None;
+            }
+            let i = (s.floor() as usize).min(n.saturating_sub(2));
+            Some((i, s - i as f64))
+        };
+        let (i, fx) = cell(s.x, g.nx)?;
+        let (j, fy) = if g.ny == 1 {
+            (0, 0.0)
+        } else {
+            cell(s.y, g.ny)?
+        };
+        let mut blend = BedPoint::default();
+        let corners = [
+            (0, 0, (1.0 - fx) * (1.0 - fy)),
+            (1, 0, fx * (1.0 - fy)),
+            (0, 1, (1.0 - fx) * fy),
+            (1, 1, fx * fy),
+        ];
+        for (di, dj, w) in corners {
+            if w == 0.0 {
+                continue;
+            }
+            let k = (j + dj) * g.nx + i + di;
+            let node = &self.nodes[k];
+            let d = x - g.position(k);
+            let slope = node.gradient + node.curvature * d;
+            blend.elevation +=
+                w * (node.elevation + node.gradient.dot(d) + 0.5 * d.dot(node.curvature * d));
+            blend.gradient += w * slope;
+            blend.curvature += w * node.curvature;
+        }
+        Some(blend)
+    }
+}
+
 /// Solves the leading m x m block of `a` c = `r` by Gaussian elimination with partial
 /// pivoting; None when the block is (near) singular.
 fn solve(mut a: [[f64; 6]; 6], mut r: [f64; 6], m: usize) -> Option<[f64; 6]> {
@@ -259,5 +343,37 @@ mod tests {
         let g = grid(2, 10);
         assert!(g.sample(DVec2::new(5.0, 5.0), |_| 0.0).is_none());
         assert!(g.shepard(DVec2::new(0.95, 0.5), |_| 2.0).unwrap() == 2.0);
+    }
+
+    #[test]
+    fn the_blended_fit_is_exact_on_a_quadratic_and_close_to_a_fit_elsewhere() {
+        let g = grid(2, 60);
+        let quadratic = |p: DVec2| 0.5 * (p.x - 3.0).powi(2) + 0.25 * (p.y - 3.0).powi(2);
+        let fit = BedFit::new(g.clone(), |k| quadratic(g.position(k)));
+        let x = DVec2::new(3.37, 2.81);
+        let s = fit.at(x).unwrap();
+        assert!((s.elevation - quadratic(x)).abs() < 1e-12, "{s:?}");
+        assert!(
+            (s.gradient - DVec2::new(0.37, -0.095)).length() < 1e-10,
+            "{s:?}"
+        );
+        assert!((s.curvature.x_axis.x - 1.0).abs() < 1e-9, "{s:?}");
+        // A Gaussian hill 0.12 m wide on the 0.1 m grid: blend and point fit agree to
+        // O(h^3).
+        let hill =
+            |p: DVec2| (-(p - DVec2::splat(3.0)).length_squared() / (2.0 * 0.25f64.powi(2))).exp();
+        let values: Vec<f64> = (0..g.len()).map(|k| hill(g.position(k))).collect();
+        let fit = BedFit::new(g.clone(), |k| values[k]);
+        let x = DVec2::new(3.13, 2.94);
+        let (blend, point) = (fit.at(x).unwrap(), g.sample(x, |k| values[k]).unwrap());
+        assert!(
+            (blend.elevation - point.elevation).abs() < 5e-3,
+            "{blend:?} {point:?}"
+        );
+        assert!((blend.elevation - hill(x)).abs() < 1e-2, "{blend:?}");
+        assert!(
+            fit.at(DVec2::new(6.0, 1.0)).is_none(),
+            "beyond the last bed particle"
+        );
     }
 }

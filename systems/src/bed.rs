@@ -9,14 +9,12 @@
 
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
-use swesph_engine::bed::BedGrid;
+use swesph_engine::bed::BedFit;
 use swesph_engine::components::{
-    Acceleration, BedElevation, BedParticle, BedSample, FluidColumn, Position, Velocity,
+    Acceleration, BedParticle, BedSample, FluidColumn, Position, Velocity,
 };
 use swesph_engine::resources::{Instability, Physics, SimClock};
 use swesph_engine::tables::one_table;
-
-pub type BedElevationQuery<'w, 's> = Query<'w, 's, &'static BedElevation, With<BedParticle>>;
 
 pub type BedSampleQuery<'w, 's> = Query<
     'w,
@@ -25,25 +23,21 @@ pub type BedSampleQuery<'w, 's> = Query<
     (With<FluidColumn>, Without<BedParticle>),
 >;
 
-/// b, grad b and k at every column from the bed particles (E6). A column with no bed
-/// particle in reach has left the bed, and the run stops.
+/// b, grad b and k at every column from the bed particles' fit (E6). A column outside
+/// the bed particles has left the bed, and the run stops.
 pub fn sample_bed(
     mut instability: ResMut<Instability>,
-    grid: Res<BedGrid>,
+    fit: Res<BedFit>,
     clock: Res<SimClock>,
-    bed: BedElevationQuery,
     mut fluid: BedSampleQuery,
 ) {
-    let Some(b) = one_table(bed.contiguous_iter().expect("dense query")) else {
-        return;
-    };
     let Some((x, mut sample)) = one_table(fluid.contiguous_iter_mut().expect("dense query")) else {
         return;
     };
     let outside = (x, &mut *sample)
         .into_par_iter()
         .enumerate()
-        .filter_map(|(i, (x, sample))| match grid.sample(x.0, |k| b[k].0) {
+        .filter_map(|(i, (x, sample))| match fit.at(x.0) {
             Some(point) => {
                 sample.0 = point;
                 None
@@ -52,7 +46,7 @@ pub fn sample_bed(
         })
         .min_by_key(|(i, _)| *i);
     if let Some((i, at)) = outside {
-        let (lo, hi) = grid.bounds();
+        let (lo, hi) = fit.grid.bounds();
         instability.report(|| {
             format!(
                 "fluid particle {i} at ({:.4}, {:.4}) m left the bed at t = {:.6} s: the bed particles cover x {:.3} to {:.3} m, y {:.3} to {:.3} m; widen bed.extent",

@@ -34,13 +34,19 @@ pub struct BenchResult {
     pub stage_seconds: Vec<(String, f64)>,
 }
 
-/// Runs `steps` steps of the radial dam break at about `particles` particles, after the
-/// set-up, and times them.
-pub fn bench_radial(particles: usize, steps: u64, threads: Option<usize>) -> Result<BenchResult> {
+/// The radial dam break at about `particles` particles.
+pub fn radial_scene(particles: usize) -> Result<Scene> {
     let mut scene = parse_scene(BENCH_SCENE.1, BENCH_SCENE.0)?;
     let radius = 0.5;
     scene.numerics.particle_spacing = radius * (std::f64::consts::PI / particles as f64).sqrt();
+    Ok(scene)
+}
+
+/// Runs `steps` steps of `scene` after its set-up, writing nothing, and times them,
+/// stage by stage.
+pub fn bench_scene(mut scene: Scene, steps: u64, threads: Option<usize>) -> Result<BenchResult> {
     scene.outputs.gauges.clear();
+    scene.outputs.lines.clear();
     thread_pool(threads)?.install(|| {
         let mut sim = Simulation::new(scene);
         install_stage_timers(&mut sim.world);

@@ -94,9 +94,15 @@ enum Command {
     /// Time the step on the radial dam break, or tabulate error against wall time for
     /// every validation case (--validation).
     Bench {
-        /// Fluid particles (about).
+        /// Fluid particles (about) of the radial dam break.
         #[arg(long, default_value_t = 40_000)]
         particles: usize,
+        /// Time this scene instead of the radial dam break (`--dx` refines it).
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        /// Override the scene's particle spacing (m).
+        #[arg(long, requires = "scene")]
+        dx: Option<f64>,
         /// Steps to time.
         #[arg(long, default_value_t = 100)]
         steps: u64,
@@ -228,6 +234,18 @@ fn replay(args: &ReplayArgs) -> Result<()> {
     Ok(())
 }
 
+/// The scene `swesph bench` times: a scene file, refined to dx, or the radial dam break.
+fn bench_scene_of(
+    path: Option<&Path>,
+    dx: Option<f64>,
+    particles: usize,
+) -> Result<swesph_engine::scene::Scene> {
+    match path {
+        Some(path) => swesph::run::apply_overrides(load_scene(path)?.0, dx, None),
+        None => bench::radial_scene(particles),
+    }
+}
+
 fn compare(args: &CompareArgs) -> Result<()> {
     if !(args.rise.is_finite() && args.rise > 0.0) {
         anyhow::bail!("--rise must be a positive depth (m), got {}", args.rise);
@@ -318,10 +336,14 @@ fn main() -> ExitCode {
         }) => validation_table(&dir, &reference_dir, threads, force),
         Some(Command::Bench {
             particles,
+            scene,
+            dx,
             steps,
             threads,
             ..
-        }) => bench::bench_radial(particles, steps, threads).and_then(|r| {
+        }) => bench_scene_of(scene.as_deref(), dx, particles)
+            .and_then(|s| bench::bench_scene(s, steps, threads))
+            .and_then(|r| {
             println!(
                 "{}: {} fluid particles (dx = {:.5} m), {} steps on {} threads in {:.3} s: {:.3e} particle-steps/s",
                 r.scene,

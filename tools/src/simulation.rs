@@ -4,10 +4,9 @@
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
-use swesph_engine::bed::BedGrid;
+use swesph_engine::bed::BedFit;
 use swesph_engine::components::{
-    BedElevation, BedParticle, BedSample, Density, FluidColumn, Mass, Position, SmoothingLength,
-    Velocity,
+    BedSample, Density, FluidColumn, Mass, Position, SmoothingLength, Velocity,
 };
 use swesph_engine::record::{Diagnostics, GaugeSample, LineSample, ParticleFrame};
 use swesph_engine::resources::{Instability, Physics, SimClock, StepStats};
@@ -177,16 +176,8 @@ impl Simulation {
     pub fn line_samples(&mut self) -> Vec<LineSample> {
         let frame = self.frame();
         let sample = self.sampler(&frame);
-        let bed: Vec<f64> = (self.world)
-            .query_filtered::<&BedElevation, With<BedParticle>>()
-            .iter(&self.world)
-            .map(|b| b.0)
-            .collect();
-        let grid = self.world.get_resource::<BedGrid>();
-        let bed_at = |p| {
-            grid.and_then(|g| g.sample(p, |k| bed[k]))
-                .map_or(0.0, |b| b.elevation)
-        };
+        let fit = self.world.get_resource::<BedFit>();
+        let bed_at = |p| fit.and_then(|f| f.at(p)).map_or(0.0, |b| b.elevation);
         (self.scene.outputs.lines.iter().enumerate())
             .map(|(i, line)| {
                 let mut out = LineSample {

@@ -8,6 +8,7 @@ use glam::DVec2;
 use super::bed::build_bed;
 use super::lattice::Lattice;
 use super::schema::{Elevation, Scene};
+use crate::bed::BedFit;
 use crate::components::{
     BedElevation, BedParticle, BedSample, Manning, Position, SmoothingLaw, fluid_column,
     wall_particle,
@@ -52,12 +53,12 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     let bed = build_bed(scene).unwrap_or_else(|(field, message)| {
         panic!("spawn_scene needs a validated scene: {field}: {message}")
     });
+    let fit = (bed.as_ref()).map(|b| BedFit::new(b.grid.clone(), |k| b.elevation[k]));
     // The bed as the particle will see it (E6), so that water given by level starts level.
     let bed_at = |p: DVec2| {
-        bed.as_ref()
-            .and_then(|b| b.grid.sample(p, |k| b.elevation[k]))
-            .map(|s| s.elevation)
-            .unwrap_or(0.0)
+        (fit.as_ref())
+            .and_then(|f| f.at(p))
+            .map_or(0.0, |s| s.elevation)
     };
 
     let mut fluid = Vec::new();
@@ -131,6 +132,9 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
             )
         }));
         world.insert_resource(bed.grid);
+    }
+    if let Some(fit) = fit {
+        world.insert_resource(fit);
     }
     world.insert_resource(physics);
     world.insert_resource(Numerics {
