@@ -492,3 +492,59 @@ fn compare_scores_a_run_against_measured_depths_and_keeps_its_figure() {
         text(&bad)
     );
 }
+
+/// `info` lists a log's channels with their message counts, its scene and time range; a
+/// log cut short (no summary) is refused with a message that says so; `replay --plot`
+/// draws the gauges.
+#[test]
+fn info_describes_a_log_and_replay_plots_its_gauges() {
+    let dir = scratch("info");
+    let run = dir.join("run");
+    ok(swesph(&[
+        "run",
+        "scenes/dam_break_dry_1d.ron",
+        "--dx",
+        "0.02",
+        "--until",
+        "1",
+        "--out",
+        run.to_str().unwrap(),
+    ]));
+    let log = run.join("run.mcap");
+    let log = log.to_str().unwrap();
+    let info = ok(swesph(&["info", log]));
+    let count = |topic: &str| -> u64 {
+        let line = (info.lines())
+            .find(|l| l.trim_start().starts_with(topic))
+            .unwrap_or_else(|| panic!("{topic} missing: {info}"));
+        line.split_whitespace()
+            .rev()
+            .nth(1)
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    // Frames every 0.5 s and gauges every 0.05 s, both at 0 and at the end.
+    assert_eq!(
+        (count("/particles"), count("/diagnostics")),
+        (3, 3),
+        "{info}"
+    );
+    assert_eq!((count("/gauges"), count("/lines")), (21, 0), "{info}");
+    assert!(info.contains("scene:        dam_break_dry_1d"), "{info}");
+    assert!(info.contains("time:         0.000 to 1.000 s"), "{info}");
+
+    let bytes = std::fs::read(log).unwrap();
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let o = swesph(&["info", cut.to_str().unwrap()]);
+    assert!(
+        !o.status.success() && text(&o).contains("has no summary section"),
+        "{}",
+        text(&o)
+    );
+
+    let png = dir.join("gauges.png");
+    ok(swesph(&["replay", log, "--plot", png.to_str().unwrap()]));
+    assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
+}

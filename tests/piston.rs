@@ -22,10 +22,11 @@ fn a_piston_makes_the_bore_of_the_shock_relations() {
         let r = piston(scene, 0.02).unwrap();
         let (h1, h1_exact) = (r.figure("h1").unwrap(), r.figure("exact h1").unwrap());
         let speed_error = r.figure("bore speed error").unwrap();
+        let height_error = r.figure("bore height error").unwrap();
         println!(
             "piston U = {u} m/s, t = {t_end} s, dx = 0.02 m: h1 = {h1:.5} m (exact {h1_exact:.5}), \
-             height above h0 off by {:.3} %, bore speed {:.4} m/s ({:+.3} %), {} steps",
-            100.0 * r.error,
+             height above h0 off by {:+.3} %, bore speed {:.4} m/s ({:+.3} %), {} steps",
+            100.0 * height_error,
             r.figure("bore speed").unwrap(),
             100.0 * speed_error,
             r.steps

@@ -154,7 +154,11 @@ pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
         let extra: Vec<String> = r
             .figures
             .iter()
-            .map(|f| format!("{} {} {}", f.name, number(f.value), f.unit))
+            .map(|f| {
+                format!("{} {} {}", f.name, number(f.value), f.unit)
+                    .trim_end()
+                    .to_string()
+            })
             .collect();
         let error = if r.error_measure.relative {
             format!("{:.3} %", r.error * 100.0)

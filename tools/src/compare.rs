@@ -6,9 +6,11 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use plotters::prelude::*;
+use plotters::style::colors::{BLACK, BLUE};
 use serde::Serialize;
 use swesph_engine::record::RunLog;
+
+use crate::plot::{Panel, Series, panels_png};
 
 /// Measured depth series: a tab-separated table whose first line names the gauges (after
 /// the time column), whose second line gives units, and whose rows are t, then the depth
@@ -225,18 +227,16 @@ pub fn table(scores: &[GaugeScore]) -> String {
     out
 }
 
-/// Every scored gauge in its own panel, two to a row: the measured depth from its arrival
-/// and the simulated depth over the whole run.
+/// Every scored gauge in its own panel: the measured depth from its arrival and the
+/// simulated depth over the whole run.
 pub fn plot(log: &RunLog, measured: &Measured, scores: &[GaugeScore]) -> Result<Vec<u8>> {
-    let rows = scores.len().div_ceil(2) as u32;
     let end = log.gauges.last().expect("samples").time;
     let top = (scores.iter())
         .map(|s| s.peak_measured.max(s.peak_simulated))
         .fold(0.0, f64::max)
         * 1.1;
-    crate::plot::render_png(1400, 360 * rows, |root| {
-        let panels = root.split_evenly((rows as usize, 2));
-        for (score, panel) in scores.iter().zip(&panels) {
+    let panels: Vec<Panel> = (scores.iter())
+        .map(|score| {
             let m = measured
                 .names
                 .iter()
@@ -247,43 +247,31 @@ pub fn plot(log: &RunLog, measured: &Measured, scores: &[GaugeScore]) -> Result<
                 .iter()
                 .position(|n| *n == score.gauge)
                 .expect("scored");
-            let caption = format!(
-                "{}: A_s = {:.3}, P_s = {:.3}",
-                score.gauge, score.a_s, score.p_s
-            );
-            let mut chart = ChartBuilder::on(panel)
-                .caption(caption, (crate::plot::FONT, 22))
-                .margin(12)
-                .x_label_area_size(36)
-                .y_label_area_size(56)
-                .build_cartesian_2d(0.0..end, 0.0..top)?;
-            chart
-                .configure_mesh()
-                .x_desc("t (s)")
-                .y_desc("depth (m)")
-                .label_style((crate::plot::FONT, 15))
-                .draw()?;
             let readings = (measured.time.iter().zip(&measured.depth[m]))
                 .filter(|&(&t, _)| t >= score.arrival_measured && t <= end)
-                .map(|(&t, &d)| (t, d));
-            chart
-                .draw_series(LineSeries::new(readings, BLACK.stroke_width(2)))?
-                .label("measured")
-                .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK));
-            let series = log.gauges.iter().map(|s| (s.time, s.depth[g]));
-            chart
-                .draw_series(LineSeries::new(series, BLUE.stroke_width(2)))?
-                .label("simulated")
-                .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE));
-            chart
-                .configure_series_labels()
-                .label_font((crate::plot::FONT, 15))
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw()?;
-        }
-        Ok(())
-    })
+                .map(|(&t, &d)| (t, d))
+                .collect();
+            Panel {
+                title: format!(
+                    "{}: A_s = {:.3}, P_s = {:.3}",
+                    score.gauge, score.a_s, score.p_s
+                ),
+                series: vec![
+                    Series {
+                        label: "measured",
+                        colour: BLACK,
+                        points: readings,
+                    },
+                    Series {
+                        label: "simulated",
+                        colour: BLUE,
+                        points: log.gauges.iter().map(|s| (s.time, s.depth[g])).collect(),
+                    },
+                ],
+            }
+        })
+        .collect();
+    panels_png(&panels, 0.0..end, 0.0..top, ("t (s)", "depth (m)"))
 }
 
 #[cfg(test)]

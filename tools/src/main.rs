@@ -27,6 +27,9 @@ struct ReplayArgs {
     /// Write the line gauges, one row per point and time: t,line,x,y,depth,surface,vx,vy.
     #[arg(long)]
     lines: Option<PathBuf>,
+    /// Draw the gauge depths against time as a PNG, a panel per gauge.
+    #[arg(long)]
+    plot: Option<PathBuf>,
     /// Replace existing output files.
     #[arg(long)]
     force: bool,
@@ -86,8 +89,10 @@ enum Command {
     },
     /// Validate a scene and print its particle counts.
     Check { scene: PathBuf },
-    /// Export a recorded run as CSV.
+    /// Export a recorded run as CSV, or its gauges as a figure.
     Replay(ReplayArgs),
+    /// What a run log holds: channels, message counts, time range, scene, program.
+    Info { run: PathBuf },
     /// Score a run's point gauges against measured depth series (E10: A_s, P_s), with
     /// the arrival and peak errors; optionally plot every gauge into one PNG.
     Compare(CompareArgs),
@@ -222,6 +227,14 @@ fn replay(args: &ReplayArgs) -> Result<()> {
             log.gauges.len()
         );
     }
+    if let Some(path) = &args.plot {
+        write_new(path, swesph::replay::gauges_png(&log)?, args.force)?;
+        println!(
+            "wrote {} ({} gauges)",
+            path.display(),
+            log.gauge_names.len()
+        );
+    }
     if let Some(path) = &args.lines {
         write_new(path, lines_csv(&log), args.force)?;
         println!(
@@ -326,6 +339,9 @@ fn main() -> ExitCode {
         ),
         Some(Command::Check { scene }) => check(&scene),
         Some(Command::Replay(args)) => replay(&args),
+        Some(Command::Info { run }) => {
+            swesph::info::LogInfo::read(&run).map(|info| print!("{info}"))
+        }
         Some(Command::Compare(args)) => compare(&args),
         Some(Command::Bench {
             validation: Some(dir),

@@ -42,3 +42,60 @@ pub fn render_png(
     writer.finish().context("cannot encode the PNG")?;
     Ok(bytes)
 }
+
+/// One line of a panel.
+pub struct Series {
+    pub label: &'static str,
+    pub colour: RGBColor,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// One chart of a figure of panels.
+pub struct Panel {
+    pub title: String,
+    pub series: Vec<Series>,
+}
+
+/// Panels two to a row, on common axes x in `x` and y in `y`: a figure of time series
+/// such as the gauges of a run.
+pub fn panels_png(
+    panels: &[Panel],
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    (x_desc, y_desc): (&str, &str),
+) -> Result<Vec<u8>> {
+    let rows = panels.len().div_ceil(2).max(1);
+    render_png(1400, 360 * rows as u32, |root| {
+        for (panel, area) in panels.iter().zip(root.split_evenly((rows, 2)).iter()) {
+            let mut chart = ChartBuilder::on(area)
+                .caption(&panel.title, (FONT, 22))
+                .margin(12)
+                .x_label_area_size(36)
+                .y_label_area_size(56)
+                .build_cartesian_2d(x.clone(), y.clone())?;
+            chart
+                .configure_mesh()
+                .x_desc(x_desc)
+                .y_desc(y_desc)
+                .label_style((FONT, 15))
+                .draw()?;
+            for series in &panel.series {
+                let colour = series.colour;
+                chart
+                    .draw_series(LineSeries::new(
+                        series.points.iter().copied(),
+                        colour.stroke_width(2),
+                    ))?
+                    .label(series.label)
+                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
+            }
+            chart
+                .configure_series_labels()
+                .label_font((FONT, 15))
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()?;
+        }
+        Ok(())
+    })
+}

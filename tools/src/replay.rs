@@ -1,10 +1,13 @@
-//! `swesph replay`: a recorded run back out as CSV.
+//! `swesph replay`: a recorded run back out as CSV and figures.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
+use plotters::style::colors::BLUE;
 use swesph_engine::record::{ParticleFrame, RunLog};
+
+use crate::plot::{Panel, Series, panels_png};
 
 /// Writes `contents` to `path`, refusing to replace an existing file unless `force`.
 pub fn write_new(path: &Path, contents: impl AsRef<[u8]>, force: bool) -> Result<()> {
@@ -82,4 +85,31 @@ pub fn lines_csv(log: &RunLog) -> String {
         }
     }
     out
+}
+
+/// The gauge depths as a figure, a panel per gauge on common axes.
+pub fn gauges_png(log: &RunLog) -> Result<Vec<u8>> {
+    if log.gauge_names.is_empty() || log.gauges.is_empty() {
+        bail!("{}: holds no gauge samples to plot", log.path);
+    }
+    let end = log.gauges.last().expect("samples").time;
+    let top = (log.gauges.iter())
+        .flat_map(|s| s.depth.iter().copied())
+        .fold(0.0, f64::max);
+    let panels: Vec<Panel> = (log.gauge_names.iter().enumerate())
+        .map(|(g, name)| Panel {
+            title: name.clone(),
+            series: vec![Series {
+                label: "depth",
+                colour: BLUE,
+                points: log.gauges.iter().map(|s| (s.time, s.depth[g])).collect(),
+            }],
+        })
+        .collect();
+    panels_png(
+        &panels,
+        0.0..end.max(f64::MIN_POSITIVE),
+        0.0..(1.1 * top).max(1e-3),
+        ("t (s)", "depth (m)"),
+    )
 }

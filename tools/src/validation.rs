@@ -531,9 +531,13 @@ pub fn piston(scene: Scene, dx: f64) -> Result<CaseResult> {
         wall_seconds,
     };
     Ok(run.result(
-        ((h1 - h0) / (h1_exact - h0) - 1.0).abs(),
-        relative("bore height h1 - h0 vs shock relations"),
+        (h1 - h1_exact).abs(),
+        Measure {
+            name: "|h1 - h1 of the shock relations| (m)",
+            relative: false,
+        },
         vec![
+            figure("bore height error", (h1 - h0) / (h1_exact - h0) - 1.0, ""),
             figure("h1", h1, "m"),
             figure("exact h1", h1_exact, "m"),
             figure("bore speed error", speed / speed_exact - 1.0, ""),

@@ -1,0 +1,121 @@
+//! `swesph info`: what a run log holds, from its summary section: each channel with its
+//! schema and message count, the time range, the scene, the program and the command line.
+
+use std::fmt;
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use swesph_engine::scene::parse_scene;
+
+/// One channel of a log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChannelInfo {
+    pub topic: String,
+    pub schema: String,
+    pub messages: u64,
+}
+
+/// What `swesph info` prints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogInfo {
+    pub path: String,
+    pub bytes: usize,
+    pub scene: Option<String>,
+    pub program: Option<String>,
+    pub command_line: Option<String>,
+    pub channels: Vec<ChannelInfo>,
+    pub chunks: u32,
+    /// First and last message times (s).
+    pub time_range: (f64, f64),
+}
+
+impl LogInfo {
+    pub fn read(path: &Path) -> Result<Self> {
+        let p = path.display().to_string();
+        let bytes = std::fs::read(path).with_context(|| format!("{p}: cannot read"))?;
+        if !bytes.starts_with(mcap::MAGIC) {
+            bail!("{p}: not an MCAP file");
+        }
+        let Ok(Some(summary)) = mcap::Summary::read(&bytes) else {
+            bail!("{p}: has no summary section: the run that wrote it did not close it");
+        };
+        let stats = summary
+            .stats
+            .as_ref()
+            .with_context(|| format!("{p}: its summary has no statistics"))?;
+        let mut channels: Vec<ChannelInfo> = (summary.channels.values())
+            .map(|c| ChannelInfo {
+                topic: c.topic.clone(),
+                schema: c
+                    .schema
+                    .as_ref()
+                    .map_or_else(String::new, |s| s.name.clone()),
+                messages: stats
+                    .channel_message_counts
+                    .get(&c.id)
+                    .copied()
+                    .unwrap_or(0),
+            })
+            .collect();
+        channels.sort_by(|a, b| a.topic.cmp(&b.topic));
+        let mut info = LogInfo {
+            path: p.clone(),
+            bytes: bytes.len(),
+            scene: None,
+            program: None,
+            command_line: None,
+            channels,
+            chunks: stats.chunk_count,
+            time_range: (
+                stats.message_start_time as f64 * 1e-9,
+                stats.message_end_time as f64 * 1e-9,
+            ),
+        };
+        for index in &summary.metadata_indexes {
+            let record = mcap::read::metadata(&bytes, index)
+                .with_context(|| format!("{p}: metadata {}", index.name))?;
+            let value = |key: &str| record.metadata.get(key).cloned();
+            match record.name.as_str() {
+                "scene" => {
+                    info.scene = value("text").map(|text| {
+                        parse_scene(&text, "the log's scene")
+                            .map_or_else(|_| "(unreadable scene text)".into(), |s| s.name)
+                    })
+                }
+                "program" => info.program = value("version"),
+                "command_line" => info.command_line = value("args"),
+                _ => {}
+            }
+        }
+        Ok(info)
+    }
+}
+
+impl fmt::Display for LogInfo {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let or_unknown = |v: &Option<String>| v.clone().unwrap_or_else(|| "(not recorded)".into());
+        writeln!(
+            f,
+            "{}: {:.1} MB in {} chunks, complete",
+            self.path,
+            self.bytes as f64 / 1e6,
+            self.chunks
+        )?;
+        writeln!(f, "  scene:        {}", or_unknown(&self.scene))?;
+        writeln!(f, "  program:      {}", or_unknown(&self.program))?;
+        writeln!(f, "  command line: {}", or_unknown(&self.command_line))?;
+        writeln!(
+            f,
+            "  time:         {:.3} to {:.3} s",
+            self.time_range.0, self.time_range.1
+        )?;
+        for c in &self.channels {
+            writeln!(
+                f,
+                "  {:<14} {:<22} {} messages",
+                c.topic, c.schema, c.messages
+            )?;
+        }
+        Ok(())
+    }
+}
