@@ -548,3 +548,41 @@ fn info_describes_a_log_and_replay_plots_its_gauges() {
     ok(swesph(&["replay", log, "--plot", png.to_str().unwrap()]));
     assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
 }
+
+/// `replay --png` draws a frame: a plan view in 2-D, a profile in 1-D; it refuses to
+/// replace a picture without --force.
+#[test]
+fn replay_draws_a_frame_as_a_picture() {
+    let dir = scratch("picture");
+    for (scene, name) in [
+        ("scenes/dem_example.ron", "plan"),
+        ("scenes/dam_break_dry_1d.ron", "profile"),
+    ] {
+        let run = dir.join(name);
+        ok(swesph(&[
+            "run",
+            scene,
+            "--until",
+            "0.5",
+            "--out",
+            run.to_str().unwrap(),
+        ]));
+        let png = dir.join(format!("{name}.png"));
+        let args = [
+            "replay".to_string(),
+            run.join("run.mcap").to_str().unwrap().to_string(),
+            "--at".into(),
+            "0.5".into(),
+            "--png".into(),
+            png.to_str().unwrap().to_string(),
+        ];
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        assert!(ok(swesph(&args)).contains("t = 0.5 s"));
+        let bytes = std::fs::read(&png).unwrap();
+        assert_eq!(&bytes[..4], b"\x89PNG", "{name}");
+        // The picture has colour in it, not just the white page: well over 1 kB.
+        assert!(bytes.len() > 10_000, "{name}: {} bytes", bytes.len());
+        let again = swesph(&args);
+        assert!(!again.status.success() && text(&again).contains("exists; pass --force"));
+    }
+}

@@ -5,7 +5,7 @@ use std::fmt;
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use swesph_engine::scene::parse_scene;
+use swesph_engine::scene::parse_scene_layout;
 
 /// One channel of a log.
 #[derive(Debug, Clone, PartialEq)]
@@ -78,7 +78,7 @@ impl LogInfo {
             match record.name.as_str() {
                 "scene" => {
                     info.scene = value("text").map(|text| {
-                        parse_scene(&text, "the log's scene")
+                        parse_scene_layout(&text, "the log's scene")
                             .map_or_else(|_| "(unreadable scene text)".into(), |s| s.name)
                     })
                 }

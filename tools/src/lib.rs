@@ -6,6 +6,7 @@ pub mod bench;
 pub mod compare;
 pub mod info;
 pub mod metrics;
+pub mod plan_view;
 pub mod plot;
 pub mod replay;
 pub mod run;

@@ -10,17 +10,21 @@ use swesph::replay::{frame_csv, gauges_csv, lines_csv, write_new};
 use swesph::run::{RunOptions, run_scene};
 use swesph::{DEFAULT_SCENE, bench};
 use swesph_engine::record::RunLog;
-use swesph_engine::scene::{load_scene, parse_scene, spawn_scene};
+use swesph_engine::scene::{load_scene, parse_scene, parse_scene_layout, spawn_scene};
 
 #[derive(Args)]
 struct ReplayArgs {
     run: PathBuf,
     /// Time of the frame to export (the nearest recorded one is taken).
-    #[arg(long, requires = "csv")]
+    #[arg(long)]
     at: Option<f64>,
     /// Write the particles of that frame: x,y,depth,vx,vy,h,mass,bed.
     #[arg(long, requires = "at")]
     csv: Option<PathBuf>,
+    /// Draw that frame as a PNG: a plan view of the depth in 2-D (walls, gauges, colour
+    /// bar), the water surface and bed along the channel in 1-D.
+    #[arg(long, requires = "at")]
+    png: Option<PathBuf>,
     /// Write the gauge series: t, depth at each gauge, then <gauge>_vx,<gauge>_vy.
     #[arg(long)]
     gauges: Option<PathBuf>,
@@ -217,6 +221,18 @@ fn replay(args: &ReplayArgs) -> Result<()> {
             frame.x.len(),
             frame.time
         );
+    }
+    if let (Some(t), Some(path)) = (args.at, &args.png) {
+        let frame = log.frame_nearest(t);
+        let scene = (log.metadata.get("scene"))
+            .and_then(|m| m.get("text"))
+            .and_then(|text| parse_scene_layout(text, "the log's scene").ok());
+        write_new(
+            path,
+            swesph::plan_view::frame_png(frame, scene.as_ref())?,
+            args.force,
+        )?;
+        println!("wrote {} (t = {} s)", path.display(), frame.time);
     }
     if let Some(path) = &args.gauges {
         write_new(path, gauges_csv(&log), args.force)?;

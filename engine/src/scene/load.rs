@@ -40,18 +40,24 @@ pub fn load_scene(path: &Path) -> Result<(Scene, String), SceneError> {
     Ok((scene, text))
 }
 
-/// Parses and validates scene text; `file` names it in errors, and rasters are read
-/// relative to its folder.
-pub fn parse_scene(text: &str, file: &str) -> Result<Scene, SceneError> {
+/// Scene text as written, neither validated nor with its rasters read: the layout of a
+/// recorded scene (walls, gauges) for pictures and reports.
+pub fn parse_scene_layout(text: &str, file: &str) -> Result<Scene, SceneError> {
     // Optional values are written bare (`gauge_interval: 0.05`), not as `Some(0.05)`.
     let options =
         ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
-    let mut scene: Scene = options.from_str(text).map_err(|e| SceneError::Parse {
+    options.from_str(text).map_err(|e| SceneError::Parse {
         file: file.to_string(),
         line: e.span.start.line,
         col: e.span.start.col,
         message: e.code.to_string(),
-    })?;
+    })
+}
+
+/// Parses and validates scene text; `file` names it in errors, and rasters are read
+/// relative to its folder.
+pub fn parse_scene(text: &str, file: &str) -> Result<Scene, SceneError> {
+    let mut scene = parse_scene_layout(text, file)?;
     let folder = Path::new(file).parent().unwrap_or(Path::new(""));
     read_rasters(&mut scene, folder).map_err(|(field, message)| SceneError::Invalid {
         file: file.to_string(),

@@ -12,7 +12,7 @@ mod spawn;
 
 pub use bed::{BuiltBed, bed_elevation_at, build_bed, domain};
 pub use lattice::Lattice;
-pub use load::{SceneError, load_scene, parse_scene};
+pub use load::{SceneError, load_scene, parse_scene, parse_scene_layout};
 pub use raster::{NoData, Raster};
 pub use schema::*;
 pub use spawn::{SpawnReport, spawn_scene};

@@ -22,7 +22,55 @@ fn direction(from: DVec2, to: DVec2, fallback: DVec2) -> DVec2 {
     (to - from).try_normalize().unwrap_or(fallback)
 }
 
+/// A regular n-gon round a circle.
+fn ring(centre: DVec2, radius: f64, n: usize) -> Vec<DVec2> {
+    (0..n)
+        .map(|k| centre + radius * DVec2::from_angle(std::f64::consts::TAU * k as f64 / n as f64))
+        .collect()
+}
+
 impl Shape {
+    /// The shape as closed polygons whose union it is (circles and round ends as
+    /// 48-gons), for drawing in 2-D.
+    pub fn outlines(&self) -> Vec<Vec<DVec2>> {
+        match self {
+            Shape::Box { min, max } => vec![vec![
+                *min,
+                DVec2::new(max.x, min.y),
+                *max,
+                DVec2::new(min.x, max.y),
+            ]],
+            Shape::Circle { centre, radius } => vec![ring(*centre, *radius, 48)],
+            Shape::Rectangle {
+                centre,
+                size,
+                angle,
+            } => {
+                let turn = DVec2::from_angle(angle.to_radians());
+                let half = 0.5 * *size;
+                let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
+                vec![
+                    (corners.iter())
+                        .map(|&(sx, sy)| {
+                            *centre + turn.rotate(DVec2::new(sx * half.x, sy * half.y))
+                        })
+                        .collect(),
+                ]
+            }
+            Shape::Polygon { points } => vec![points.clone()],
+            Shape::Polyline { points, thickness } => {
+                let r = 0.5 * thickness;
+                let segments = points.windows(2).map(|w| {
+                    let across = direction(w[0], w[1], DVec2::X).perp() * r;
+                    vec![w[0] - across, w[1] - across, w[1] + across, w[0] + across]
+                });
+                segments
+                    .chain(points.iter().map(|&p| ring(p, r, 48)))
+                    .collect()
+            }
+        }
+    }
+
     /// Whether p is inside, in D dimensions. Boxes are half-open, [min, max), so that
     /// boxes that share a side tile the plane with no lattice site in both or neither.
     pub fn contains(&self, p: DVec2, dimension: usize) -> bool {

@@ -1,0 +1,176 @@
+//! `swesph replay --png`: a frame of a run as a picture. In 2-D, a plan view of the
+//! depth: every fluid particle as a dot coloured by its depth (viridis), the walls grey,
+//! the gauges as labelled crosses, a colour bar and the time. In 1-D, the water surface
+//! and the bed along the channel.
+
+use anyhow::Result;
+use glam::DVec2;
+use plotters::prelude::*;
+use swesph_engine::record::ParticleFrame;
+use swesph_engine::scene::Scene;
+
+use crate::plot::{FONT, render_png};
+
+/// Width of the plan's drawing area (pixels); the height follows the domain's shape.
+const PLAN_WIDTH: f64 = 1500.0;
+const PLAN_HEIGHT_MAX: f64 = 900.0;
+
+/// The frame drawn as PNG bytes; `scene` (the log's own) supplies walls and gauges.
+pub fn frame_png(frame: &ParticleFrame, scene: Option<&Scene>) -> Result<Vec<u8>> {
+    match scene.map_or(2, |s| s.dimension) {
+        1 => profile_png(frame, scene),
+        _ => plan_png(frame, scene),
+    }
+}
+
+fn walls_of(scene: Option<&Scene>) -> Vec<Vec<DVec2>> {
+    (scene.into_iter())
+        .flat_map(|s| {
+            s.wall_pieces()
+                .into_iter()
+                .map(|(shape, _)| shape.outlines())
+        })
+        .flatten()
+        .collect()
+}
+
+fn plan_png(frame: &ParticleFrame, scene: Option<&Scene>) -> Result<Vec<u8>> {
+    let walls = walls_of(scene);
+    let points = (0..frame.x.len()).map(|i| DVec2::new(frame.x[i], frame.y[i]));
+    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+    for p in points.clone().chain(walls.iter().flatten().copied()) {
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    let size = (hi - lo).max(DVec2::splat(1e-6));
+    let scale = (PLAN_WIDTH / size.x).min(PLAN_HEIGHT_MAX / size.y);
+    let (plan_w, plan_h) = ((size.x * scale) as u32, (size.y * scale) as u32);
+    let (width, height) = (plan_w + 260, plan_h + 110);
+    let top = frame.depth.iter().copied().fold(0.0, f64::max).max(1e-6);
+    // A dot about as wide as the particle spacing, at least two pixels.
+    let spacing = scene.map_or(0.0, |s| s.numerics.particle_spacing);
+    let dot = ((0.5 * spacing * scale).round() as i32).max(1);
+    let name = scene.map_or("run", |s| s.name.as_str());
+    render_png(width, height, |root| {
+        let (plan, bar) = root.split_horizontally(plan_w + 90);
+        let mut chart = ChartBuilder::on(&plan)
+            .caption(
+                format!("{name}: depth at t = {:.3} s", frame.time),
+                (FONT, 22),
+            )
+            .margin(10)
+            .x_label_area_size(34)
+            .y_label_area_size(50)
+            .build_cartesian_2d(lo.x..hi.x, lo.y..hi.y)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .label_style((FONT, 14))
+            .draw()?;
+        chart.draw_series((0..frame.x.len()).map(|i| {
+            let colour = ViridisRGB::get_color_normalized(frame.depth[i], 0.0, top);
+            Circle::new((frame.x[i], frame.y[i]), dot, colour.filled())
+        }))?;
+        chart.draw_series(walls.iter().map(|outline| {
+            Polygon::new(
+                outline.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>(),
+                RGBColor(120, 120, 120).filled(),
+            )
+        }))?;
+        for gauge in scene.iter().flat_map(|s| &s.outputs.gauges) {
+            let p = (gauge.position.x, gauge.position.y);
+            chart.draw_series([Cross::new(p, 6, RED.stroke_width(2))])?;
+            chart.draw_series([Text::new(
+                gauge.name.clone(),
+                p,
+                (FONT, 15).into_font().color(&RED),
+            )])?;
+        }
+        colour_bar(&bar, top)
+    })
+}
+
+/// A vertical viridis bar from 0 to `top` m with its scale.
+fn colour_bar(area: &DrawingArea<BitMapBackend, plotters::coord::Shift>, top: f64) -> Result<()> {
+    let mut chart = ChartBuilder::on(area)
+        .margin_top(40)
+        .margin_bottom(44)
+        .margin_right(60)
+        .y_label_area_size(80)
+        .build_cartesian_2d(0.0..1.0, 0.0..top)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc("depth (m)")
+        .y_label_formatter(&|v| format!("{v:.3}"))
+        .label_style((FONT, 14))
+        .draw()?;
+    let steps = 200;
+    chart.draw_series((0..steps).map(|k| {
+        let (a, b) = (
+            top * k as f64 / steps as f64,
+            top * (k + 1) as f64 / steps as f64,
+        );
+        let colour = ViridisRGB::get_color_normalized(0.5 * (a + b), 0.0, top);
+        Rectangle::new([(0.0, a), (1.0, b)], colour.filled())
+    }))?;
+    Ok(())
+}
+
+/// 1-D: water surface (depth + bed) and bed through the particles, along x.
+fn profile_png(frame: &ParticleFrame, scene: Option<&Scene>) -> Result<Vec<u8>> {
+    let mut order: Vec<usize> = (0..frame.x.len()).collect();
+    order.sort_by(|&a, &b| frame.x[a].total_cmp(&frame.x[b]));
+    let surface: Vec<(f64, f64)> = order
+        .iter()
+        .map(|&i| (frame.x[i], frame.depth[i] + frame.bed[i]))
+        .collect();
+    let bed: Vec<(f64, f64)> = order.iter().map(|&i| (frame.x[i], frame.bed[i])).collect();
+    let (x0, x1) = (
+        surface.first().map_or(0.0, |p| p.0),
+        surface.last().map_or(1.0, |p| p.0),
+    );
+    let y0 = bed
+        .iter()
+        .map(|p| p.1)
+        .fold(f64::INFINITY, f64::min)
+        .min(0.0);
+    let y1 = surface
+        .iter()
+        .map(|p| p.1)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let pad = 0.05 * (y1 - y0).max(1e-6);
+    let name = scene.map_or("run", |s| s.name.as_str());
+    render_png(1400, 500, |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(format!("{name}: t = {:.3} s", frame.time), (FONT, 22))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1.max(x0 + 1e-6), (y0 - pad)..(y1 + pad))?;
+        chart
+            .configure_mesh()
+            .x_desc("x (m)")
+            .y_desc("elevation (m)")
+            .label_style((FONT, 15))
+            .draw()?;
+        chart
+            .draw_series(LineSeries::new(surface, BLUE.stroke_width(2)))?
+            .label("water surface")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE));
+        chart
+            .draw_series(LineSeries::new(bed, RGBColor(120, 80, 40).stroke_width(2)))?
+            .label("bed")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RGBColor(120, 80, 40)));
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 15))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
+        Ok(())
+    })
+}
