@@ -1,6 +1,8 @@
 //! The `swesph` command line end to end: runs, summaries, replays, the refusal to
 //! overwrite, thread-count independence, bad input and unstable runs.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -537,12 +539,8 @@ fn info_describes_a_log_and_replay_plots_its_gauges() {
     let bytes = std::fs::read(log).unwrap();
     let cut = dir.join("cut.mcap");
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
-    let o = swesph(&["info", cut.to_str().unwrap()]);
-    assert!(
-        !o.status.success() && text(&o).contains("has no summary section"),
-        "{}",
-        text(&o)
-    );
+    let o = ok(swesph(&["info", cut.to_str().unwrap()]));
+    assert!(o.contains("TRUNCATED: not closed by its run"), "{o}");
 
     let png = dir.join("gauges.png");
     ok(swesph(&["replay", log, "--plot", png.to_str().unwrap()]));
@@ -585,4 +583,38 @@ fn replay_draws_a_frame_as_a_picture() {
         let again = swesph(&args);
         assert!(!again.status.success() && text(&again).contains("exists; pass --force"));
     }
+}
+
+/// A run killed with SIGKILL leaves a log that `info`, `replay` and the log reader read
+/// up to its last complete chunk, and that says it is truncated.
+#[test]
+fn a_killed_run_leaves_a_log_readable_to_its_last_chunk() {
+    let dir = scratch("killed");
+    let log = common::killed_run(&dir, 4_000_000);
+
+    let info = ok(swesph(&["info", log.to_str().unwrap()]));
+    println!("{info}");
+    assert!(info.contains("TRUNCATED"), "{info}");
+    assert!(info.contains("scene:        dem_example"), "{info}");
+    let read = swesph_engine::record::RunLog::read(&log).unwrap();
+    assert!(read.truncated.is_some());
+    assert!(read.frames.len() >= 2, "{} frames", read.frames.len());
+    let last = read.frames.last().unwrap();
+    assert_eq!(
+        last.x.len(),
+        read.frames[0].x.len(),
+        "the last frame read is whole"
+    );
+    let csv = dir.join("last.csv");
+    let at = last.time.to_string();
+    ok(swesph(&[
+        "replay",
+        log.to_str().unwrap(),
+        "--at",
+        &at,
+        "--csv",
+        csv.to_str().unwrap(),
+    ]));
+    let rows = std::fs::read_to_string(&csv).unwrap().lines().count();
+    assert_eq!(rows, last.x.len() + 1);
 }

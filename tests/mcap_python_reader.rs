@@ -2,6 +2,8 @@
 //! into a virtual environment under the target folder on first use (set SWESPH_PYTHON
 //! to a Python that has it to skip the install).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -91,4 +93,43 @@ fn python_mcap_reads_the_run_log() {
     );
     assert_eq!(seen["last_frame_time"], 2.0);
     assert_eq!(seen["last_frame_particles"], 500);
+}
+
+/// A log whose run was killed (SIGKILL) reads in the Python reader's streaming mode up
+/// to its last complete chunk: the same messages ours reads.
+#[test]
+fn python_mcap_reads_a_killed_run_to_its_last_chunk() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("python-killed");
+    let log = common::killed_run(&dir, 3_000_000);
+    let script = r#"
+import json, sys
+from mcap.reader import NonSeekingReader
+counts = {}
+try:
+    for schema, channel, message in NonSeekingReader(open(sys.argv[1], "rb")).iter_messages(log_time_order=False):
+        counts[channel.topic] = counts.get(channel.topic, 0) + 1
+except Exception as e:
+    counts["stopped"] = type(e).__name__
+print(json.dumps(counts))
+"#;
+    let out = Command::new(python_with_mcap())
+        .args(["-c", script])
+        .arg(&log)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let seen: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    println!("Python mcap reader on a killed run: {seen}");
+    let ours = RunLog::read(&log).unwrap();
+    assert!(ours.truncated.is_some() && ours.frames.len() >= 2);
+    assert_eq!(seen["/particles"], ours.frames.len());
+    assert_eq!(seen["/gauges"], ours.gauges.len());
+    assert!(
+        seen["stopped"].is_string(),
+        "the reader meets the unfinished chunk"
+    );
 }

@@ -314,6 +314,10 @@ impl Recorder {
     }
 }
 
+/// What a log that its run did not close says of itself: read to its last complete
+/// chunk.
+const NOT_CLOSED: &str = "not closed by its run (killed?); read to its last complete chunk";
+
 /// Reads the names a channel lists under `key` in its metadata, once.
 fn read_names(
     channel: &mcap::Channel,
@@ -339,10 +343,29 @@ pub struct RunLog {
     pub diagnostics: Vec<Diagnostics>,
     /// Metadata records by name.
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
+    /// None for a closed log; for one whose run never closed it (killed), where its
+    /// readable part ends. Such a log is read up to its last complete chunk.
+    pub truncated: Option<String>,
 }
 
 impl RunLog {
+    /// Reads a log that holds at least one particle frame.
     pub fn read(path: &Path) -> Result<Self, RecordError> {
+        let log = Self::read_any(path)?;
+        if log.frames.is_empty() {
+            return Err(RecordError::Format {
+                path: log.path,
+                message: match log.truncated {
+                    Some(why) => format!("holds no particle frame: {why}"),
+                    None => "holds no particle frames".into(),
+                },
+            });
+        }
+        Ok(log)
+    }
+
+    /// Reads whatever a log holds, none of it required.
+    pub fn read_any(path: &Path) -> Result<Self, RecordError> {
         let p = path.display().to_string();
         let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
             path: p.clone(),
@@ -351,6 +374,18 @@ impl RunLog {
         let mcap_err = |source| RecordError::Mcap {
             path: p.clone(),
             source,
+        };
+        if !bytes.starts_with(mcap::MAGIC) {
+            return Err(RecordError::Format {
+                path: p,
+                message: "is not an MCAP file".into(),
+            });
+        }
+        let closed = matches!(mcap::Summary::read(&bytes), Ok(Some(_)));
+        let options = if closed {
+            Default::default()
+        } else {
+            mcap::read::Options::IgnoreEndMagic.into()
         };
         let mut log = RunLog {
             path: p.clone(),
@@ -361,10 +396,24 @@ impl RunLog {
             lines: Vec::new(),
             diagnostics: Vec::new(),
             metadata: BTreeMap::new(),
+            truncated: None,
         };
-        for record in mcap::read::LinearReader::new(&bytes).map_err(mcap_err)? {
-            if let mcap::records::Record::Metadata(m) = record.map_err(mcap_err)? {
-                log.metadata.insert(m.name, m.metadata);
+        // In a log that was not closed, the first unreadable record is the one its run
+        // was writing when it stopped (a chunk's length is written once it is complete):
+        // the log ends there.
+        let ends = |e: mcap::McapError| if closed { Err(mcap_err(e)) } else { Ok(()) };
+        for record in
+            mcap::read::LinearReader::new_with_options(&bytes, options).map_err(mcap_err)?
+        {
+            match record {
+                Ok(mcap::records::Record::Metadata(m)) => {
+                    log.metadata.insert(m.name, m.metadata);
+                }
+                Ok(_) => {}
+                Err(e) => {
+                    ends(e)?;
+                    break;
+                }
             }
         }
         let json_err = |what: &str, source| RecordError::Json {
@@ -372,8 +421,14 @@ impl RunLog {
             what: what.to_string(),
             source,
         };
-        for message in mcap::MessageStream::new(&bytes).map_err(mcap_err)? {
-            let message = message.map_err(mcap_err)?;
+        for message in mcap::MessageStream::new_with_options(&bytes, options).map_err(mcap_err)? {
+            let message = match message {
+                Ok(m) => m,
+                Err(e) => {
+                    ends(e)?;
+                    break;
+                }
+            };
             match message.channel.topic.as_str() {
                 PARTICLES_TOPIC => log.frames.push(
                     serde_json::from_slice(&message.data)
@@ -402,6 +457,9 @@ impl RunLog {
                 _ => {}
             }
         }
+        if !closed {
+            log.truncated = Some(NOT_CLOSED.into());
+        }
         if let Some(bad) = (log.lines.iter()).find(|l| l.line as usize >= log.line_names.len()) {
             return Err(RecordError::Format {
                 path: p,
@@ -411,12 +469,6 @@ impl RunLog {
                     bad.line,
                     log.line_names.len()
                 ),
-            });
-        }
-        if log.frames.is_empty() {
-            return Err(RecordError::Format {
-                path: p,
-                message: "holds no particle frames".into(),
             });
         }
         Ok(log)

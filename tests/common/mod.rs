@@ -36,3 +36,32 @@ pub fn with(scene: Scene, dx: Option<f64>, until: Option<f64>) -> Scene {
 pub fn orders(errors: &[f64]) -> Vec<f64> {
     errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect()
 }
+
+/// Starts `swesph run` on the 2-D raster scene for far longer than it is let run, kills
+/// it with SIGKILL once its log has grown past `bytes` (several 1 MB chunks), and returns
+/// the log's path.
+pub fn killed_run(dir: &Path, bytes: u64) -> std::path::PathBuf {
+    let out = dir.join("run");
+    let _ = std::fs::remove_dir_all(&out);
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_swesph"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["run", "scenes/dem_example.ron", "--until", "100", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("swesph starts");
+    let log = out.join("run.mcap");
+    let started = std::time::Instant::now();
+    while std::fs::metadata(&log).map_or(0, |m| m.len()) < bytes {
+        assert!(
+            started.elapsed().as_secs() < 300,
+            "the run wrote too little"
+        );
+        assert!(child.try_wait().unwrap().is_none(), "the run ended early");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    child.kill().expect("SIGKILL"); // Child::kill sends SIGKILL on Unix
+    child.wait().unwrap();
+    log
+}

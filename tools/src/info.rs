@@ -27,6 +27,8 @@ pub struct LogInfo {
     pub chunks: u32,
     /// First and last message times (s).
     pub time_range: (f64, f64),
+    /// For a log its run did not close, where it stops being readable.
+    pub truncated: Option<String>,
 }
 
 impl LogInfo {
@@ -37,7 +39,7 @@ impl LogInfo {
             bail!("{p}: not an MCAP file");
         }
         let Ok(Some(summary)) = mcap::Summary::read(&bytes) else {
-            bail!("{p}: has no summary section: the run that wrote it did not close it");
+            return Self::scanned(path, bytes.len());
         };
         let stats = summary
             .stats
@@ -70,6 +72,7 @@ impl LogInfo {
                 stats.message_start_time as f64 * 1e-9,
                 stats.message_end_time as f64 * 1e-9,
             ),
+            truncated: None,
         };
         for index in &summary.metadata_indexes {
             let record = mcap::read::metadata(&bytes, index)
@@ -91,16 +94,67 @@ impl LogInfo {
     }
 }
 
+impl LogInfo {
+    /// A log without a summary (its run was killed): what its complete chunks hold,
+    /// message by message.
+    fn scanned(path: &Path, bytes: usize) -> Result<Self> {
+        use swesph_engine::record::*;
+        let log = RunLog::read_any(path)?;
+        let times = (log.frames.iter().map(|f| f.time))
+            .chain(log.gauges.iter().map(|g| g.time))
+            .chain(log.lines.iter().map(|l| l.time))
+            .chain(log.diagnostics.iter().map(|d| d.time));
+        let (lo, hi) = times.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| {
+            (lo.min(t), hi.max(t))
+        });
+        let channel = |topic: &str, schema: &str, messages: usize| ChannelInfo {
+            topic: topic.into(),
+            schema: schema.into(),
+            messages: messages as u64,
+        };
+        let meta = |name: &str, key: &str| log.metadata.get(name).and_then(|m| m.get(key)).cloned();
+        Ok(LogInfo {
+            path: log.path.clone(),
+            bytes,
+            scene: meta("scene", "text").map(|text| {
+                parse_scene_layout(&text, "the log's scene")
+                    .map_or_else(|_| "(unreadable scene text)".into(), |s| s.name)
+            }),
+            program: meta("program", "version"),
+            command_line: meta("command_line", "args"),
+            channels: vec![
+                channel(
+                    DIAGNOSTICS_TOPIC,
+                    "swesph.Diagnostics",
+                    log.diagnostics.len(),
+                ),
+                channel(GAUGES_TOPIC, "swesph.GaugeSample", log.gauges.len()),
+                channel(LINES_TOPIC, "swesph.LineSample", log.lines.len()),
+                channel(PARTICLES_TOPIC, "swesph.ParticleFrame", log.frames.len()),
+            ],
+            chunks: 0,
+            time_range: (lo, hi),
+            truncated: log.truncated.clone(),
+        })
+    }
+}
+
 impl fmt::Display for LogInfo {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let or_unknown = |v: &Option<String>| v.clone().unwrap_or_else(|| "(not recorded)".into());
-        writeln!(
-            f,
-            "{}: {:.1} MB in {} chunks, complete",
-            self.path,
-            self.bytes as f64 / 1e6,
-            self.chunks
-        )?;
+        let mb = self.bytes as f64 / 1e6;
+        match &self.truncated {
+            None => writeln!(
+                f,
+                "{}: {mb:.1} MB in {} chunks, complete",
+                self.path, self.chunks
+            )?,
+            Some(why) => writeln!(
+                f,
+                "{}: {mb:.1} MB, TRUNCATED: {why}; it holds messages to t = {:.3} s",
+                self.path, self.time_range.1
+            )?,
+        }
         writeln!(f, "  scene:        {}", or_unknown(&self.scene))?;
         writeln!(f, "  program:      {}", or_unknown(&self.program))?;
         writeln!(f, "  command line: {}", or_unknown(&self.command_line))?;
