@@ -618,3 +618,56 @@ fn a_killed_run_leaves_a_log_readable_to_its_last_chunk() {
     let rows = std::fs::read_to_string(&csv).unwrap().lines().count();
     assert_eq!(rows, last.x.len() + 1);
 }
+
+/// Ctrl-C (SIGINT) stops a run after the step in hand: the log is closed with a last
+/// frame, summary.json says where it stopped, and the exit code is 130.
+#[test]
+fn ctrl_c_stops_a_run_and_closes_its_log() {
+    let dir = scratch("interrupted");
+    let out = dir.join("run");
+    let child = Command::new(env!("CARGO_BIN_EXE_swesph"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["run", "scenes/dem_example.ron", "--until", "100", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let log = out.join("run.mcap");
+    let started = std::time::Instant::now();
+    while std::fs::metadata(&log).map_or(0, |m| m.len()) < 2_000_000 {
+        assert!(
+            started.elapsed().as_secs() < 300,
+            "the run wrote too little"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let done = child.wait_with_output().unwrap();
+    let said = format!(
+        "{}{}",
+        String::from_utf8_lossy(&done.stdout),
+        String::from_utf8_lossy(&done.stderr)
+    );
+    assert_eq!(done.status.code(), Some(130), "{said}");
+    assert!(said.contains("interrupted at t = "), "{said}");
+
+    let info = ok(swesph(&["info", log.to_str().unwrap()]));
+    assert!(
+        info.contains("complete") && !info.contains("TRUNCATED"),
+        "{info}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let status = summary["status"].as_str().unwrap();
+    assert!(status.starts_with("interrupted at t = "), "{status}");
+    let read = swesph_engine::record::RunLog::read(&log).unwrap();
+    let last = read.frames.last().unwrap();
+    assert_eq!(Some(last.time), summary["simulated_time"].as_f64());
+    assert!(last.time < 100.0);
+    println!("Ctrl-C: {status}; {} frames", read.frames.len());
+}

@@ -140,6 +140,7 @@ fn command_line() -> String {
 fn run(scene_path: &Path, out: Option<PathBuf>, mut options: RunOptions) -> Result<()> {
     let (scene, text) = load_scene(scene_path)?;
     options.out = out.unwrap_or_else(|| Path::new("runs").join(&scene.name));
+    options.stop = Some(swesph::run::stop_on_ctrl_c()?);
     let summary = run_scene(scene, &text, &options)?;
     print_summary(&options.out, &summary);
     Ok(())
@@ -180,6 +181,7 @@ fn run_default() -> Result<()> {
         out: out.clone(),
         progress: true,
         command_line: command_line(),
+        stop: Some(swesph::run::stop_on_ctrl_c()?),
         ..Default::default()
     };
     let summary = run_scene(scene, text, &options)?;
@@ -399,6 +401,10 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is::<swesph::run::Interrupted>() => {
+            eprintln!("{e:#}");
+            ExitCode::from(130)
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE

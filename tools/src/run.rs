@@ -1,6 +1,8 @@
 //! `swesph run`: a scene to `DIR/run.mcap` and `DIR/summary.json`.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
@@ -26,6 +28,34 @@ pub struct RunOptions {
     pub progress: bool,
     /// The command line, recorded in the log.
     pub command_line: String,
+    /// Once set (by Ctrl-C), the run stops after the step in hand and closes its log.
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+/// How a run ended.
+enum Ending {
+    Completed,
+    Unstable(String),
+    Interrupted(String),
+}
+
+/// The error of a run stopped by its `stop` flag: its log and summary are complete up to
+/// the time it names.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct Interrupted(pub String);
+
+/// A flag that Ctrl-C sets; a second Ctrl-C ends the process at once (exit code 130).
+pub fn stop_on_ctrl_c() -> Result<Arc<AtomicBool>> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let set = Arc::clone(&flag);
+    ctrlc::set_handler(move || {
+        if set.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    })
+    .context("cannot catch Ctrl-C")?;
+    Ok(flag)
 }
 
 /// `summary.json`.
@@ -154,7 +184,7 @@ fn run_in_pool(
     )?;
     let (mass_initial, _) = sim.totals();
     let progress = progress_bar(options.progress, sim.end_time());
-    let mut status = "completed".to_string();
+    let mut ending = Ending::Completed;
     loop {
         let due = sim.due_outputs();
         if due.frame {
@@ -172,7 +202,21 @@ fn run_in_pool(
         }
         if let Err(message) = sim.step() {
             recorder.write_frame(&sim.frame())?;
-            status = message;
+            ending = Ending::Unstable(message);
+            break;
+        }
+        if options
+            .stop
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::SeqCst))
+        {
+            recorder.write_frame(&sim.frame())?;
+            recorder.write_diagnostics(&sim.diagnostics())?;
+            let clock = sim.clock();
+            ending = Ending::Interrupted(format!(
+                "interrupted at t = {} s (step {})",
+                clock.time, clock.step
+            ));
             break;
         }
         progress.set_position((sim.clock().time * 1e3) as u64);
@@ -198,7 +242,10 @@ fn run_in_pool(
         mass_final,
         momentum_final: [momentum.x, momentum.y],
         threads,
-        status: status.clone(),
+        status: match &ending {
+            Ending::Completed => "completed".into(),
+            Ending::Unstable(why) | Ending::Interrupted(why) => why.clone(),
+        },
     };
     let summary_path = options.out.join("summary.json");
     std::fs::write(
@@ -206,8 +253,15 @@ fn run_in_pool(
         serde_json::to_string_pretty(&summary)? + "\n",
     )
     .with_context(|| format!("{}: cannot write", summary_path.display()))?;
-    if status != "completed" {
-        bail!("{status}; the log up to here is in {}", mcap_path.display());
+    let log = mcap_path.display();
+    match ending {
+        Ending::Completed => {}
+        Ending::Unstable(why) => bail!("{why}; the log up to here is in {log}"),
+        Ending::Interrupted(why) => {
+            return Err(
+                Interrupted(format!("{why}; the log up to here is closed in {log}")).into(),
+            );
+        }
     }
     Ok(summary)
 }
