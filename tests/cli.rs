@@ -670,4 +670,101 @@ fn ctrl_c_stops_a_run_and_closes_its_log() {
     assert_eq!(Some(last.time), summary["simulated_time"].as_f64());
     assert!(last.time < 100.0);
     println!("Ctrl-C: {status}; {} frames", read.frames.len());
+    assert_eq!(read.keyframes.last().map(|k| k.time), Some(last.time));
+    let until = (last.time + 0.1).to_string();
+    let more = dir.join("more");
+    ok(swesph(&[
+        "resume",
+        log.to_str().unwrap(),
+        "--until",
+        &until,
+        "--out",
+        more.to_str().unwrap(),
+    ]));
+}
+
+/// The last frame of a run as CSV bytes.
+fn final_csv(dir: &Path, log: &Path, t: f64) -> Vec<u8> {
+    let csv = dir.join(format!(
+        "{}.csv",
+        log.parent().unwrap().file_name().unwrap().to_string_lossy()
+    ));
+    let _ = std::fs::remove_file(&csv);
+    ok(swesph(&[
+        "replay",
+        log.to_str().unwrap(),
+        "--at",
+        &t.to_string(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]));
+    std::fs::read(csv).unwrap()
+}
+
+/// `resume` continues a run from its last keyframe to the same bytes as the run made in
+/// one go: from the end of a shorter run, and from the last keyframe of a killed one.
+#[test]
+fn resume_equals_the_uninterrupted_run_byte_for_byte() {
+    let dir = scratch("resume");
+    let run = |name: &str, until: &str| {
+        let out = dir.join(name);
+        ok(swesph(&[
+            "run",
+            "scenes/dem_example.ron",
+            "--until",
+            until,
+            "--out",
+            out.to_str().unwrap(),
+        ]));
+        out.join("run.mcap")
+    };
+    let whole = final_csv(&dir, &run("whole", "1"), 1.0);
+    let short = run("short", "0.5");
+    let resumed = dir.join("short-resumed");
+    ok(swesph(&[
+        "resume",
+        short.to_str().unwrap(),
+        "--until",
+        "1",
+        "--out",
+        resumed.to_str().unwrap(),
+    ]));
+    assert!(
+        whole == final_csv(&dir, &resumed.join("run.mcap"), 1.0),
+        "resumed from the end of a run"
+    );
+
+    let killed = common::killed_run(&dir.join("killed"), 4_000_000);
+    let keyframes = swesph_engine::record::RunLog::read(&killed)
+        .unwrap()
+        .keyframes;
+    let from = keyframes.last().expect("a keyframe before the kill").time;
+    let again = dir.join("killed-resumed");
+    ok(swesph(&[
+        "resume",
+        killed.to_str().unwrap(),
+        "--until",
+        "1",
+        "--out",
+        again.to_str().unwrap(),
+    ]));
+    assert!(
+        whole == final_csv(&dir, &again.join("run.mcap"), 1.0),
+        "resumed from t = {from} s of a killed run"
+    );
+    println!(
+        "resume: from the end of a 0.5 s run and from t = {from} s of a killed run, both equal the 1 s run byte for byte"
+    );
+    let refused = swesph(&[
+        "resume",
+        short.to_str().unwrap(),
+        "--until",
+        "0.2",
+        "--out",
+        dir.join("x").to_str().unwrap(),
+    ]);
+    assert!(
+        !refused.status.success()
+            && text(&refused).contains("--until must be later than the keyframe")
+    );
 }

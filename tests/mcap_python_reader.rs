@@ -77,7 +77,10 @@ fn python_mcap_reads_the_run_log() {
     assert_eq!(seen["counts"]["/diagnostics"], ours.diagnostics.len());
     assert_eq!(ours.frames.len(), 5, "frames at 0, 0.5, 1, 1.5, 2 s");
     assert_eq!(ours.gauges.len(), 41, "gauges every 0.05 s");
-    let total = ours.frames.len() + ours.gauges.len() + ours.diagnostics.len();
+    assert_eq!(seen["counts"]["/keyframes"], ours.keyframes.len());
+    assert_eq!(ours.keyframes.len(), 1, "a keyframe at the end");
+    let total =
+        ours.frames.len() + ours.gauges.len() + ours.diagnostics.len() + ours.keyframes.len();
     assert_eq!(seen["statistics_messages"], total);
     assert_eq!(seen["schemas"]["/particles"][0], "swesph.ParticleFrame");
     assert_eq!(seen["schemas"]["/particles"][1], "jsonschema");

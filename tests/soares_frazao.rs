@@ -38,7 +38,7 @@ fn the_obstacle_dam_break_follows_the_measured_gauges() {
     let mut world = bevy_ecs::world::World::new();
     spawn_scene(&mut world, &scene);
     let mut walls = world.resource::<WallGeometry>().clone();
-    walls.remove(scene.first_gate_piece());
+    walls.remove(&[scene.first_gate_piece() as u32]);
     for frame in &log.frames {
         for i in 0..frame.x.len() {
             let p = DVec2::new(frame.x[i], frame.y[i]);

@@ -53,10 +53,7 @@ impl PointGrid {
     /// grid grows.
     pub fn rebuild(&mut self, points: impl Fn(usize) -> DVec2, radii: &[f64]) {
         for level in &mut self.levels {
-            level.count = 0;
-            level.cell = 0.0;
-            level.lo = DVec2::splat(f64::INFINITY);
-            level.hi = DVec2::splat(f64::NEG_INFINITY);
+            level.empty_out();
         }
         if radii.is_empty() {
             return;
@@ -67,7 +64,13 @@ impl PointGrid {
             let p = points(i);
             let l = (((r / base).ln() / LEVEL_RATIO.ln()).floor().max(0.0) as usize).min(255);
             if l >= self.levels.len() {
-                self.levels.resize_with(l + 1, Level::default);
+                // A new level starts as an emptied one, its bounds unset (not at the
+                // origin, which would tie the cells to the history of the grid).
+                self.levels.resize_with(l + 1, || {
+                    let mut level = Level::default();
+                    level.empty_out();
+                    level
+                });
             }
             let level = &mut self.levels[l];
             level.count += 1;
@@ -135,6 +138,14 @@ impl PointGrid {
 }
 
 impl Level {
+    /// No points yet: count and cell zero, bounds inverted for the min/max that follow.
+    fn empty_out(&mut self) {
+        self.count = 0;
+        self.cell = 0.0;
+        self.lo = DVec2::splat(f64::INFINITY);
+        self.hi = DVec2::splat(f64::NEG_INFINITY);
+    }
+
     fn prepare(&mut self) {
         let cell = self.cell;
         self.cell_start.clear();
@@ -317,6 +328,23 @@ mod tests {
                 .map(|j| j as u32)
                 .collect();
             assert_eq!(found, expected, "point {i}");
+        }
+    }
+
+    #[test]
+    fn the_order_of_neighbours_does_not_depend_on_earlier_rebuilds() {
+        let (pts, radii) = cloud(400);
+        let narrow: Vec<f64> = radii.iter().map(|r| 0.02 + 0.1 * r).collect();
+        let mut used = PointGrid::default();
+        used.rebuild(|i| pts[i], &radii);
+        used.rebuild(|i| pts[i], &narrow);
+        let mut fresh = PointGrid::default();
+        fresh.rebuild(|i| pts[i], &narrow);
+        for i in 0..pts.len() {
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            used.for_each_within(pts[i], narrow[i], |j| a.push(j));
+            fresh.for_each_within(pts[i], narrow[i], |j| b.push(j));
+            assert_eq!(a, b, "point {i}");
         }
     }
 

@@ -14,6 +14,7 @@ pub const PARTICLES_TOPIC: &str = "/particles";
 pub const GAUGES_TOPIC: &str = "/gauges";
 pub const LINES_TOPIC: &str = "/lines";
 pub const DIAGNOSTICS_TOPIC: &str = "/diagnostics";
+pub const KEYFRAMES_TOPIC: &str = "/keyframes";
 
 /// State of every fluid particle at one time.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -54,6 +55,41 @@ pub struct LineSample {
     pub surface: Vec<f64>,
     pub vx: Vec<f64>,
     pub vy: Vec<f64>,
+}
+
+/// The whole state of a run between two steps, enough to continue it bit for bit: every
+/// component of every fluid and wall particle that a step reads before it writes, in
+/// table order, the clock, the output schedule and the wall pieces removed. (Neighbour
+/// lists, bed samples and accelerations are rebuilt by the next evaluation.)
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Keyframe {
+    pub time: f64,
+    pub step: u64,
+    pub dt: f64,
+    pub next_frame: f64,
+    pub next_gauge: f64,
+    pub next_keyframe: f64,
+    pub forced_rebuilds: u64,
+    /// Wall pieces removed (gates opened), batch by batch in the order they went.
+    pub removed_pieces: Vec<Vec<u32>>,
+    pub fluid: ParticleState,
+    pub walls: ParticleState,
+    /// Fluid only: the smoothing-length law (E3), scale and cap.
+    pub law_scale: Vec<f64>,
+    pub law_max: Vec<f64>,
+}
+
+/// Per-particle state, one array per quantity.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ParticleState {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub vx: Vec<f64>,
+    pub vy: Vec<f64>,
+    pub mass: Vec<f64>,
+    pub density: Vec<f64>,
+    pub h: Vec<f64>,
+    pub alpha: Vec<f64>,
 }
 
 /// Conservation and solver figures at one time.
@@ -115,6 +151,37 @@ fn line_schema() -> String {
     )
 }
 
+fn keyframe_schema() -> String {
+    let numbers = serde_json::json!({"type": "array", "items": {"type": "number"}});
+    let state = serde_json::json!({
+        "type": "object",
+        "properties": {
+            "x": numbers, "y": numbers, "vx": numbers, "vy": numbers,
+            "mass": numbers, "density": numbers, "h": numbers, "alpha": numbers,
+        },
+        "required": ["x", "y", "vx", "vy", "mass", "density", "h", "alpha"],
+    });
+    let number = serde_json::json!({"type": "number"});
+    let integer = serde_json::json!({"type": "integer"});
+    serde_json::json!({
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": "swesph.Keyframe",
+        "type": "object",
+        "properties": {
+            "time": number, "step": integer, "dt": number,
+            "next_frame": number, "next_gauge": number, "next_keyframe": number,
+            "forced_rebuilds": integer,
+            "removed_pieces": {"type": "array", "items": {"type": "array", "items": integer}},
+            "fluid": state, "walls": state,
+            "law_scale": numbers, "law_max": numbers,
+        },
+        "required": ["time", "step", "dt", "next_frame", "next_gauge", "next_keyframe",
+                     "forced_rebuilds",
+                     "removed_pieces", "fluid", "walls", "law_scale", "law_max"],
+    })
+    .to_string()
+}
+
 fn diagnostics_schema() -> String {
     let number = serde_json::json!({"type": "number"});
     let integer = serde_json::json!({"type": "integer"});
@@ -159,6 +226,10 @@ pub enum RecordError {
 /// What a log records about how it was made.
 pub struct RunInfo<'a> {
     pub scene_text: &'a str,
+    /// The scene as run, overrides applied, and the folder its rasters are read from:
+    /// what `swesph resume` rebuilds it from.
+    pub scene_as_run: &'a str,
+    pub scene_folder: &'a str,
     pub program_version: &'a str,
     pub command_line: &'a str,
     pub gauge_names: &'a [String],
@@ -173,6 +244,7 @@ pub struct Recorder {
     gauges: u16,
     lines: u16,
     diagnostics: u16,
+    keyframes: u16,
     sequence: u32,
 }
 
@@ -243,15 +315,33 @@ impl Recorder {
             BTreeMap::new(),
         )
         .map_err(mcap_err)?;
-        for (name, key, value) in [
-            ("scene", "text", info.scene_text),
-            ("program", "version", info.program_version),
-            ("command_line", "args", info.command_line),
+        let keyframes = channel(
+            &mut writer,
+            KEYFRAMES_TOPIC,
+            "swesph.Keyframe",
+            keyframe_schema(),
+            BTreeMap::new(),
+        )
+        .map_err(mcap_err)?;
+        for (name, entries) in [
+            (
+                "scene",
+                vec![
+                    ("text", info.scene_text),
+                    ("as_run", info.scene_as_run),
+                    ("folder", info.scene_folder),
+                ],
+            ),
+            ("program", vec![("version", info.program_version)]),
+            ("command_line", vec![("args", info.command_line)]),
         ] {
+            let metadata = (entries.into_iter())
+                .map(|(k, v)| (k.to_string(), v.to_string()))
+                .collect();
             writer
                 .write_metadata(&Metadata {
                     name: name.to_string(),
-                    metadata: BTreeMap::from([(key.to_string(), value.to_string())]),
+                    metadata,
                 })
                 .map_err(mcap_err)?;
         }
@@ -262,6 +352,7 @@ impl Recorder {
             gauges,
             lines,
             diagnostics,
+            keyframes,
             sequence: 0,
         })
     }
@@ -298,6 +389,10 @@ impl Recorder {
 
     pub fn write_line(&mut self, sample: &LineSample) -> Result<(), RecordError> {
         self.write(self.lines, sample.time, sample)
+    }
+
+    pub fn write_keyframe(&mut self, k: &Keyframe) -> Result<(), RecordError> {
+        self.write(self.keyframes, k.time, k)
     }
 
     pub fn write_diagnostics(&mut self, d: &Diagnostics) -> Result<(), RecordError> {
@@ -341,6 +436,7 @@ pub struct RunLog {
     pub line_names: Vec<String>,
     pub lines: Vec<LineSample>,
     pub diagnostics: Vec<Diagnostics>,
+    pub keyframes: Vec<Keyframe>,
     /// Metadata records by name.
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
     /// None for a closed log; for one whose run never closed it (killed), where its
@@ -395,6 +491,7 @@ impl RunLog {
             line_names: Vec::new(),
             lines: Vec::new(),
             diagnostics: Vec::new(),
+            keyframes: Vec::new(),
             metadata: BTreeMap::new(),
             truncated: None,
         };
@@ -450,6 +547,10 @@ impl RunLog {
                             .map_err(|e| json_err(LINES_TOPIC, e))?,
                     )
                 }
+                KEYFRAMES_TOPIC => log.keyframes.push(
+                    serde_json::from_slice(&message.data)
+                        .map_err(|e| json_err(KEYFRAMES_TOPIC, e))?,
+                ),
                 DIAGNOSTICS_TOPIC => log.diagnostics.push(
                     serde_json::from_slice(&message.data)
                         .map_err(|e| json_err(DIAGNOSTICS_TOPIC, e))?,

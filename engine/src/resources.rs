@@ -96,6 +96,8 @@ pub struct WallGeometry {
     offsets: Vec<DVec2>,
     velocities: Vec<DVec2>,
     removed: Vec<bool>,
+    /// The pieces removed so far, batch by batch, in the order they went.
+    removals: Vec<Vec<u32>>,
     pub dimension: usize,
     /// How far inside a wall a particle must be to count as inside, and how far outside
     /// it is put back at least (m).
@@ -112,6 +114,7 @@ impl WallGeometry {
             offsets: vec![DVec2::ZERO; n],
             velocities: vec![DVec2::ZERO; n],
             removed: vec![false; n],
+            removals: Vec::new(),
             dimension,
             clearance,
         }
@@ -163,8 +166,16 @@ impl WallGeometry {
         self.removed[k]
     }
 
-    /// Takes piece k away.
-    pub fn remove(&mut self, k: usize) {
-        self.removed[k] = true;
+    /// Takes the pieces of `batch` away, together.
+    pub fn remove(&mut self, batch: &[u32]) {
+        for &k in batch {
+            self.removed[k as usize] = true;
+        }
+        self.removals.push(batch.to_vec());
+    }
+
+    /// The batches of pieces removed so far, in order.
+    pub fn removals(&self) -> &[Vec<u32>] {
+        &self.removals
     }
 }

@@ -33,20 +33,22 @@ pub fn remove_opened_gates(world: &mut World) {
         .filter(|&&(k, opens_at)| !geometry.is_removed(k as usize) && time >= opens_at)
         .map(|&(k, _)| k)
         .collect();
-    if due.is_empty() {
-        return;
+    if !due.is_empty() {
+        remove_pieces(world, &due);
     }
+}
+
+/// Despawns the wall particles of the pieces of `batch`, in table order, and takes the
+/// pieces out of the wall geometry.
+pub fn remove_pieces(world: &mut World, batch: &[u32]) {
     let mut query = world.query_filtered::<(Entity, &WallAnchor), With<WallParticle>>();
     let doomed: Vec<Entity> = query
         .iter(world)
-        .filter(|(_, anchor)| anchor.piece.is_some_and(|k| due.contains(&k)))
+        .filter(|(_, anchor)| anchor.piece.is_some_and(|k| batch.contains(&k)))
         .map(|(e, _)| e)
         .collect();
     for e in doomed {
         world.despawn(e);
     }
-    let mut geometry = world.resource_mut::<WallGeometry>();
-    for k in due {
-        geometry.remove(k as usize);
-    }
+    world.resource_mut::<WallGeometry>().remove(batch);
 }

@@ -301,6 +301,7 @@ mod tests {
             lines: Vec::new(),
             diagnostics: Vec::new(),
             metadata: BTreeMap::new(),
+            keyframes: Vec::new(),
             truncated: None,
         }
     }

@@ -91,6 +91,21 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Continue a recorded run from its last keyframe: writes DIR/run.mcap and
+    /// DIR/summary.json [default DIR: the run's folder with -resumed].
+    Resume {
+        run: PathBuf,
+        /// The new end time (s) [default: the scene's].
+        #[arg(long)]
+        until: Option<f64>,
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Replace an existing run in the output folder.
+        #[arg(long)]
+        force: bool,
+    },
     /// Validate a scene and print its particle counts.
     Check { scene: PathBuf },
     /// Export a recorded run as CSV, or its gauges as a figure.
@@ -141,8 +156,39 @@ fn run(scene_path: &Path, out: Option<PathBuf>, mut options: RunOptions) -> Resu
     let (scene, text) = load_scene(scene_path)?;
     options.out = out.unwrap_or_else(|| Path::new("runs").join(&scene.name));
     options.stop = Some(swesph::run::stop_on_ctrl_c()?);
+    let folder = scene_path.parent().unwrap_or(Path::new(""));
+    options.scene_folder = std::fs::canonicalize(folder).unwrap_or(folder.to_path_buf());
     let summary = run_scene(scene, &text, &options)?;
     print_summary(&options.out, &summary);
+    Ok(())
+}
+
+fn resume(
+    log: &Path,
+    out: Option<PathBuf>,
+    until: Option<f64>,
+    threads: Option<usize>,
+    force: bool,
+) -> Result<()> {
+    let out = out.unwrap_or_else(|| {
+        let folder = log.parent().unwrap_or(Path::new("."));
+        let name = folder
+            .file_name()
+            .map_or("run".into(), |n| n.to_string_lossy());
+        folder.with_file_name(format!("{name}-resumed"))
+    });
+    let options = RunOptions {
+        out: out.clone(),
+        until,
+        threads,
+        force,
+        progress: true,
+        command_line: command_line(),
+        stop: Some(swesph::run::stop_on_ctrl_c()?),
+        ..Default::default()
+    };
+    let summary = swesph::run::resume(log, &options)?;
+    print_summary(&out, &summary);
     Ok(())
 }
 
@@ -355,6 +401,13 @@ fn main() -> ExitCode {
                 ..Default::default()
             },
         ),
+        Some(Command::Resume {
+            run,
+            until,
+            out,
+            threads,
+            force,
+        }) => resume(&run, out, until, threads, force),
         Some(Command::Check { scene }) => check(&scene),
         Some(Command::Replay(args)) => replay(&args),
         Some(Command::Info { run }) => {

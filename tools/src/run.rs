@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
-use swesph_engine::record::{Recorder, RunInfo};
+use swesph_engine::record::{Keyframe, Recorder, RunInfo, RunLog};
 use swesph_engine::scene::{Scene, SpawnReport};
 
 use crate::simulation::Simulation;
@@ -30,6 +30,41 @@ pub struct RunOptions {
     pub command_line: String,
     /// Once set (by Ctrl-C), the run stops after the step in hand and closes its log.
     pub stop: Option<Arc<AtomicBool>>,
+    /// The folder the scene's rasters are read from, recorded for `resume`.
+    pub scene_folder: PathBuf,
+    /// Continue from this keyframe of an earlier run of the same scene.
+    pub start: Option<Arc<Keyframe>>,
+}
+
+/// Continues the run recorded in `log` from its last keyframe, as `options` say (`until`
+/// the new end time); the continuation is a run of its own in `options.out`.
+pub fn resume(log: &Path, options: &RunOptions) -> Result<Summary> {
+    let recorded = RunLog::read(log)?;
+    let keyframe = (recorded.keyframes.last())
+        .with_context(|| format!("{}: holds no keyframe to resume from", log.display()))?
+        .clone();
+    let scene_meta = recorded.metadata.get("scene");
+    let field = |key: &str| scene_meta.and_then(|m| m.get(key)).cloned();
+    let (Some(text), Some(as_run)) = (field("text"), field("as_run")) else {
+        bail!("{}: does not record the scene as run", log.display());
+    };
+    let folder = PathBuf::from(field("folder").unwrap_or_default());
+    let scene =
+        swesph_engine::scene::parse_scene(&as_run, &folder.join("scene.ron").display().to_string())
+            .with_context(|| format!("{}: the recorded scene", log.display()))?;
+    if options.until.is_some_and(|t| t <= keyframe.time) {
+        bail!(
+            "--until must be later than the keyframe at t = {} s",
+            keyframe.time
+        );
+    }
+    let options = RunOptions {
+        dx: None,
+        scene_folder: folder,
+        start: Some(Arc::new(keyframe)),
+        ..options.clone()
+    };
+    run_scene(scene, &text, &options)
 }
 
 /// How a run ended.
@@ -157,8 +192,14 @@ fn run_in_pool(
     threads: usize,
 ) -> Result<Summary> {
     let started = Instant::now();
+    let scene_as_run = ron::ser::to_string_pretty(&scene, ron::ser::PrettyConfig::default())
+        .context("the scene serialises")?;
     let mut sim = Simulation::new(scene);
     require_fluid(&sim.spawned, &sim.scene.name)?;
+    if let Some(k) = &options.start {
+        sim.restore(k)
+            .map_err(|e| anyhow::anyhow!("cannot resume: {e}"))?;
+    }
     // Only now, with a scene that runs, may an old run be replaced.
     prepare_out_dir(&options.out)?;
     let gauge_names: Vec<String> = sim
@@ -176,6 +217,8 @@ fn run_in_pool(
         &mcap_path,
         &RunInfo {
             scene_text,
+            scene_as_run: &scene_as_run,
+            scene_folder: &options.scene_folder.display().to_string(),
             program_version: concat!("swesph ", env!("CARGO_PKG_VERSION")),
             command_line: &options.command_line,
             gauge_names: &gauge_names,
@@ -197,6 +240,9 @@ fn run_in_pool(
                 recorder.write_line(&line)?;
             }
         }
+        if due.keyframe {
+            recorder.write_keyframe(&sim.keyframe())?;
+        }
         if sim.finished() {
             break;
         }
@@ -212,6 +258,7 @@ fn run_in_pool(
         {
             recorder.write_frame(&sim.frame())?;
             recorder.write_diagnostics(&sim.diagnostics())?;
+            recorder.write_keyframe(&sim.keyframe())?;
             let clock = sim.clock();
             ending = Ending::Interrupted(format!(
                 "interrupted at t = {} s (step {})",

@@ -6,10 +6,13 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use swesph_engine::bed::BedFit;
 use swesph_engine::components::{
-    BedSample, Density, FluidColumn, Mass, Position, SmoothingLength, Velocity,
+    Alpha, BedSample, Density, FluidColumn, Mass, Position, SmoothingLaw, SmoothingLength,
+    Velocity, WallParticle,
 };
-use swesph_engine::record::{Diagnostics, GaugeSample, LineSample, ParticleFrame};
-use swesph_engine::resources::{Instability, Physics, SimClock, StepStats};
+use swesph_engine::record::{
+    Diagnostics, GaugeSample, Keyframe, LineSample, ParticleFrame, ParticleState,
+};
+use swesph_engine::resources::{Instability, Physics, SimClock, StepStats, WallGeometry};
 use swesph_engine::scene::{Scene, SpawnReport, spawn_scene};
 use swesph_engine::schedule::Step;
 
@@ -20,6 +23,66 @@ pub struct Simulation {
     pub spawned: SpawnReport,
     next_frame: f64,
     next_gauge: f64,
+    next_keyframe: f64,
+}
+
+type StateRow = (
+    &'static Position,
+    &'static Velocity,
+    &'static Mass,
+    &'static Density,
+    &'static SmoothingLength,
+    &'static Alpha,
+);
+
+type StateRowMut = (
+    &'static mut Position,
+    &'static mut Velocity,
+    &'static mut Mass,
+    &'static mut Density,
+    &'static mut SmoothingLength,
+    &'static mut Alpha,
+);
+
+fn push_state(
+    s: &mut ParticleState,
+    (x, v, m, rho, h, alpha): (
+        &Position,
+        &Velocity,
+        &Mass,
+        &Density,
+        &SmoothingLength,
+        &Alpha,
+    ),
+) {
+    s.x.push(x.0.x);
+    s.y.push(x.0.y);
+    s.vx.push(v.0.x);
+    s.vy.push(v.0.y);
+    s.mass.push(m.0);
+    s.density.push(rho.0);
+    s.h.push(h.0);
+    s.alpha.push(alpha.0);
+}
+
+/// One particle's row of [`StateRowMut`], as a query yields it.
+type StateRowItem<'a> = (
+    Mut<'a, Position>,
+    Mut<'a, Velocity>,
+    Mut<'a, Mass>,
+    Mut<'a, Density>,
+    Mut<'a, SmoothingLength>,
+    Mut<'a, Alpha>,
+);
+
+fn set_state(s: &ParticleState, i: usize, row: StateRowItem) {
+    let (mut x, mut v, mut m, mut rho, mut h, mut alpha) = row;
+    x.0 = DVec2::new(s.x[i], s.y[i]);
+    v.0 = DVec2::new(s.vx[i], s.vy[i]);
+    m.0 = s.mass[i];
+    rho.0 = s.density[i];
+    h.0 = s.h[i];
+    alpha.0 = s.alpha[i];
 }
 
 /// What a step produced for the writers.
@@ -27,6 +90,7 @@ pub struct Simulation {
 pub struct Due {
     pub frame: bool,
     pub gauges: bool,
+    pub keyframe: bool,
 }
 
 impl Simulation {
@@ -41,6 +105,7 @@ impl Simulation {
             spawned,
             next_frame: 0.0,
             next_gauge: 0.0,
+            next_keyframe: 0.0,
         }
     }
 
@@ -89,6 +154,13 @@ impl Simulation {
         if self.scene.outputs.has_gauges() && (t >= self.next_gauge || end) {
             due.gauges = true;
             self.next_gauge = next_after(t, self.gauge_interval(), self.scene.end_time);
+        }
+        // Keyframes are taken at the first step boundary past their time, which the
+        // steps do not aim at: a run with keyframes steps as one without.
+        let keyframes = self.scene.outputs.keyframe_interval;
+        if end || (keyframes.is_some() && t > 0.0 && t >= self.next_keyframe) {
+            due.keyframe = true;
+            self.next_keyframe = next_after(t, keyframes.unwrap_or(0.0), self.scene.end_time);
         }
         due
     }
@@ -211,6 +283,83 @@ impl Simulation {
     ) -> impl Fn(DVec2) -> crate::metrics::PointSample + 'f {
         let physics = *self.world.resource::<Physics>();
         move |p| crate::metrics::shepard_sample(frame, &physics.kernel, physics.water_density, p)
+    }
+
+    /// The state between two steps, for continuing the run later ([`Keyframe`]).
+    pub fn keyframe(&mut self) -> Keyframe {
+        let clock = self.clock();
+        let mut fluid = ParticleState::default();
+        let (mut law_scale, mut law_max) = (Vec::new(), Vec::new());
+        let mut q = (self.world).query_filtered::<(StateRow, &SmoothingLaw), With<FluidColumn>>();
+        for (row, law) in q.iter(&self.world) {
+            push_state(&mut fluid, row);
+            law_scale.push(law.scale);
+            law_max.push(law.max);
+        }
+        let mut walls = ParticleState::default();
+        let mut q =
+            (self.world).query_filtered::<StateRow, (With<WallParticle>, Without<FluidColumn>)>();
+        for row in q.iter(&self.world) {
+            push_state(&mut walls, row);
+        }
+        Keyframe {
+            time: clock.time,
+            step: clock.step,
+            dt: clock.dt,
+            next_frame: self.next_frame,
+            next_gauge: self.next_gauge,
+            next_keyframe: self.next_keyframe,
+            forced_rebuilds: self.world.resource::<StepStats>().forced_rebuilds,
+            removed_pieces: (self.world.get_resource::<WallGeometry>())
+                .map_or_else(Vec::new, |g| g.removals().to_vec()),
+            fluid,
+            walls,
+            law_scale,
+            law_max,
+        }
+    }
+
+    /// Puts this freshly made simulation of the keyframe's scene into the keyframe's state.
+    pub fn restore(&mut self, k: &Keyframe) -> Result<(), String> {
+        // The set-up has removed the gates due at t = 0 already.
+        let done = (self.world.get_resource::<WallGeometry>()).map_or(0, |g| g.removals().len());
+        for batch in k.removed_pieces.iter().skip(done) {
+            swesph_systems::gates::remove_pieces(&mut self.world, batch);
+        }
+        let mut q =
+            (self.world).query_filtered::<(StateRowMut, &mut SmoothingLaw), With<FluidColumn>>();
+        let n = q.iter(&self.world).count();
+        if n != k.fluid.x.len() {
+            return Err(format!(
+                "the keyframe holds {} fluid particles, the scene makes {n}",
+                k.fluid.x.len()
+            ));
+        }
+        for (i, (row, mut law)) in q.iter_mut(&mut self.world).enumerate() {
+            set_state(&k.fluid, i, row);
+            *law = SmoothingLaw {
+                scale: k.law_scale[i],
+                max: k.law_max[i],
+            };
+        }
+        let mut q = (self.world)
+            .query_filtered::<StateRowMut, (With<WallParticle>, Without<FluidColumn>)>();
+        let n = q.iter(&self.world).count();
+        if n != k.walls.x.len() {
+            return Err(format!(
+                "the keyframe holds {} wall particles, the scene makes {n}",
+                k.walls.x.len()
+            ));
+        }
+        for (i, row) in q.iter_mut(&mut self.world).enumerate() {
+            set_state(&k.walls, i, row);
+        }
+        let mut clock = self.world.resource_mut::<SimClock>();
+        (clock.time, clock.step, clock.dt) = (k.time, k.step, k.dt);
+        self.world.resource_mut::<StepStats>().forced_rebuilds = k.forced_rebuilds;
+        (self.next_frame, self.next_gauge, self.next_keyframe) =
+            (k.next_frame, k.next_gauge, k.next_keyframe);
+        Ok(())
     }
 
     /// Total fluid mass and momentum, summed in particle order.

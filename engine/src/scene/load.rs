@@ -298,6 +298,9 @@ impl Scene {
         if let Some(g) = o.gauge_interval {
             positive(g, "outputs.gauge_interval")?;
         }
+        if let Some(k) = o.keyframe_interval {
+            positive(k, "outputs.keyframe_interval")?;
+        }
         for (i, gauge) in o.gauges.iter().enumerate() {
             let field = format!("outputs.gauges[{i}]");
             let earlier = o.gauges[..i].iter().map(|g| &g.name);

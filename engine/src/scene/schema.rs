@@ -424,6 +424,10 @@ pub struct Outputs {
     /// point gauges.
     #[serde(default)]
     pub lines: Vec<LineGauge>,
+    /// Interval of keyframes, the full state that `swesph resume` continues from (s);
+    /// none: a keyframe at the end (or at Ctrl-C) only.
+    #[serde(default)]
+    pub keyframe_interval: Option<f64>,
 }
 
 impl Default for Outputs {
@@ -433,6 +437,7 @@ impl Default for Outputs {
             gauge_interval: None,
             gauges: Vec::new(),
             lines: Vec::new(),
+            keyframe_interval: None,
         }
     }
 }
