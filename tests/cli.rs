@@ -583,6 +583,23 @@ fn replay_draws_a_frame_as_a_picture() {
         let again = swesph(&args);
         assert!(!again.status.success() && text(&again).contains("exists; pass --force"));
     }
+    // Every frame of the 1-D run (0 and 0.5 s) as a picture sequence.
+    let frames = dir.join("frames");
+    let log = dir.join("profile/run.mcap");
+    ok(swesph(&[
+        "replay",
+        log.to_str().unwrap(),
+        "--frames",
+        frames.to_str().unwrap(),
+    ]));
+    for name in ["frame_0000.png", "frame_0001.png"] {
+        assert_eq!(
+            &std::fs::read(frames.join(name)).unwrap()[..4],
+            b"\x89PNG",
+            "{name}"
+        );
+    }
+    assert!(!frames.join("frame_0002.png").exists());
 }
 
 /// A run killed with SIGKILL leaves a log that `info`, `replay` and the log reader read

@@ -34,6 +34,9 @@ struct ReplayArgs {
     /// Draw the gauge depths against time as a PNG, a panel per gauge.
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// Draw every recorded frame as a picture (as --png does) into DIR/frame_NNNN.png.
+    #[arg(long, value_name = "DIR")]
+    frames: Option<PathBuf>,
     /// Replace existing output files.
     #[arg(long)]
     force: bool,
@@ -270,17 +273,33 @@ fn replay(args: &ReplayArgs) -> Result<()> {
             frame.time
         );
     }
+    let scene = (log.metadata.get("scene"))
+        .and_then(|m| m.get("text"))
+        .and_then(|text| parse_scene_layout(text, "the log's scene").ok());
     if let (Some(t), Some(path)) = (args.at, &args.png) {
         let frame = log.frame_nearest(t);
-        let scene = (log.metadata.get("scene"))
-            .and_then(|m| m.get("text"))
-            .and_then(|text| parse_scene_layout(text, "the log's scene").ok());
         write_new(
             path,
             swesph::plan_view::frame_png(frame, scene.as_ref())?,
             args.force,
         )?;
         println!("wrote {} (t = {} s)", path.display(), frame.time);
+    }
+    if let Some(dir) = &args.frames {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: cannot create", dir.display()))?;
+        let bar = indicatif::ProgressBar::new(log.frames.len() as u64);
+        for (i, frame) in log.frames.iter().enumerate() {
+            let path = dir.join(format!("frame_{i:04}.png"));
+            write_new(
+                &path,
+                swesph::plan_view::frame_png(frame, scene.as_ref())?,
+                args.force,
+            )?;
+            bar.inc(1);
+        }
+        bar.finish_and_clear();
+        println!("wrote {} frames to {}", log.frames.len(), dir.display());
     }
     if let Some(path) = &args.gauges {
         write_new(path, gauges_csv(&log), args.force)?;

@@ -1,0 +1,109 @@
+//! Every message of every channel of a run log validates against the JSON schema its
+//! channel carries: the schemas are what a viewer reads the messages by.
+
+mod common;
+
+use serde_json::Value;
+
+/// The subset of JSON Schema the log's schemas use: object (properties, required),
+/// array (items), number, integer. Returns the first violation.
+fn check(schema: &Value, value: &Value, at: &str) -> Result<(), String> {
+    let fail = |what: &str| Err(format!("{at}: {what}, got {value}"));
+    match schema["type"].as_str() {
+        Some("object") => {
+            let Some(object) = value.as_object() else {
+                return fail("an object expected");
+            };
+            for key in schema["required"].as_array().into_iter().flatten() {
+                let key = key.as_str().unwrap();
+                if !object.contains_key(key) {
+                    return Err(format!("{at}: required {key:?} missing"));
+                }
+            }
+            let properties = schema["properties"].as_object();
+            for (key, v) in object {
+                match properties.and_then(|p| p.get(key)) {
+                    Some(s) => check(s, v, &format!("{at}.{key}"))?,
+                    None => return Err(format!("{at}: {key:?} is not in the schema")),
+                }
+            }
+            Ok(())
+        }
+        Some("array") => {
+            let Some(items) = value.as_array() else {
+                return fail("an array expected");
+            };
+            (items.iter().enumerate())
+                .try_for_each(|(i, v)| check(&schema["items"], v, &format!("{at}[{i}]")))
+        }
+        Some("number") if value.is_number() => Ok(()),
+        Some("integer") if value.is_u64() || value.is_i64() => Ok(()),
+        other => fail(&format!("type {other:?} expected")),
+    }
+}
+
+#[test]
+fn every_message_validates_against_its_channels_schema() {
+    let mut scene = common::with(common::scene("dem_example.ron"), None, Some(0.6));
+    scene.outputs.lines = vec![swesph_engine::scene::LineGauge {
+        name: "across".into(),
+        from: glam::DVec2::new(0.5, 0.0),
+        to: glam::DVec2::new(0.5, 2.0),
+        points: 21,
+    }];
+    let out = std::env::temp_dir().join(format!("swesph-schemas-{}", std::process::id()));
+    let options = swesph::run::RunOptions {
+        out: out.clone(),
+        force: true,
+        ..Default::default()
+    };
+    swesph::run::run_scene(scene, "", &options).unwrap_or_else(|e| panic!("{e:#}"));
+    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    let mut counts = std::collections::BTreeMap::new();
+    for message in mcap::MessageStream::new(&bytes).unwrap() {
+        let message = message.unwrap();
+        let schema = message
+            .channel
+            .schema
+            .as_ref()
+            .expect("every channel has a schema");
+        assert_eq!(schema.encoding, "jsonschema");
+        let schema: Value = serde_json::from_slice(&schema.data).unwrap();
+        let value: Value = serde_json::from_slice(&message.data).unwrap();
+        let topic = message.channel.topic.clone();
+        check(&schema, &value, &topic).unwrap_or_else(|e| panic!("{e}"));
+        *counts.entry(topic).or_insert(0) += 1;
+    }
+    println!("validated against their schemas: {counts:?}");
+    // The check itself can fail: a wrong type, a missing field, a stray field.
+    let schema = serde_json::json!({"type": "object", "required": ["time"],
+        "properties": {"time": {"type": "number"}, "depth": {"type": "array", "items": {"type": "number"}}}});
+    assert!(
+        check(
+            &schema,
+            &serde_json::json!({"time": 1.0, "depth": [0.1]}),
+            "ok"
+        )
+        .is_ok()
+    );
+    for bad in [
+        serde_json::json!({"time": 1.0, "depth": ["deep"]}),
+        serde_json::json!({"depth": [0.1]}),
+        serde_json::json!({"time": 1.0, "speed": 2.0}),
+    ] {
+        assert!(check(&schema, &bad, "bad").is_err(), "{bad}");
+    }
+    for topic in [
+        "/particles",
+        "/gauges",
+        "/lines",
+        "/diagnostics",
+        "/keyframes",
+    ] {
+        assert!(
+            counts.get(topic).is_some_and(|&n| n > 0),
+            "no {topic} message"
+        );
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}
