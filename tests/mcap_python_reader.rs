@@ -9,7 +9,13 @@ use std::process::Command;
 
 use swesph_engine::record::RunLog;
 
+/// A Python with the `mcap` package, made once however many tests ask at once.
 fn python_with_mcap() -> PathBuf {
+    static PYTHON: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    PYTHON.get_or_init(make_python_with_mcap).clone()
+}
+
+fn make_python_with_mcap() -> PathBuf {
     if let Ok(p) = std::env::var("SWESPH_PYTHON") {
         return PathBuf::from(p);
     }
