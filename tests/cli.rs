@@ -737,17 +737,22 @@ fn resume_equals_the_uninterrupted_run_byte_for_byte() {
     };
     let whole = final_csv(&dir, &run("whole", "1"), 1.0);
     let short = run("short", "0.5");
-    let resumed = dir.join("short-resumed");
-    ok(swesph(&[
-        "resume",
-        short.to_str().unwrap(),
-        "--until",
-        "1",
-        "--out",
-        resumed.to_str().unwrap(),
-    ]));
+    // Resumes `log` to t = 1 s in `name` and returns that run's last frame.
+    let resume_to_1 = |log: &Path, name: &str| {
+        let out = dir.join(name);
+        let args = [
+            "resume",
+            log.to_str().unwrap(),
+            "--until",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        ok(swesph(&args));
+        final_csv(&dir, &out.join("run.mcap"), 1.0)
+    };
     assert!(
-        whole == final_csv(&dir, &resumed.join("run.mcap"), 1.0),
+        whole == resume_to_1(&short, "short-resumed"),
         "resumed from the end of a run"
     );
 
@@ -756,17 +761,8 @@ fn resume_equals_the_uninterrupted_run_byte_for_byte() {
         .unwrap()
         .keyframes;
     let from = keyframes.last().expect("a keyframe before the kill").time;
-    let again = dir.join("killed-resumed");
-    ok(swesph(&[
-        "resume",
-        killed.to_str().unwrap(),
-        "--until",
-        "1",
-        "--out",
-        again.to_str().unwrap(),
-    ]));
     assert!(
-        whole == final_csv(&dir, &again.join("run.mcap"), 1.0),
+        whole == resume_to_1(&killed, "killed-resumed"),
         "resumed from t = {from} s of a killed run"
     );
     println!(

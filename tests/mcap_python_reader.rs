@@ -9,6 +9,20 @@ use std::process::Command;
 
 use swesph_engine::record::RunLog;
 
+/// Runs the Python with `mcap` on `args` and reads the JSON it prints.
+fn python_json(args: &[&std::ffi::OsStr]) -> serde_json::Value {
+    let out = Command::new(python_with_mcap())
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 /// A Python with the `mcap` package, made once however many tests ask at once.
 fn python_with_mcap() -> PathBuf {
     static PYTHON: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
@@ -65,17 +79,8 @@ fn python_mcap_reads_the_run_log() {
         String::from_utf8_lossy(&run.stderr)
     );
     let log_path = dir.join("run.mcap");
-    let out = Command::new(python_with_mcap())
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/read_run.py"))
-        .arg(&log_path)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let seen: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/read_run.py");
+    let seen = python_json(&[script.as_os_str(), log_path.as_os_str()]);
     println!("Python mcap reader: {seen}");
     let ours = RunLog::read(&log_path).unwrap();
     assert_eq!(seen["counts"]["/particles"], ours.frames.len());
@@ -121,17 +126,7 @@ except Exception as e:
     counts["stopped"] = type(e).__name__
 print(json.dumps(counts))
 "#;
-    let out = Command::new(python_with_mcap())
-        .args(["-c", script])
-        .arg(&log)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let seen: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let seen = python_json(&["-c".as_ref(), script.as_ref(), log.as_os_str()]);
     println!("Python mcap reader on a killed run: {seen}");
     let ours = RunLog::read(&log).unwrap();
     assert!(ours.truncated.is_some() && ours.frames.len() >= 2);

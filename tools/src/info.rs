@@ -79,12 +79,7 @@ impl LogInfo {
                 .with_context(|| format!("{p}: metadata {}", index.name))?;
             let value = |key: &str| record.metadata.get(key).cloned();
             match record.name.as_str() {
-                "scene" => {
-                    info.scene = value("text").map(|text| {
-                        parse_scene_layout(&text, "the log's scene")
-                            .map_or_else(|_| "(unreadable scene text)".into(), |s| s.name)
-                    })
-                }
+                "scene" => info.scene = value("text").map(|text| scene_name(&text)),
                 "program" => info.program = value("version"),
                 "command_line" => info.command_line = value("args"),
                 _ => {}
@@ -116,10 +111,7 @@ impl LogInfo {
         Ok(LogInfo {
             path: log.path.clone(),
             bytes,
-            scene: meta("scene", "text").map(|text| {
-                parse_scene_layout(&text, "the log's scene")
-                    .map_or_else(|_| "(unreadable scene text)".into(), |s| s.name)
-            }),
+            scene: meta("scene", "text").map(|text| scene_name(&text)),
             program: meta("program", "version"),
             command_line: meta("command_line", "args"),
             channels: vec![
@@ -137,6 +129,12 @@ impl LogInfo {
             truncated: log.truncated.clone(),
         })
     }
+}
+
+/// The name in a recorded scene's text.
+fn scene_name(text: &str) -> String {
+    parse_scene_layout(text, "the log's scene")
+        .map_or_else(|_| "(unreadable scene text)".into(), |s| s.name)
 }
 
 impl fmt::Display for LogInfo {

@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use swesph_engine::record::ParticleFrame;
 use swesph_engine::scene::Scene;
 
-use crate::plot::{FONT, render_png};
+use crate::plot::{FONT, Panel, Series, panels_png, render_png};
 
 /// Width of the plan's drawing area (pixels); the height follows the domain's shape.
 const PLAN_WIDTH: f64 = 1500.0;
@@ -124,11 +124,11 @@ fn colour_bar(area: &DrawingArea<BitMapBackend, plotters::coord::Shift>, top: f6
 fn profile_png(frame: &ParticleFrame, scene: Option<&Scene>) -> Result<Vec<u8>> {
     let mut order: Vec<usize> = (0..frame.x.len()).collect();
     order.sort_by(|&a, &b| frame.x[a].total_cmp(&frame.x[b]));
-    let surface: Vec<(f64, f64)> = order
-        .iter()
-        .map(|&i| (frame.x[i], frame.depth[i] + frame.bed[i]))
-        .collect();
-    let bed: Vec<(f64, f64)> = order.iter().map(|&i| (frame.x[i], frame.bed[i])).collect();
+    let along = |f: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> {
+        order.iter().map(|&i| (frame.x[i], f(i))).collect()
+    };
+    let surface = along(&|i| frame.depth[i] + frame.bed[i]);
+    let bed = along(&|i| frame.bed[i]);
     let (x0, x1) = (
         surface.first().map_or(0.0, |p| p.0),
         surface.last().map_or(1.0, |p| p.0),
@@ -144,33 +144,25 @@ fn profile_png(frame: &ParticleFrame, scene: Option<&Scene>) -> Result<Vec<u8>> 
         .fold(f64::NEG_INFINITY, f64::max);
     let pad = 0.05 * (y1 - y0).max(1e-6);
     let name = scene.map_or("run", |s| s.name.as_str());
-    render_png(1400, 500, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(format!("{name}: t = {:.3} s", frame.time), (FONT, 22))
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1.max(x0 + 1e-6), (y0 - pad)..(y1 + pad))?;
-        chart
-            .configure_mesh()
-            .x_desc("x (m)")
-            .y_desc("elevation (m)")
-            .label_style((FONT, 15))
-            .draw()?;
-        chart
-            .draw_series(LineSeries::new(surface, BLUE.stroke_width(2)))?
-            .label("water surface")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE));
-        chart
-            .draw_series(LineSeries::new(bed, RGBColor(120, 80, 40).stroke_width(2)))?
-            .label("bed")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RGBColor(120, 80, 40)));
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 15))
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()?;
-        Ok(())
-    })
+    let panel = Panel {
+        title: format!("{name}: t = {:.3} s", frame.time),
+        series: vec![
+            Series {
+                label: "water surface",
+                colour: BLUE,
+                points: surface,
+            },
+            Series {
+                label: "bed",
+                colour: RGBColor(120, 80, 40),
+                points: bed,
+            },
+        ],
+    };
+    panels_png(
+        &[panel],
+        x0..x1.max(x0 + 1e-6),
+        (y0 - pad)..(y1 + pad),
+        ("x (m)", "elevation (m)"),
+    )
 }

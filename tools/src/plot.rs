@@ -56,17 +56,18 @@ pub struct Panel {
     pub series: Vec<Series>,
 }
 
-/// Panels two to a row, on common axes x in `x` and y in `y`: a figure of time series
-/// such as the gauges of a run.
+/// Panels two to a row (one alone takes the whole width), on common axes x in `x` and
+/// y in `y`: a figure of series such as the gauges of a run.
 pub fn panels_png(
     panels: &[Panel],
     x: std::ops::Range<f64>,
     y: std::ops::Range<f64>,
     (x_desc, y_desc): (&str, &str),
 ) -> Result<Vec<u8>> {
-    let rows = panels.len().div_ceil(2).max(1);
+    let columns = panels.len().clamp(1, 2);
+    let rows = panels.len().div_ceil(columns).max(1);
     render_png(1400, 360 * rows as u32, |root| {
-        for (panel, area) in panels.iter().zip(root.split_evenly((rows, 2)).iter()) {
+        for (panel, area) in panels.iter().zip(root.split_evenly((rows, columns)).iter()) {
             let mut chart = ChartBuilder::on(area)
                 .caption(&panel.title, (FONT, 22))
                 .margin(12)

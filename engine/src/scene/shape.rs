@@ -22,6 +22,15 @@ fn direction(from: DVec2, to: DVec2, fallback: DVec2) -> DVec2 {
     (to - from).try_normalize().unwrap_or(fallback)
 }
 
+/// The corners of a rectangle turned `angle` degrees anticlockwise about its centre, in
+/// order round it.
+fn rectangle_corners(centre: DVec2, size: DVec2, angle: f64) -> [DVec2; 4] {
+    let turn = DVec2::from_angle(angle.to_radians());
+    let half = 0.5 * size;
+    [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+        .map(|(sx, sy)| centre + turn.rotate(DVec2::new(sx * half.x, sy * half.y)))
+}
+
 /// A regular n-gon round a circle.
 fn ring(centre: DVec2, radius: f64, n: usize) -> Vec<DVec2> {
     (0..n)
@@ -45,18 +54,7 @@ impl Shape {
                 centre,
                 size,
                 angle,
-            } => {
-                let turn = DVec2::from_angle(angle.to_radians());
-                let half = 0.5 * *size;
-                let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
-                vec![
-                    (corners.iter())
-                        .map(|&(sx, sy)| {
-                            *centre + turn.rotate(DVec2::new(sx * half.x, sy * half.y))
-                        })
-                        .collect(),
-                ]
-            }
+            } => vec![rectangle_corners(*centre, *size, *angle).to_vec()],
             Shape::Polygon { points } => vec![points.clone()],
             Shape::Polyline { points, thickness } => {
                 let r = 0.5 * thickness;
@@ -123,13 +121,7 @@ impl Shape {
                 centre,
                 size,
                 angle,
-            } => {
-                let turn = DVec2::from_angle(angle.to_radians());
-                let half = 0.5 * *size;
-                let corners = [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)]
-                    .map(|(sx, sy)| *centre + turn.rotate(DVec2::new(sx * half.x, sy * half.y)));
-                hull(&corners, 0.0)
-            }
+            } => hull(&rectangle_corners(*centre, *size, *angle), 0.0),
             Shape::Polygon { points } => hull(points, 0.0),
             Shape::Polyline { points, thickness } => hull(points, 0.5 * thickness),
         }
