@@ -534,6 +534,11 @@ fn info_describes_a_log_and_replay_plots_its_gauges() {
     );
     assert_eq!((count("/gauges"), count("/lines")), (21, 0), "{info}");
     assert!(info.contains("scene:        dam_break_dry_1d"), "{info}");
+    assert!(info.contains("gauges:       [0] x4, [1] x6"), "{info}");
+    assert!(
+        count("/foxglove/particles") == 3 && count("/foxglove/walls") == 3,
+        "{info}"
+    );
     assert!(info.contains("time:         0.000 to 1.000 s"), "{info}");
 
     let bytes = std::fs::read(log).unwrap();
@@ -600,6 +605,64 @@ fn replay_draws_a_frame_as_a_picture() {
         );
     }
     assert!(!frames.join("frame_0002.png").exists());
+
+    // The 2-D run as a looping GIF at half speed: every frame, one size, delays from the
+    // frames' times; and as a picture sequence whose pictures share that size.
+    let log = dir.join("plan/run.mcap");
+    let times: Vec<f64> = (swesph_engine::record::RunLog::read(&log)
+        .unwrap()
+        .frames
+        .iter())
+    .map(|f| f.time)
+    .collect();
+    let gif_path = dir.join("plan.gif");
+    let args = [
+        "replay",
+        log.to_str().unwrap(),
+        "--gif",
+        gif_path.to_str().unwrap(),
+    ];
+    assert!(ok(swesph(&[&args[..], &["--speed", "0.5"]].concat())).contains("0.5x real time"));
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options
+        .read_info(std::fs::File::open(&gif_path).unwrap())
+        .unwrap();
+    let size = (decoder.width(), decoder.height());
+    let mut delays = Vec::new();
+    while let Some(frame) = decoder.read_next_frame().unwrap() {
+        assert_eq!((frame.width, frame.height), size);
+        delays.push(frame.delay);
+        // Not a blank page: viridis dots are in it.
+        let coloured = frame
+            .buffer
+            .chunks(4)
+            .filter(|p| p[0] != p[1] || p[1] != p[2]);
+        assert!(coloured.count() > 1000);
+    }
+    assert_eq!(delays.len(), times.len());
+    let expected = ((times[1] - times[0]) * 100.0 / 0.5).round() as u16;
+    assert_eq!(delays[0], expected, "{delays:?}");
+    let refused = swesph(&args);
+    assert!(!refused.status.success() && text(&refused).contains("exists; pass --force"));
+    let bad = swesph(&[&args[..], &["--force", "--speed", "0"]].concat());
+    assert!(!bad.status.success() && text(&bad).contains("--speed must be a positive"));
+
+    let frames = dir.join("plan_frames");
+    ok(swesph(&[
+        "replay",
+        log.to_str().unwrap(),
+        "--frames",
+        frames.to_str().unwrap(),
+    ]));
+    let png_size = |i: usize| {
+        let bytes = std::fs::read(frames.join(format!("frame_{i:04}.png"))).unwrap();
+        bytes[16..24].to_vec()
+    };
+    assert!(
+        (1..times.len()).all(|i| png_size(i) == png_size(0)),
+        "one size for all"
+    );
 }
 
 /// A run killed with SIGKILL leaves a log that `info`, `replay` and the log reader read

@@ -68,3 +68,49 @@ fn stoker_wet_dam_break() {
         errors[2] * 100.0
     );
 }
+
+/// The diagnostics' energy, sum m (|v|^2/2 + g (d/2 + b)), of Stoker's frictionless dam
+/// break: at t = 0 it is all potential, sum m g d / 2. The rarefaction keeps energy and
+/// the bore dissipates it at rho_w g S (h_m - h_1)^3 / (4 h_m) (the hydraulic jump's head
+/// loss times its flux, S the bore's speed), so over 2 s the run loses what the jump
+/// relations say it must.
+#[test]
+fn a_dam_break_loses_the_energy_its_bore_dissipates() {
+    let scene = common::with(common::scene("dam_break_wet_1d.ron"), Some(0.02), Some(2.0));
+    let mut sim = swesph::simulation::Simulation::new(scene);
+    let frame = sim.frame();
+    let g = sim.scene.gravity;
+    let potential: f64 = (0..frame.x.len())
+        .map(|i| frame.mass[i] * g * 0.5 * frame.depth[i])
+        .sum();
+    let mut energy = vec![sim.diagnostics().energy];
+    assert!((energy[0] - potential).abs() < 1e-12 * potential);
+    while !sim.finished() {
+        sim.due_outputs();
+        sim.step().unwrap_or_else(|e| panic!("{e}"));
+        energy.push(sim.diagnostics().energy);
+    }
+    let t = sim.clock().time;
+    let exact = DamBreak::new(g, 5.0, 0.005, 0.001);
+    let speed = (exact.front(t) - 5.0) / t;
+    let middle = exact.depth(exact.front(t) - 1e-6, t);
+    let rho_w = 1000.0;
+    let dissipated = rho_w * g * speed * (middle - 0.001).powi(3) / (4.0 * middle) * t;
+    let lost = energy[0] - energy.last().unwrap();
+    // The discontinuous start is smoothed by the density sum in the first steps, which
+    // lifts the energy a little before the bore forms.
+    let peak = energy.iter().copied().fold(f64::MIN, f64::max) / energy[0] - 1.0;
+    println!(
+        "Stoker, dx = 20 mm, {t} s: energy {:.6e} -> {:.6e}; lost {lost:.4e}, the bore's \
+         dissipation {dissipated:.4e} ({:+.1} %); start-up rise {:.1e}",
+        energy[0],
+        energy.last().unwrap(),
+        100.0 * (lost / dissipated - 1.0),
+        peak
+    );
+    assert!(peak < 2e-4, "the energy rose by {peak:.1e} of its start");
+    assert!(
+        (lost / dissipated - 1.0).abs() < 0.1,
+        "lost {lost}, the bore dissipates {dissipated}"
+    );
+}

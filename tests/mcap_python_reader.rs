@@ -1,6 +1,7 @@
-//! The run log opens in an independent reader: the Python `mcap` package, installed
-//! into a virtual environment under the target folder on first use (set SWESPH_PYTHON
-//! to a Python that has it to skip the install).
+//! The run log opens in an independent reader: the Python `mcap` package, with the
+//! `jsonschema` package to check every message against its channel's schema, both
+//! installed into a virtual environment under the target folder on first use (set
+//! SWESPH_PYTHON to a Python that has them to skip the install).
 
 mod common;
 
@@ -23,7 +24,8 @@ fn python_json(args: &[&std::ffi::OsStr]) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
-/// A Python with the `mcap` package, made once however many tests ask at once.
+/// A Python with the `mcap` and `jsonschema` packages, made once however many tests
+/// ask at once.
 fn python_with_mcap() -> PathBuf {
     static PYTHON: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
     PYTHON.get_or_init(make_python_with_mcap).clone()
@@ -37,7 +39,7 @@ fn make_python_with_mcap() -> PathBuf {
     let python = venv.join("bin/python");
     let has_mcap = |p: &Path| {
         Command::new(p)
-            .args(["-c", "import mcap"])
+            .args(["-c", "import mcap, jsonschema"])
             .status()
             .is_ok_and(|s| s.success())
     };
@@ -48,10 +50,13 @@ fn make_python_with_mcap() -> PathBuf {
             .expect("python3 runs");
         assert!(made.success(), "cannot create a virtual environment");
         let pip = Command::new(venv.join("bin/pip"))
-            .args(["install", "--quiet", "mcap==1.6.0"])
+            .args(["install", "--quiet", "mcap==1.6.0", "jsonschema==4.26.0"])
             .status()
             .expect("pip runs");
-        assert!(pip.success(), "cannot install the Python mcap package");
+        assert!(
+            pip.success(),
+            "cannot install the Python mcap and jsonschema packages"
+        );
     }
     python
 }
@@ -90,9 +95,31 @@ fn python_mcap_reads_the_run_log() {
     assert_eq!(ours.gauges.len(), 41, "gauges every 0.05 s");
     assert_eq!(seen["counts"]["/keyframes"], ours.keyframes.len());
     assert_eq!(ours.keyframes.len(), 1, "a keyframe at the end");
+    assert_eq!(seen["counts"]["/foxglove/particles"], ours.frames.len());
+    assert_eq!(seen["counts"]["/foxglove/walls"], ours.frames.len());
+    // Frames, their clouds and wall updates; gauges, diagnostics, keyframes.
     let total =
-        ours.frames.len() + ours.gauges.len() + ours.diagnostics.len() + ours.keyframes.len();
+        3 * ours.frames.len() + ours.gauges.len() + ours.diagnostics.len() + ours.keyframes.len();
     assert_eq!(seen["statistics_messages"], total);
+    assert_eq!(
+        seen["invalid_messages"], 0,
+        "messages out of their schema: {}",
+        seen["first_invalid"]
+    );
+    assert_eq!(
+        seen["schemas"]["/foxglove/particles"][0],
+        "foxglove.PointCloud"
+    );
+    assert_eq!(
+        seen["schemas"]["/foxglove/walls"][0],
+        "foxglove.SceneUpdate"
+    );
+    // The cloud is the frame in f32: the last frame's 500 columns, then the walls' particles.
+    assert_eq!(seen["cloud_fluid_points"], 500);
+    assert!(seen["cloud_points"].as_u64().unwrap() > 500);
+    // f32 rounding: x is at most 20 m here, depths under 1 m.
+    assert!(seen["cloud_x_error"].as_f64().unwrap() < 20.0 * f32::EPSILON as f64);
+    assert!(seen["cloud_depth_error"].as_f64().unwrap() < 1e-7);
     assert_eq!(seen["schemas"]["/particles"][0], "swesph.ParticleFrame");
     assert_eq!(seen["schemas"]["/particles"][1], "jsonschema");
     assert_eq!(

@@ -6,9 +6,19 @@ mod common;
 use serde_json::Value;
 
 /// The subset of JSON Schema the log's schemas use: object (properties, required),
-/// array (items), number, integer. Returns the first violation.
+/// array (items, maxItems), number, integer, string, boolean, and an enumeration as
+/// oneOf of consts. Returns the first violation.
 fn check(schema: &Value, value: &Value, at: &str) -> Result<(), String> {
     let fail = |what: &str| Err(format!("{at}: {what}, got {value}"));
+    if let Some(options) = schema["oneOf"].as_array() {
+        let matching = (options.iter())
+            .filter(|o| o.get("const") == Some(value))
+            .count();
+        return match matching {
+            1 => Ok(()),
+            _ => fail("one of the enumeration's values expected"),
+        };
+    }
     match schema["type"].as_str() {
         Some("object") => {
             let Some(object) = value.as_object() else {
@@ -33,11 +43,16 @@ fn check(schema: &Value, value: &Value, at: &str) -> Result<(), String> {
             let Some(items) = value.as_array() else {
                 return fail("an array expected");
             };
+            if (schema["maxItems"].as_u64()).is_some_and(|n| items.len() as u64 > n) {
+                return fail("fewer items expected");
+            }
             (items.iter().enumerate())
                 .try_for_each(|(i, v)| check(&schema["items"], v, &format!("{at}[{i}]")))
         }
         Some("number") if value.is_number() => Ok(()),
         Some("integer") if value.is_u64() || value.is_i64() => Ok(()),
+        Some("string") if value.is_string() => Ok(()),
+        Some("boolean") if value.is_boolean() => Ok(()),
         other => fail(&format!("type {other:?} expected")),
     }
 }
@@ -77,11 +92,13 @@ fn every_message_validates_against_its_channels_schema() {
     println!("validated against their schemas: {counts:?}");
     // The check itself can fail: a wrong type, a missing field, a stray field.
     let schema = serde_json::json!({"type": "object", "required": ["time"],
-        "properties": {"time": {"type": "number"}, "depth": {"type": "array", "items": {"type": "number"}}}});
+        "properties": {"time": {"type": "number"}, "depth": {"type": "array", "items": {"type": "number"}},
+                       "kind": {"oneOf": [{"const": 0}, {"const": 1}]}, "id": {"type": "string"},
+                       "none": {"type": "array", "maxItems": 0}}});
     assert!(
         check(
             &schema,
-            &serde_json::json!({"time": 1.0, "depth": [0.1]}),
+            &serde_json::json!({"time": 1.0, "depth": [0.1], "kind": 1, "id": "a", "none": []}),
             "ok"
         )
         .is_ok()
@@ -90,6 +107,9 @@ fn every_message_validates_against_its_channels_schema() {
         serde_json::json!({"time": 1.0, "depth": ["deep"]}),
         serde_json::json!({"depth": [0.1]}),
         serde_json::json!({"time": 1.0, "speed": 2.0}),
+        serde_json::json!({"time": 1.0, "kind": 2}),
+        serde_json::json!({"time": 1.0, "id": 7}),
+        serde_json::json!({"time": 1.0, "none": [1]}),
     ] {
         assert!(check(&schema, &bad, "bad").is_err(), "{bad}");
     }
@@ -99,6 +119,9 @@ fn every_message_validates_against_its_channels_schema() {
         "/lines",
         "/diagnostics",
         "/keyframes",
+        "/foxglove/particles",
+        "/foxglove/bed",
+        "/foxglove/walls",
     ] {
         assert!(
             counts.get(topic).is_some_and(|&n| n > 0),

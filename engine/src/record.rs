@@ -1,6 +1,9 @@
 //! The MCAP run log: particle frames, gauge samples and diagnostics as JSON messages
-//! with embedded JSON schemas, and the scene text, program version and command line as
-//! metadata. Both the writer and the reader of that layout live here.
+//! with embedded JSON schemas, the same frames in Foxglove's well-known types
+//! ([`foxglove`]), and the scene text, program version and command line as metadata.
+//! Both the writer and the reader of that layout live here.
+
+pub mod foxglove;
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -105,6 +108,9 @@ pub struct Diagnostics {
     pub capped_particles: usize,
     /// Neighbour-list rebuilds forced by h outgrowing the lists' skin, since the start.
     pub forced_rebuilds: u64,
+    /// Total energy of the fluid, sum of m (|v|^2 / 2 + g (d / 2 + b)): kinetic plus the
+    /// potential of a column of depth d standing on a bed at b (J per kg/m^3 of rho_w).
+    pub energy: f64,
 }
 
 fn array_schema(title: &str, numbers: &[&str], integers: &[&str]) -> String {
@@ -193,10 +199,11 @@ fn diagnostics_schema() -> String {
             "time": number, "step": integer, "dt": number, "mass": number,
             "momentum_x": number, "momentum_y": number,
             "newton_iterations_max": integer, "capped_particles": integer,
-            "forced_rebuilds": integer,
+            "forced_rebuilds": integer, "energy": number,
         },
         "required": ["time", "step", "dt", "mass", "momentum_x", "momentum_y",
-                     "newton_iterations_max", "capped_particles", "forced_rebuilds"],
+                     "newton_iterations_max", "capped_particles", "forced_rebuilds",
+                     "energy"],
     })
     .to_string()
 }
@@ -245,6 +252,9 @@ pub struct Recorder {
     lines: u16,
     diagnostics: u16,
     keyframes: u16,
+    cloud: u16,
+    bed: u16,
+    walls: u16,
     sequence: u32,
 }
 
@@ -323,6 +333,30 @@ impl Recorder {
             BTreeMap::new(),
         )
         .map_err(mcap_err)?;
+        let cloud = channel(
+            &mut writer,
+            foxglove::CLOUD_TOPIC,
+            "foxglove.PointCloud",
+            foxglove::point_cloud_schema(),
+            BTreeMap::new(),
+        )
+        .map_err(mcap_err)?;
+        let bed = channel(
+            &mut writer,
+            foxglove::BED_TOPIC,
+            "foxglove.PointCloud",
+            foxglove::point_cloud_schema(),
+            BTreeMap::new(),
+        )
+        .map_err(mcap_err)?;
+        let walls = channel(
+            &mut writer,
+            foxglove::WALLS_TOPIC,
+            "foxglove.SceneUpdate",
+            foxglove::scene_update_schema(),
+            BTreeMap::new(),
+        )
+        .map_err(mcap_err)?;
         for (name, entries) in [
             (
                 "scene",
@@ -353,6 +387,9 @@ impl Recorder {
             lines,
             diagnostics,
             keyframes,
+            cloud,
+            bed,
+            walls,
             sequence: 0,
         })
     }
@@ -397,6 +434,32 @@ impl Recorder {
 
     pub fn write_diagnostics(&mut self, d: &Diagnostics) -> Result<(), RecordError> {
         self.write(self.diagnostics, d.time, d)
+    }
+
+    /// A frame of every particle, for Foxglove's 3D panel.
+    pub fn write_cloud(
+        &mut self,
+        time: f64,
+        cloud: &foxglove::PointCloud,
+    ) -> Result<(), RecordError> {
+        self.write(self.cloud, time, cloud)
+    }
+
+    /// The bed particles, once.
+    pub fn write_bed(
+        &mut self,
+        time: f64,
+        cloud: &foxglove::PointCloud,
+    ) -> Result<(), RecordError> {
+        self.write(self.bed, time, cloud)
+    }
+
+    pub fn write_walls(
+        &mut self,
+        time: f64,
+        update: &foxglove::SceneUpdate,
+    ) -> Result<(), RecordError> {
+        self.write(self.walls, time, update)
     }
 
     /// Writes the summary and index; a log is complete only after this.

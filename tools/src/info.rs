@@ -24,6 +24,8 @@ pub struct LogInfo {
     pub program: Option<String>,
     pub command_line: Option<String>,
     pub channels: Vec<ChannelInfo>,
+    /// The point gauges, in the order of the `/gauges` arrays.
+    pub gauges: Vec<String>,
     pub chunks: u32,
     /// First and last message times (s).
     pub time_range: (f64, f64),
@@ -60,6 +62,13 @@ impl LogInfo {
             })
             .collect();
         channels.sort_by(|a, b| a.topic.cmp(&b.topic));
+        let gauges = (summary.channels.values())
+            .find(|c| c.topic == swesph_engine::record::GAUGES_TOPIC)
+            .and_then(|c| c.metadata.get("gauges"))
+            .map(|names| serde_json::from_str(names))
+            .transpose()
+            .with_context(|| format!("{p}: the gauges' names"))?
+            .unwrap_or_default();
         let mut info = LogInfo {
             path: p.clone(),
             bytes: bytes.len(),
@@ -67,6 +76,7 @@ impl LogInfo {
             program: None,
             command_line: None,
             channels,
+            gauges,
             chunks: stats.chunk_count,
             time_range: (
                 stats.message_start_time as f64 * 1e-9,
@@ -124,6 +134,7 @@ impl LogInfo {
                 channel(LINES_TOPIC, "swesph.LineSample", log.lines.len()),
                 channel(PARTICLES_TOPIC, "swesph.ParticleFrame", log.frames.len()),
             ],
+            gauges: log.gauge_names.clone(),
             chunks: 0,
             time_range: (lo, hi),
             truncated: log.truncated.clone(),
@@ -161,10 +172,20 @@ impl fmt::Display for LogInfo {
             "  time:         {:.3} to {:.3} s",
             self.time_range.0, self.time_range.1
         )?;
+        if !self.gauges.is_empty() {
+            let listed: Vec<String> = (self.gauges.iter().enumerate())
+                .map(|(i, g)| format!("[{i}] {g}"))
+                .collect();
+            writeln!(f, "  gauges:       {}", listed.join(", "))?;
+        }
+        let width = (self.channels.iter())
+            .map(|c| c.topic.len())
+            .max()
+            .unwrap_or(0);
         for c in &self.channels {
             writeln!(
                 f,
-                "  {:<14} {:<22} {} messages",
+                "  {:<width$} {:<22} {} messages",
                 c.topic, c.schema, c.messages
             )?;
         }

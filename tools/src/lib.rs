@@ -4,6 +4,7 @@
 pub mod analytic;
 pub mod bench;
 pub mod compare;
+pub mod foxglove;
 pub mod info;
 pub mod metrics;
 pub mod plan_view;

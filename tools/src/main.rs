@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use bevy_ecs::world::World;
 use clap::{Args, Parser, Subcommand};
 use swesph::replay::{frame_csv, gauges_csv, lines_csv, write_new};
@@ -34,9 +34,16 @@ struct ReplayArgs {
     /// Draw the gauge depths against time as a PNG, a panel per gauge.
     #[arg(long)]
     plot: Option<PathBuf>,
-    /// Draw every recorded frame as a picture (as --png does) into DIR/frame_NNNN.png.
+    /// Draw every recorded frame as a picture (as --png does) into DIR/frame_NNNN.png,
+    /// all on the same axes and depth scale.
     #[arg(long, value_name = "DIR")]
     frames: Option<PathBuf>,
+    /// Animate every recorded frame into one looping GIF, on the axes of --frames.
+    #[arg(long)]
+    gif: Option<PathBuf>,
+    /// Playback speed of --gif: simulated seconds shown per second.
+    #[arg(long, default_value_t = 1.0, requires = "gif")]
+    speed: f64,
     /// Replace existing output files.
     #[arg(long)]
     force: bool,
@@ -285,21 +292,39 @@ fn replay(args: &ReplayArgs) -> Result<()> {
         )?;
         println!("wrote {} (t = {} s)", path.display(), frame.time);
     }
+    let view = swesph::plan_view::View::of(&log.frames, scene.as_ref());
+    let image = |frame| swesph::plan_view::frame_image(frame, scene.as_ref(), &view);
     if let Some(dir) = &args.frames {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("{}: cannot create", dir.display()))?;
         let bar = indicatif::ProgressBar::new(log.frames.len() as u64);
         for (i, frame) in log.frames.iter().enumerate() {
             let path = dir.join(format!("frame_{i:04}.png"));
-            write_new(
-                &path,
-                swesph::plan_view::frame_png(frame, scene.as_ref())?,
-                args.force,
-            )?;
+            write_new(&path, image(frame)?.png()?, args.force)?;
             bar.inc(1);
         }
         bar.finish_and_clear();
         println!("wrote {} frames to {}", log.frames.len(), dir.display());
+    }
+    if let Some(path) = &args.gif {
+        if !(args.speed.is_finite() && args.speed > 0.0) {
+            bail!("--speed must be a positive number, not {}", args.speed);
+        }
+        let times: Vec<f64> = log.frames.iter().map(|f| f.time).collect();
+        let delays = swesph::replay::frame_delays(&times, args.speed);
+        let bar = indicatif::ProgressBar::new(log.frames.len() as u64);
+        let animation = swesph::plot::gif(log.frames.iter().zip(delays).map(|(frame, delay)| {
+            bar.inc(1);
+            Ok((image(frame)?, delay))
+        }))?;
+        bar.finish_and_clear();
+        write_new(path, animation, args.force)?;
+        println!(
+            "wrote {} ({} frames at {}x real time)",
+            path.display(),
+            log.frames.len(),
+            args.speed
+        );
     }
     if let Some(path) = &args.gauges {
         write_new(path, gauges_csv(&log), args.force)?;

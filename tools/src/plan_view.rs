@@ -1,7 +1,8 @@
 //! `swesph replay --png`: a frame of a run as a picture. In 2-D, a plan view of the
 //! depth: every fluid particle as a dot coloured by its depth (viridis), the walls grey,
 //! the gauges as labelled crosses, a colour bar and the time. In 1-D, the water surface
-//! and the bed along the channel.
+//! and the bed along the channel. A sequence of frames (`--frames`, `--gif`) shares one
+//! [`View`], so that its pictures line up.
 
 use anyhow::Result;
 use glam::DVec2;
@@ -9,18 +10,70 @@ use plotters::prelude::*;
 use swesph_engine::record::ParticleFrame;
 use swesph_engine::scene::Scene;
 
-use crate::plot::{FONT, Panel, Series, panels_png, render_png};
+use crate::plot::{FONT, Image, Panel, Series, panels, render};
 
 /// Width of the plan's drawing area (pixels); the height follows the domain's shape.
 const PLAN_WIDTH: f64 = 1500.0;
 const PLAN_HEIGHT_MAX: f64 = 900.0;
 
-/// The frame drawn as PNG bytes; `scene` (the log's own) supplies walls and gauges.
-pub fn frame_png(frame: &ParticleFrame, scene: Option<&Scene>) -> Result<Vec<u8>> {
-    match scene.map_or(2, |s| s.dimension) {
-        1 => profile_png(frame, scene),
-        _ => plan_png(frame, scene),
+/// What pictures of a run span. In 2-D: the plan's corners and the top of the depth
+/// scale. In 1-D: corners in (x, elevation).
+#[derive(Debug, Clone, Copy)]
+pub struct View {
+    lo: DVec2,
+    hi: DVec2,
+    top: f64,
+}
+
+fn dimension(scene: Option<&Scene>) -> usize {
+    scene.map_or(2, |s| s.dimension)
+}
+
+impl View {
+    /// The view that holds every particle of `frames` and every wall.
+    pub fn of<'a>(
+        frames: impl IntoIterator<Item = &'a ParticleFrame>,
+        scene: Option<&Scene>,
+    ) -> Self {
+        let mut view = View {
+            lo: DVec2::splat(f64::INFINITY),
+            hi: DVec2::splat(f64::NEG_INFINITY),
+            top: 1e-6,
+        };
+        let mut take = |p: DVec2| {
+            view.lo = view.lo.min(p);
+            view.hi = view.hi.max(p);
+        };
+        let one_d = dimension(scene) == 1;
+        for f in frames {
+            for i in 0..f.x.len() {
+                if one_d {
+                    take(DVec2::new(f.x[i], f.depth[i] + f.bed[i]));
+                    take(DVec2::new(f.x[i], f.bed[i].min(0.0)));
+                } else {
+                    take(DVec2::new(f.x[i], f.y[i]));
+                }
+            }
+            view.top = f.depth.iter().copied().fold(view.top, f64::max);
+        }
+        if !one_d {
+            walls_of(scene).into_iter().flatten().for_each(take);
+        }
+        view
     }
+}
+
+/// The frame drawn in `view`; `scene` (the log's own) supplies walls and gauges.
+pub fn frame_image(frame: &ParticleFrame, scene: Option<&Scene>, view: &View) -> Result<Image> {
+    match dimension(scene) {
+        1 => profile(frame, scene, view),
+        _ => plan(frame, scene, view),
+    }
+}
+
+/// The frame drawn as PNG bytes, in a view of its own.
+pub fn frame_png(frame: &ParticleFrame, scene: Option<&Scene>) -> Result<Vec<u8>> {
+    frame_image(frame, scene, &View::of([frame], scene))?.png()
 }
 
 fn walls_of(scene: Option<&Scene>) -> Vec<Vec<DVec2>> {
@@ -34,24 +87,18 @@ fn walls_of(scene: Option<&Scene>) -> Vec<Vec<DVec2>> {
         .collect()
 }
 
-fn plan_png(frame: &ParticleFrame, scene: Option<&Scene>) -> Result<Vec<u8>> {
+fn plan(frame: &ParticleFrame, scene: Option<&Scene>, view: &View) -> Result<Image> {
     let walls = walls_of(scene);
-    let points = (0..frame.x.len()).map(|i| DVec2::new(frame.x[i], frame.y[i]));
-    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
-    for p in points.clone().chain(walls.iter().flatten().copied()) {
-        lo = lo.min(p);
-        hi = hi.max(p);
-    }
+    let View { lo, hi, top } = *view;
     let size = (hi - lo).max(DVec2::splat(1e-6));
     let scale = (PLAN_WIDTH / size.x).min(PLAN_HEIGHT_MAX / size.y);
     let (plan_w, plan_h) = ((size.x * scale) as u32, (size.y * scale) as u32);
     let (width, height) = (plan_w + 260, plan_h + 110);
-    let top = frame.depth.iter().copied().fold(0.0, f64::max).max(1e-6);
     // A dot about as wide as the particle spacing, at least two pixels.
     let spacing = scene.map_or(0.0, |s| s.numerics.particle_spacing);
     let dot = ((0.5 * spacing * scale).round() as i32).max(1);
     let name = scene.map_or("run", |s| s.name.as_str());
-    render_png(width, height, |root| {
+    render(width, height, |root| {
         let (plan, bar) = root.split_horizontally(plan_w + 90);
         let mut chart = ChartBuilder::on(&plan)
             .caption(
@@ -121,7 +168,7 @@ fn colour_bar(area: &DrawingArea<BitMapBackend, plotters::coord::Shift>, top: f6
 }
 
 /// 1-D: water surface (depth + bed) and bed through the particles, along x.
-fn profile_png(frame: &ParticleFrame, scene: Option<&Scene>) -> Result<Vec<u8>> {
+fn profile(frame: &ParticleFrame, scene: Option<&Scene>, view: &View) -> Result<Image> {
     let mut order: Vec<usize> = (0..frame.x.len()).collect();
     order.sort_by(|&a, &b| frame.x[a].total_cmp(&frame.x[b]));
     let along = |f: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> {
@@ -129,19 +176,7 @@ fn profile_png(frame: &ParticleFrame, scene: Option<&Scene>) -> Result<Vec<u8>> 
     };
     let surface = along(&|i| frame.depth[i] + frame.bed[i]);
     let bed = along(&|i| frame.bed[i]);
-    let (x0, x1) = (
-        surface.first().map_or(0.0, |p| p.0),
-        surface.last().map_or(1.0, |p| p.0),
-    );
-    let y0 = bed
-        .iter()
-        .map(|p| p.1)
-        .fold(f64::INFINITY, f64::min)
-        .min(0.0);
-    let y1 = surface
-        .iter()
-        .map(|p| p.1)
-        .fold(f64::NEG_INFINITY, f64::max);
+    let (x0, x1, y0, y1) = (view.lo.x, view.hi.x, view.lo.y, view.hi.y);
     let pad = 0.05 * (y1 - y0).max(1e-6);
     let name = scene.map_or("run", |s| s.name.as_str());
     let panel = Panel {
@@ -159,7 +194,7 @@ fn profile_png(frame: &ParticleFrame, scene: Option<&Scene>) -> Result<Vec<u8>> 
             },
         ],
     };
-    panels_png(
+    panels(
         &[panel],
         x0..x1.max(x0 + 1e-6),
         (y0 - pad)..(y1 + pad),

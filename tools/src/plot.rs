@@ -1,5 +1,5 @@
-//! PNG figures in pure Rust: plotters draws on an RGB buffer, with text in an embedded
-//! DejaVu font (no system font libraries), and `png` encodes it.
+//! Figures in pure Rust: plotters draws on an RGB buffer, with text in an embedded
+//! DejaVu font (no system font libraries); `png` encodes a figure, `gif` a sequence.
 
 use std::sync::Once;
 
@@ -18,12 +18,34 @@ fn register_font() {
     });
 }
 
-/// Draws a `width` x `height` figure with `draw` and returns it as PNG bytes.
-pub fn render_png(
+/// A drawn figure: 8-bit RGB, row by row.
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub rgb: Vec<u8>,
+}
+
+impl Image {
+    pub fn png(&self) -> Result<Vec<u8>> {
+        let mut bytes = Vec::new();
+        let mut encoder = png::Encoder::new(&mut bytes, self.width, self.height);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        let mut writer = encoder.write_header().context("cannot encode the PNG")?;
+        writer
+            .write_image_data(&self.rgb)
+            .context("cannot encode the PNG")?;
+        writer.finish().context("cannot encode the PNG")?;
+        Ok(bytes)
+    }
+}
+
+/// Draws a `width` x `height` figure with `draw`.
+pub fn render(
     width: u32,
     height: u32,
     draw: impl FnOnce(&DrawingArea<BitMapBackend, Shift>) -> Result<()>,
-) -> Result<Vec<u8>> {
+) -> Result<Image> {
     register_font();
     let mut rgb = vec![255u8; width as usize * height as usize * 3];
     {
@@ -31,15 +53,39 @@ pub fn render_png(
         draw(&root)?;
         root.present().context("cannot draw the figure")?;
     }
+    Ok(Image { width, height, rgb })
+}
+
+/// An animated GIF of `images` (all of one size), each shown for its delay in
+/// hundredths of a second, looping.
+pub fn gif(images: impl IntoIterator<Item = Result<(Image, u16)>>) -> Result<Vec<u8>> {
+    let mut images = images.into_iter();
+    let Some(first) = images.next() else {
+        anyhow::bail!("no frames to animate");
+    };
+    let (first, delay) = first?;
+    let size = (first.width as u16, first.height as u16);
     let mut bytes = Vec::new();
-    let mut encoder = png::Encoder::new(&mut bytes, width, height);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    let mut writer = encoder.write_header().context("cannot encode the PNG")?;
-    writer
-        .write_image_data(&rgb)
-        .context("cannot encode the PNG")?;
-    writer.finish().context("cannot encode the PNG")?;
+    {
+        let mut encoder =
+            gif::Encoder::new(&mut bytes, size.0, size.1, &[]).context("cannot encode the GIF")?;
+        encoder
+            .set_repeat(gif::Repeat::Infinite)
+            .context("cannot encode the GIF")?;
+        for image in std::iter::once(Ok((first, delay))).chain(images) {
+            let (image, delay) = image?;
+            anyhow::ensure!(
+                (image.width as u16, image.height as u16) == size,
+                "the frames of an animation differ in size"
+            );
+            // NeuQuant palette per frame; speed 10 (of 1-30) costs little quality.
+            let mut frame = gif::Frame::from_rgb_speed(size.0, size.1, &image.rgb, 10);
+            frame.delay = delay;
+            encoder
+                .write_frame(&frame)
+                .context("cannot encode the GIF")?;
+        }
+    }
     Ok(bytes)
 }
 
@@ -58,15 +104,15 @@ pub struct Panel {
 
 /// Panels two to a row (one alone takes the whole width), on common axes x in `x` and
 /// y in `y`: a figure of series such as the gauges of a run.
-pub fn panels_png(
+pub fn panels(
     panels: &[Panel],
     x: std::ops::Range<f64>,
     y: std::ops::Range<f64>,
     (x_desc, y_desc): (&str, &str),
-) -> Result<Vec<u8>> {
+) -> Result<Image> {
     let columns = panels.len().clamp(1, 2);
     let rows = panels.len().div_ceil(columns).max(1);
-    render_png(1400, 360 * rows as u32, |root| {
+    render(1400, 360 * rows as u32, |root| {
         for (panel, area) in panels.iter().zip(root.split_evenly((rows, columns)).iter()) {
             let mut chart = ChartBuilder::on(area)
                 .caption(&panel.title, (FONT, 22))
@@ -99,4 +145,14 @@ pub fn panels_png(
         }
         Ok(())
     })
+}
+
+/// [`panels`] as PNG bytes.
+pub fn panels_png(
+    panels: &[Panel],
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    axes: (&str, &str),
+) -> Result<Vec<u8>> {
+    self::panels(panels, x, y, axes)?.png()
 }

@@ -17,6 +17,19 @@ pub fn write_new(path: &Path, contents: impl AsRef<[u8]>, force: bool) -> Result
     std::fs::write(path, contents).with_context(|| format!("{}: cannot write", path.display()))
 }
 
+/// How long each frame of an animation shows, in hundredths of a second: the time to the
+/// next frame over `speed` (the last frame keeps the interval before it), at least 2,
+/// the shortest delay viewers honour.
+pub fn frame_delays(times: &[f64], speed: f64) -> Vec<u16> {
+    let gaps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+    (0..times.len())
+        .map(|i| {
+            let gap = gaps.get(i).or(gaps.last()).copied().unwrap_or(1.0);
+            (100.0 * gap / speed).round().clamp(2.0, u16::MAX as f64) as u16
+        })
+        .collect()
+}
+
 /// The fluid particles of a frame, columns `x,y,depth,vx,vy,h,mass,bed`. Numbers are written
 /// in Rust's shortest round-trip form, so equal states give equal bytes.
 pub fn frame_csv(frame: &ParticleFrame) -> String {
@@ -112,4 +125,18 @@ pub fn gauges_png(log: &RunLog) -> Result<Vec<u8>> {
         0.0..(1.1 * top).max(1e-3),
         ("t (s)", "depth (m)"),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::frame_delays;
+
+    #[test]
+    fn a_frame_shows_until_the_next_at_the_chosen_speed() {
+        // 0.5 s apart at double speed is 25 hundredths; the last keeps the gap before it;
+        // nothing is shorter than 2.
+        assert_eq!(frame_delays(&[0.0, 0.5, 1.5, 2.0], 2.0), [25, 50, 25, 25]);
+        assert_eq!(frame_delays(&[0.0, 0.001], 1.0), [2, 2]);
+        assert_eq!(frame_delays(&[3.0], 1.0), [100]);
+    }
 }

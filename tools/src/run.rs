@@ -185,6 +185,18 @@ pub fn run_scene(scene: Scene, scene_text: &str, options: &RunOptions) -> Result
     pool.install(|| run_in_pool(scene, scene_text, options, threads))
 }
 
+/// A frame of the run: the particles on their own channel and, for Foxglove, as a point
+/// cloud with the walls where they are.
+fn write_frame(recorder: &mut Recorder, sim: &mut Simulation) -> Result<()> {
+    let time = sim.clock().time;
+    recorder.write_frame(&sim.frame())?;
+    recorder.write_cloud(time, &sim.point_cloud())?;
+    if let Some(walls) = sim.wall_update() {
+        recorder.write_walls(time, &walls)?;
+    }
+    Ok(())
+}
+
 fn run_in_pool(
     scene: Scene,
     scene_text: &str,
@@ -225,13 +237,16 @@ fn run_in_pool(
             line_names: &line_names,
         },
     )?;
+    if let Some(bed) = sim.bed_cloud() {
+        recorder.write_bed(sim.clock().time, &bed)?;
+    }
     let (mass_initial, _) = sim.totals();
     let progress = progress_bar(options.progress, sim.end_time());
     let mut ending = Ending::Completed;
     loop {
         let due = sim.due_outputs();
         if due.frame {
-            recorder.write_frame(&sim.frame())?;
+            write_frame(&mut recorder, &mut sim)?;
             recorder.write_diagnostics(&sim.diagnostics())?;
         }
         if due.gauges {
@@ -247,7 +262,7 @@ fn run_in_pool(
             break;
         }
         if let Err(message) = sim.step() {
-            recorder.write_frame(&sim.frame())?;
+            write_frame(&mut recorder, &mut sim)?;
             ending = Ending::Unstable(message);
             break;
         }
@@ -256,7 +271,7 @@ fn run_in_pool(
             .as_ref()
             .is_some_and(|f| f.load(Ordering::SeqCst))
         {
-            recorder.write_frame(&sim.frame())?;
+            write_frame(&mut recorder, &mut sim)?;
             recorder.write_diagnostics(&sim.diagnostics())?;
             recorder.write_keyframe(&sim.keyframe())?;
             let clock = sim.clock();

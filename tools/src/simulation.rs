@@ -377,6 +377,7 @@ impl Simulation {
         let clock = self.clock();
         let stats = *self.world.resource::<StepStats>();
         let (mass, momentum) = self.totals();
+        let energy = self.energy();
         Diagnostics {
             time: clock.time,
             step: clock.step,
@@ -387,7 +388,23 @@ impl Simulation {
             newton_iterations_max: stats.newton_iterations_max,
             capped_particles: stats.capped_particles,
             forced_rebuilds: stats.forced_rebuilds,
+            energy,
         }
+    }
+
+    /// Total energy of the fluid, sum of m (|v|^2 / 2 + g (d / 2 + b)), in particle
+    /// order: kinetic energy plus the potential energy of each column about the datum.
+    pub fn energy(&mut self) -> f64 {
+        let physics = self.world.resource::<Physics>();
+        let (g, rho_w) = (physics.gravity, physics.water_density);
+        let mut q = self
+            .world
+            .query_filtered::<(&Mass, &Velocity, &Density, Option<&BedSample>), With<FluidColumn>>(
+            );
+        q.iter(&self.world).fold(0.0, |e, (m, v, rho, bed)| {
+            let b = bed.map_or(0.0, |b| b.0.elevation);
+            e + m.0 * (0.5 * v.0.length_squared() + g * (0.5 * rho.0 / rho_w + b))
+        })
     }
 }
 

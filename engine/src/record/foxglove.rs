@@ -1,0 +1,526 @@
+//! The run's state in two of Foxglove's well-known message types, so that a log opens
+//! in Foxglove's 3D panel as it is: the particles as a `foxglove.PointCloud` (position,
+//! depth, velocity and kind packed per point, bytes base64 in JSON) and the walls as a
+//! `foxglove.SceneUpdate` of outlines. Foxglove knows a type by its schema's name; the
+//! schemas embedded here are self-contained (Foxglove does not follow `$ref`) and list
+//! exactly the fields written.
+
+use base64::Engine as _;
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+
+/// Every particle of a frame: fluid columns and wall particles.
+pub const CLOUD_TOPIC: &str = "/foxglove/particles";
+/// The bed particles, once: they do not move.
+pub const BED_TOPIC: &str = "/foxglove/bed";
+/// The outlines of the wall pieces present, where they are.
+pub const WALLS_TOPIC: &str = "/foxglove/walls";
+/// The frame every message is drawn in.
+pub const FRAME_ID: &str = "swesph";
+
+/// What a point of a cloud is, in its `kind` field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum PointKind {
+    Fluid = 0,
+    Wall = 1,
+    Bed = 2,
+}
+
+/// One point of a cloud. z is the water surface (depth + bed) for fluid, the bed for bed
+/// particles and 0 for wall particles, so that the 3D panel draws the water as a surface.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CloudPoint {
+    pub position: DVec2,
+    pub z: f64,
+    pub depth: f64,
+    pub velocity: DVec2,
+    pub kind: PointKind,
+}
+
+/// The packed layout of a point: seven little-endian f32 and the kind as a u8, padded
+/// to 32 bytes. (name, byte offset, Foxglove NumericType: 7 = FLOAT32, 1 = UINT8.)
+pub const POINT_FIELDS: [(&str, u32, u8); 8] = [
+    ("x", 0, 7),
+    ("y", 4, 7),
+    ("z", 8, 7),
+    ("depth", 12, 7),
+    ("vx", 16, 7),
+    ("vy", 20, 7),
+    ("speed", 24, 7),
+    ("kind", 28, 1),
+];
+pub const POINT_STRIDE: u32 = 32;
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Time {
+    pub sec: u32,
+    pub nsec: u32,
+}
+
+impl Time {
+    pub fn of(t: f64) -> Self {
+        let ns = (t.max(0.0) * 1e9).round() as u64;
+        Self {
+            sec: (ns / 1_000_000_000) as u32,
+            nsec: (ns % 1_000_000_000) as u32,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Vector3 {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Quaternion {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub w: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    pub position: Vector3,
+    pub orientation: Quaternion,
+}
+
+impl Pose {
+    pub const IDENTITY: Pose = Pose {
+        position: Vector3 {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+        },
+        orientation: Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        },
+    };
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PackedElementField {
+    pub name: String,
+    pub offset: u32,
+    #[serde(rename = "type")]
+    pub numeric_type: u8,
+}
+
+/// `foxglove.PointCloud`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointCloud {
+    pub timestamp: Time,
+    pub frame_id: String,
+    pub pose: Pose,
+    pub point_stride: u32,
+    pub fields: Vec<PackedElementField>,
+    /// The packed points, base64.
+    pub data: String,
+}
+
+impl PointCloud {
+    pub fn new(time: f64, points: &[CloudPoint]) -> Self {
+        let mut bytes = Vec::with_capacity(points.len() * POINT_STRIDE as usize);
+        for p in points {
+            let speed = p.velocity.length();
+            for v in [p.position.x, p.position.y, p.z, p.depth]
+                .into_iter()
+                .chain([p.velocity.x, p.velocity.y, speed])
+            {
+                bytes.extend_from_slice(&(v as f32).to_le_bytes());
+            }
+            bytes.extend_from_slice(&[p.kind as u8, 0, 0, 0]);
+        }
+        Self {
+            timestamp: Time::of(time),
+            frame_id: FRAME_ID.into(),
+            pose: Pose::IDENTITY,
+            point_stride: POINT_STRIDE,
+            fields: (POINT_FIELDS.iter())
+                .map(|&(name, offset, numeric_type)| PackedElementField {
+                    name: name.into(),
+                    offset,
+                    numeric_type,
+                })
+                .collect(),
+            data: base64::engine::general_purpose::STANDARD.encode(bytes),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Color {
+    pub r: f64,
+    pub g: f64,
+    pub b: f64,
+    pub a: f64,
+}
+
+/// `foxglove.LinePrimitive`, as a closed loop (type 1, LINE_LOOP) of one colour.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LinePrimitive {
+    #[serde(rename = "type")]
+    pub line_type: u8,
+    pub pose: Pose,
+    pub thickness: f64,
+    pub scale_invariant: bool,
+    pub points: Vec<Vector3>,
+    pub color: Color,
+    pub colors: Vec<Color>,
+    pub indices: Vec<u32>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KeyValuePair {
+    pub key: String,
+    pub value: String,
+}
+
+/// `foxglove.SceneEntity` drawn with lines only. The other primitive lists are written
+/// empty, because Foxglove reads every list of an entity.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneEntity {
+    pub timestamp: Time,
+    pub frame_id: String,
+    pub id: String,
+    /// Zero: shown until replaced or deleted.
+    pub lifetime: Time,
+    pub frame_locked: bool,
+    pub metadata: Vec<KeyValuePair>,
+    pub lines: Vec<LinePrimitive>,
+    pub arrows: [Value; 0],
+    pub cubes: [Value; 0],
+    pub spheres: [Value; 0],
+    pub cylinders: [Value; 0],
+    pub triangles: [Value; 0],
+    pub texts: [Value; 0],
+    pub models: [Value; 0],
+}
+
+/// `foxglove.SceneEntityDeletion` of one entity (type 0, MATCHING_ID).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneEntityDeletion {
+    pub timestamp: Time,
+    #[serde(rename = "type")]
+    pub deletion_type: u8,
+    pub id: String,
+}
+
+/// `foxglove.SceneUpdate`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneUpdate {
+    pub deletions: Vec<SceneEntityDeletion>,
+    pub entities: Vec<SceneEntity>,
+}
+
+/// A wall piece as the 3D panel draws it: its outlines where it is now, or its removal.
+pub struct WallOutline {
+    /// The piece's index among the scene's wall pieces.
+    pub piece: usize,
+    /// "wall", "moving wall" or "gate".
+    pub kind: &'static str,
+    /// None once the piece has been removed (a gate opened).
+    pub outlines: Option<Vec<Vec<DVec2>>>,
+}
+
+fn wall_colour(kind: &str) -> Color {
+    match kind {
+        "gate" => Color {
+            r: 0.95,
+            g: 0.55,
+            b: 0.1,
+            a: 1.0,
+        },
+        "moving wall" => Color {
+            r: 0.2,
+            g: 0.45,
+            b: 0.9,
+            a: 1.0,
+        },
+        _ => Color {
+            r: 0.55,
+            g: 0.55,
+            b: 0.55,
+            a: 1.0,
+        },
+    }
+}
+
+impl SceneUpdate {
+    /// Every piece present as an entity `piece K` of closed outlines at z = 0; every
+    /// piece removed as a deletion of that id.
+    pub fn walls(time: f64, pieces: &[WallOutline]) -> Self {
+        let timestamp = Time::of(time);
+        let id = |k: usize| format!("piece {k}");
+        let mut update = SceneUpdate {
+            deletions: Vec::new(),
+            entities: Vec::new(),
+        };
+        for piece in pieces {
+            let Some(outlines) = &piece.outlines else {
+                update.deletions.push(SceneEntityDeletion {
+                    timestamp,
+                    deletion_type: 0,
+                    id: id(piece.piece),
+                });
+                continue;
+            };
+            let lines = (outlines.iter())
+                .map(|outline| LinePrimitive {
+                    line_type: 1,
+                    pose: Pose::IDENTITY,
+                    thickness: 2.0,
+                    scale_invariant: true,
+                    points: (outline.iter())
+                        .map(|p| Vector3 {
+                            x: p.x,
+                            y: p.y,
+                            z: 0.0,
+                        })
+                        .collect(),
+                    color: wall_colour(piece.kind),
+                    colors: Vec::new(),
+                    indices: Vec::new(),
+                })
+                .collect();
+            update.entities.push(SceneEntity {
+                timestamp,
+                frame_id: FRAME_ID.into(),
+                id: id(piece.piece),
+                lifetime: Time { sec: 0, nsec: 0 },
+                frame_locked: false,
+                metadata: vec![KeyValuePair {
+                    key: "kind".into(),
+                    value: piece.kind.into(),
+                }],
+                lines,
+                arrows: [],
+                cubes: [],
+                spheres: [],
+                cylinders: [],
+                triangles: [],
+                texts: [],
+                models: [],
+            });
+        }
+        update
+    }
+}
+
+/// An object schema whose every property is required.
+fn object(title: Option<&str>, properties: Value) -> Value {
+    let required: Vec<String> = properties
+        .as_object()
+        .map_or(Vec::new(), |p| p.keys().cloned().collect());
+    let mut schema = json!({"type": "object", "properties": properties, "required": required});
+    if let Some(t) = title {
+        schema["title"] = json!(t);
+    }
+    schema
+}
+
+fn number() -> Value {
+    json!({"type": "number"})
+}
+
+fn unsigned() -> Value {
+    json!({"type": "integer", "minimum": 0})
+}
+
+fn time() -> Value {
+    object(
+        Some("time"),
+        json!({"sec": unsigned(), "nsec": {"type": "integer", "minimum": 0, "maximum": 999_999_999}}),
+    )
+}
+
+/// An enumeration as Foxglove's schemas write one: one `const` per named value.
+fn one_of(values: &[(&str, u8)]) -> Value {
+    json!({"oneOf": values.iter().map(|(t, c)| json!({"title": t, "const": c})).collect::<Vec<_>>()})
+}
+
+fn vector3(title: &str) -> Value {
+    object(
+        Some(title),
+        json!({"x": number(), "y": number(), "z": number()}),
+    )
+}
+
+fn pose() -> Value {
+    object(
+        Some("foxglove.Pose"),
+        json!({
+            "position": vector3("foxglove.Vector3"),
+            "orientation": object(Some("foxglove.Quaternion"),
+                json!({"x": number(), "y": number(), "z": number(), "w": number()})),
+        }),
+    )
+}
+
+fn with_schema_header(mut schema: Value) -> String {
+    schema["$schema"] = json!("https://json-schema.org/draft/2020-12/schema");
+    schema.to_string()
+}
+
+pub fn point_cloud_schema() -> String {
+    let numeric_type = one_of(&[
+        ("UNKNOWN", 0),
+        ("UINT8", 1),
+        ("INT8", 2),
+        ("UINT16", 3),
+        ("INT16", 4),
+        ("UINT32", 5),
+        ("INT32", 6),
+        ("FLOAT32", 7),
+        ("FLOAT64", 8),
+    ]);
+    with_schema_header(object(
+        Some("foxglove.PointCloud"),
+        json!({
+            "timestamp": time(),
+            "frame_id": {"type": "string"},
+            "pose": pose(),
+            "point_stride": unsigned(),
+            "fields": {"type": "array", "items": object(Some("foxglove.PackedElementField"),
+                json!({"name": {"type": "string"}, "offset": unsigned(), "type": numeric_type}))},
+            "data": {"type": "string", "contentEncoding": "base64"},
+        }),
+    ))
+}
+
+pub fn scene_update_schema() -> String {
+    let color = object(
+        Some("foxglove.Color"),
+        json!({"r": number(), "g": number(), "b": number(), "a": number()}),
+    );
+    let line = object(
+        Some("foxglove.LinePrimitive"),
+        json!({
+            "type": one_of(&[("LINE_STRIP", 0), ("LINE_LOOP", 1), ("LINE_LIST", 2)]),
+            "pose": pose(),
+            "thickness": number(),
+            "scale_invariant": {"type": "boolean"},
+            "points": {"type": "array", "items": vector3("foxglove.Point3")},
+            "color": color,
+            "colors": {"type": "array", "items": color},
+            "indices": {"type": "array", "items": unsigned()},
+        }),
+    );
+    // Lists this log always writes empty: any item would be out of the schema.
+    let empty = json!({"type": "array", "maxItems": 0});
+    let mut entity = object(
+        Some("foxglove.SceneEntity"),
+        json!({
+            "timestamp": time(),
+            "frame_id": {"type": "string"},
+            "id": {"type": "string"},
+            "lifetime": time(),
+            "frame_locked": {"type": "boolean"},
+            "metadata": {"type": "array", "items": object(Some("foxglove.KeyValuePair"),
+                json!({"key": {"type": "string"}, "value": {"type": "string"}}))},
+            "lines": {"type": "array", "items": line},
+            "arrows": empty, "cubes": empty, "spheres": empty, "cylinders": empty,
+            "triangles": empty, "texts": empty, "models": empty,
+        }),
+    );
+    entity["properties"]["lifetime"]["title"] = json!("duration");
+    let deletion = object(
+        Some("foxglove.SceneEntityDeletion"),
+        json!({
+            "timestamp": time(),
+            "type": one_of(&[("MATCHING_ID", 0), ("ALL", 1)]),
+            "id": {"type": "string"},
+        }),
+    );
+    with_schema_header(object(
+        Some("foxglove.SceneUpdate"),
+        json!({
+            "deletions": {"type": "array", "items": deletion},
+            "entities": {"type": "array", "items": entity},
+        }),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_cloud_packs_each_point_at_its_fields_offsets() {
+        let points = [
+            CloudPoint {
+                position: DVec2::new(1.5, -2.0),
+                z: 0.25,
+                depth: 0.2,
+                velocity: DVec2::new(3.0, 4.0),
+                kind: PointKind::Fluid,
+            },
+            CloudPoint {
+                position: DVec2::new(7.0, 8.0),
+                z: 0.0,
+                depth: 0.1,
+                velocity: DVec2::ZERO,
+                kind: PointKind::Wall,
+            },
+        ];
+        let cloud = PointCloud::new(1.25, &points);
+        assert_eq!(
+            cloud.timestamp,
+            Time {
+                sec: 1,
+                nsec: 250_000_000
+            }
+        );
+        let bytes = base64::engine::general_purpose::STANDARD
+            .decode(&cloud.data)
+            .unwrap();
+        assert_eq!(bytes.len(), 2 * POINT_STRIDE as usize);
+        let f32_at = |point: usize, field: &str| {
+            let (_, offset, _) = POINT_FIELDS.iter().find(|f| f.0 == field).unwrap();
+            let at = point * POINT_STRIDE as usize + *offset as usize;
+            f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap())
+        };
+        assert_eq!(f32_at(0, "x"), 1.5);
+        assert_eq!(f32_at(0, "y"), -2.0);
+        assert_eq!(f32_at(0, "z"), 0.25);
+        assert_eq!(f32_at(0, "speed"), 5.0);
+        assert_eq!(f32_at(1, "x"), 7.0);
+        assert_eq!(bytes[POINT_STRIDE as usize + 28], PointKind::Wall as u8);
+        assert_eq!(cloud.fields.len(), POINT_FIELDS.len());
+    }
+
+    #[test]
+    fn a_removed_piece_is_a_deletion_and_the_others_are_entities() {
+        let square = vec![vec![DVec2::ZERO, DVec2::X, DVec2::ONE, DVec2::Y]];
+        let update = SceneUpdate::walls(
+            2.0,
+            &[
+                WallOutline {
+                    piece: 0,
+                    kind: "wall",
+                    outlines: Some(square),
+                },
+                WallOutline {
+                    piece: 1,
+                    kind: "gate",
+                    outlines: None,
+                },
+            ],
+        );
+        assert_eq!(update.entities.len(), 1);
+        assert_eq!(update.entities[0].id, "piece 0");
+        assert_eq!(update.entities[0].lines[0].points.len(), 4);
+        assert_eq!(update.deletions.len(), 1);
+        assert_eq!(update.deletions[0].id, "piece 1");
+        let text = serde_json::to_value(&update).unwrap();
+        assert_eq!(text["entities"][0]["cubes"], json!([]));
+    }
+}
