@@ -30,7 +30,7 @@ fn walls_are_scheduled_only_where_a_scene_has_them() {
     assert_eq!(
         open_names,
         [
-            "rebuild_neighbour_grid",
+            "refresh_neighbour_lists",
             "solve_density",
             "compute_momentum"
         ]
@@ -38,7 +38,7 @@ fn walls_are_scheduled_only_where_a_scene_has_them() {
     assert_eq!(
         closed_names,
         [
-            "rebuild_neighbour_grid",
+            "refresh_neighbour_lists",
             "solve_density",
             "extrapolate_wall_particles",
             "compute_momentum"
@@ -131,7 +131,7 @@ fn bed_and_friction_are_scheduled_only_where_a_scene_has_them() {
     assert_eq!(
         forces,
         [
-            "rebuild_neighbour_grid",
+            "refresh_neighbour_lists",
             "solve_density",
             "extrapolate_wall_particles",
             "sample_bed",

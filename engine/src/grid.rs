@@ -4,23 +4,33 @@
 //! scatter of E8 uses h_j and E5 uses both. At dry fronts h grows 10-100x, so one grid
 //! sized by the largest h would put the whole bulk in a few cells. Instead points are
 //! binned into levels by radius, level L holding radii in [R_min q^L, R_min q^(L+1)),
-//! and each level has its own cell-linked grid with cells as wide as the level's largest
-//! radius. A query
-//! visits, in each level, the cells within max(own radius, level radius): 3^D cells in
-//! the usual case, and never more cells than the query's own support covers.
+//! and each level has its own cell-linked grid with cells half as wide as the level's
+//! largest radius. A query visits, in each level, the cells within max(own radius, level
+//! radius): 5^D or 6^D cells in the usual case, whose points are contiguous row by row.
 //!
-//! Lists are built with a skin (radius 2 h (1 + skin)) so that the density solve may
-//! change h within a step without a rebuild; it checks this and rebuilds when not.
+//! Lists are built with a skin, radius R = 2 h0 (1 + skin) at the h0 of the build, and
+//! kept while they still hold every interacting pair (Verlet lists). Displacements are
+//! measured against each particle's own h0, since a step moves a particle a fraction of
+//! its own h (E9) and h spans decades at a front: with e the largest of |x - x0| / h0
+//! since the build, a pair left out had r0 >= 2 (1 + skin) max(h0_i, h0_j) and is now at
+//! r >= r0 - e (h0_i + h0_j) >= 2 (1 + skin - e) max(h0_i, h0_j). The lists therefore stay
+//! complete while every particle has h <= (1 + skin - e) h0. The grid stage rebuilds when
+//! that fails; the density solve, which changes h, checks it again and rebuilds when not.
+//! Each list is sorted by particle index, and pairs beyond the support add exact zeros,
+//! so sums do not depend on when the lists were built.
 
 use glam::DVec2;
 use rayon::prelude::*;
 
 use crate::components::{Position, SmoothingLength};
 
-/// Ratio of the largest to the smallest radius of a level. Cells are as wide as a
-/// level's largest radius, so a query's 3^D cells cover (3 q R)^D for a support of
-/// pi R^2: a fine ratio keeps the candidates near the neighbours (q = 2 gave 11x).
+/// Ratio of the largest to the smallest radius of a level: a fine ratio keeps the
+/// candidates near the neighbours (q = 2 gave 11x).
 const LEVEL_RATIO: f64 = 1.25;
+
+/// Cells per level radius. A query of radius R covers (2 R + R / CELLS_PER_RADIUS)^2 of
+/// candidates for its pi R^2 of neighbours: 4.5x with one cell per radius, 2x with two.
+const CELLS_PER_RADIUS: f64 = 2.0;
 
 /// Particles per chunk of a neighbour list: the unit of parallel work.
 const CHUNK: usize = 256;
@@ -34,7 +44,10 @@ pub struct PointGrid {
 
 #[derive(Default, Debug)]
 struct Level {
+    /// The largest radius of the level's points.
+    radius: f64,
     cell: f64,
+    inv_cell: f64,
     origin: DVec2,
     nx: usize,
     ny: usize,
@@ -74,7 +87,7 @@ impl PointGrid {
             }
             let level = &mut self.levels[l];
             level.count += 1;
-            level.cell = level.cell.max(r);
+            level.radius = level.radius.max(r);
             level.lo = level.lo.min(p);
             level.hi = level.hi.max(p);
             self.level_of.push(l as u8);
@@ -114,7 +127,7 @@ impl PointGrid {
     #[inline]
     pub fn for_each_within(&self, x: DVec2, radius: f64, mut f: impl FnMut(u32)) {
         for level in self.levels.iter().filter(|l| l.count > 0) {
-            let reach = radius.max(level.cell);
+            let reach = radius.max(level.radius);
             let lo = x - DVec2::splat(reach);
             let hi = x + DVec2::splat(reach);
             if lo.x > level.hi.x || lo.y > level.hi.y || hi.x < level.lo.x || hi.y < level.lo.y {
@@ -138,21 +151,23 @@ impl PointGrid {
 }
 
 impl Level {
-    /// No points yet: count and cell zero, bounds inverted for the min/max that follow.
+    /// No points yet: count and radius zero, bounds inverted for the min/max that follow.
     fn empty_out(&mut self) {
         self.count = 0;
-        self.cell = 0.0;
+        self.radius = 0.0;
         self.lo = DVec2::splat(f64::INFINITY);
         self.hi = DVec2::splat(f64::NEG_INFINITY);
     }
 
     fn prepare(&mut self) {
-        let cell = self.cell;
+        let cell = self.radius / CELLS_PER_RADIUS;
+        self.cell = cell;
         self.cell_start.clear();
         if self.count == 0 {
             return;
         }
         self.origin = self.lo;
+        self.inv_cell = 1.0 / cell;
         let extent = self.hi - self.lo;
         self.nx = (extent.x / cell).floor() as usize + 1;
         self.ny = (extent.y / cell).floor() as usize + 1;
@@ -164,7 +179,7 @@ impl Level {
 
     #[inline]
     fn clamped_cell(&self, p: DVec2) -> (usize, usize) {
-        let c = ((p - self.origin) / self.cell).floor();
+        let c = ((p - self.origin) * self.inv_cell).floor();
         let ix = c.x.clamp(0.0, (self.nx - 1) as f64) as usize;
         let iy = c.y.clamp(0.0, (self.ny - 1) as f64) as usize;
         (ix, iy)
@@ -193,7 +208,8 @@ struct ListChunk {
 }
 
 impl NeighbourLists {
-    /// Rebuilds the lists of particles 0..n; `fill(i, list)` pushes the neighbours of i.
+    /// Rebuilds the lists of particles 0..n; `fill(i, list)` pushes the neighbours of i,
+    /// which are then sorted by index.
     pub fn rebuild(&mut self, n: usize, fill: impl Fn(usize, &mut Vec<u32>) + Sync) {
         self.len = n;
         self.chunks
@@ -206,7 +222,9 @@ impl NeighbourLists {
                 chunk.items.clear();
                 chunk.offsets.push(0);
                 for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    let start = chunk.items.len();
                     fill(i, &mut chunk.items);
+                    chunk.items[start..].sort_unstable();
                     chunk.offsets.push(chunk.items.len() as u32);
                 }
             });
@@ -248,9 +266,16 @@ pub struct NeighbourGrid {
     pub fluid_wall: NeighbourLists,
     /// Neighbours of each wall particle among the fluid.
     pub wall_fluid: NeighbourLists,
-    /// The largest h of each fluid particle that its lists are complete for.
+    /// The largest h of each fluid particle that its lists are complete for now.
     pub fluid_h_limit: Vec<f64>,
     pub skin: f64,
+    /// Positions and h at the last build.
+    fluid_built_at: Vec<DVec2>,
+    wall_built_at: Vec<DVec2>,
+    fluid_h_built: Vec<f64>,
+    wall_h_built: Vec<f64>,
+    /// Builds since the start, for the benchmark.
+    pub builds: u64,
 }
 
 impl NeighbourGrid {
@@ -259,6 +284,50 @@ impl NeighbourGrid {
             skin,
             ..Default::default()
         }
+    }
+
+    /// Keeps the lists if they still hold every interacting pair of the given positions
+    /// and smoothing lengths, and updates `fluid_h_limit` for what the particles have
+    /// moved; otherwise rebuilds them. Returns whether it rebuilt.
+    pub fn refresh(
+        &mut self,
+        fluid_x: &[Position],
+        fluid_h: &[SmoothingLength],
+        wall_x: &[Position],
+        wall_h: &[SmoothingLength],
+    ) -> bool {
+        // The largest displacement since the build in units of the particle's h0.
+        let moved = |now: &[Position], then: &[DVec2], h0: &[f64]| {
+            (now, then, h0)
+                .into_par_iter()
+                .map(|(x, x0, h0)| (x.0 - *x0).length() / h0)
+                .reduce(|| 0.0, f64::max)
+        };
+        let same_particles =
+            fluid_x.len() == self.fluid_built_at.len() && wall_x.len() == self.wall_built_at.len();
+        if same_particles {
+            let e = moved(fluid_x, &self.fluid_built_at, &self.fluid_h_built).max(moved(
+                wall_x,
+                &self.wall_built_at,
+                &self.wall_h_built,
+            ));
+            let grow = 1.0 + self.skin - e;
+            // Wall h does not change: their lists hold while e <= skin.
+            let walls_hold = e <= self.skin;
+            let (limits, built) = (&mut self.fluid_h_limit, &self.fluid_h_built);
+            let fluid_holds = (limits, built, fluid_h)
+                .into_par_iter()
+                .map(|(limit, h0, h)| {
+                    *limit = grow * h0;
+                    h.0 <= *limit
+                })
+                .reduce(|| true, |a, b| a && b);
+            if walls_hold && fluid_holds {
+                return false;
+            }
+        }
+        self.rebuild(fluid_x, fluid_h, wall_x, wall_h);
+        true
     }
 
     /// Rebuilds all lists for the given positions and smoothing lengths.
@@ -279,6 +348,15 @@ impl NeighbourGrid {
         self.fluid_h_limit.clear();
         self.fluid_h_limit
             .extend(fluid_h.iter().map(|h| grow * h.0));
+        self.fluid_h_built.clear();
+        self.fluid_h_built.extend(fluid_h.iter().map(|h| h.0));
+        self.fluid_built_at.clear();
+        self.fluid_built_at.extend(fluid_x.iter().map(|x| x.0));
+        self.wall_built_at.clear();
+        self.wall_built_at.extend(wall_x.iter().map(|x| x.0));
+        self.wall_h_built.clear();
+        self.wall_h_built.extend(wall_h.iter().map(|h| h.0));
+        self.builds += 1;
         self.fluid.rebuild(|i| fluid_x[i].0, &self.fluid_radii);
         self.walls.rebuild(|i| wall_x[i].0, &self.wall_radii);
 
@@ -299,6 +377,8 @@ impl NeighbourGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    const SUPPORT_OF_H: f64 = crate::kernel::SUPPORT;
 
     /// A deterministic scatter of points with radii spanning two decades.
     fn cloud(n: usize) -> (Vec<DVec2>, Vec<f64>) {
@@ -365,6 +445,40 @@ mod tests {
             .filter(|p| (**p - pts[0]).length() < 0.05)
             .count();
         assert_eq!(found, expected);
+    }
+
+    #[test]
+    fn kept_lists_hold_every_interacting_pair_until_they_are_rebuilt() {
+        let (pts, radii) = cloud(300);
+        let h: Vec<SmoothingLength> = radii.iter().map(|r| SmoothingLength(0.5 * r)).collect();
+        let mut x: Vec<Position> = pts.iter().map(|&p| Position(p)).collect();
+        let mut grid = NeighbourGrid::new(0.2);
+        grid.rebuild(&x, &h, &[], &[]);
+        let mut kept = 0;
+        for step in 0..20 {
+            // Every particle moves 3 % of its h a step, each in its own direction.
+            for (i, p) in x.iter_mut().enumerate() {
+                p.0 += 0.03 * h[i].0 * DVec2::from_angle(2.4 * i as f64);
+            }
+            kept += !grid.refresh(&x, &h, &[], &[]) as usize;
+            for i in 0..x.len() {
+                let list = grid.fluid_fluid.of(i);
+                assert!(list.is_sorted());
+                for j in 0..x.len() {
+                    if (x[i].0 - x[j].0).length() < SUPPORT_OF_H * h[i].0.max(h[j].0) {
+                        assert!(
+                            list.contains(&(j as u32)),
+                            "step {step}: {j} missing from {i}"
+                        );
+                    }
+                }
+            }
+        }
+        // 0.03 h a step against a skin of 0.2: kept for several evaluations, not all.
+        assert!((12..20).contains(&kept), "kept {kept} times of 20");
+        // h grown past the skin: rebuilt at once.
+        let grown: Vec<SmoothingLength> = h.iter().map(|h| SmoothingLength(1.25 * h.0)).collect();
+        assert!(grid.refresh(&x, &grown, &[], &[]));
     }
 
     #[test]

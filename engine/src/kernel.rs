@@ -31,50 +31,89 @@ impl Wendland {
         self.dim as usize
     }
 
-    /// a_D for smoothing length h.
+    /// The kernel at smoothing length h, its factors computed once for many r.
     #[inline]
-    fn a(&self, h: f64) -> f64 {
-        if self.dim == 1 {
-            self.norm / h
+    pub fn at(&self, h: f64) -> KernelAt {
+        let inv_h = 1.0 / h;
+        let a = if self.dim == 1 {
+            self.norm * inv_h
         } else {
-            self.norm / (h * h)
+            self.norm * inv_h * inv_h
+        };
+        KernelAt {
+            inv_h,
+            a,
+            support_sq: SUPPORT * SUPPORT * h * h,
         }
     }
 
     /// W(r, h).
     #[inline]
     pub fn w(&self, r: f64, h: f64) -> f64 {
-        let q = r / h;
+        self.at(h).w(r)
+    }
+
+    /// dW/dr(r, h), never positive.
+    #[inline]
+    pub fn dw_dr(&self, r: f64, h: f64) -> f64 {
+        self.at(h).dw_dr(r)
+    }
+
+    /// W and dW/dr together.
+    #[inline]
+    pub fn w_and_dw_dr(&self, r: f64, h: f64) -> (f64, f64) {
+        self.at(h).w_and_dw_dr(r)
+    }
+}
+
+/// The Wendland kernel at one smoothing length h: 1/h and a_D(h) computed once, so that
+/// a sum over neighbours multiplies rather than divides.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct KernelAt {
+    pub inv_h: f64,
+    /// a_D(h).
+    pub a: f64,
+    /// (2 h)^2: pairs at r^2 at or beyond it do not interact.
+    pub support_sq: f64,
+}
+
+impl KernelAt {
+    /// W(r) = a_D (1 - q/2)^4 (2q + 1).
+    #[inline]
+    pub fn w(&self, r: f64) -> f64 {
+        let q = r * self.inv_h;
         if q >= SUPPORT {
             return 0.0;
         }
         let s = 1.0 - 0.5 * q;
         let s2 = s * s;
-        self.a(h) * s2 * s2 * (2.0 * q + 1.0)
+        self.a * s2 * s2 * (2.0 * q + 1.0)
     }
 
-    /// dW/dr(r, h) = -5 a_D q (1 - q/2)^3 / h, never positive.
+    /// dW/dr(r) = -5 a_D q (1 - q/2)^3 / h.
     #[inline]
-    pub fn dw_dr(&self, r: f64, h: f64) -> f64 {
-        let q = r / h;
+    pub fn dw_dr(&self, r: f64) -> f64 {
+        let q = r * self.inv_h;
         if q >= SUPPORT {
             return 0.0;
         }
         let s = 1.0 - 0.5 * q;
-        -5.0 * self.a(h) * q * s * s * s / h
+        -5.0 * self.a * self.inv_h * q * s * s * s
     }
 
     /// W and dW/dr together, sharing the common factors.
     #[inline]
-    pub fn w_and_dw_dr(&self, r: f64, h: f64) -> (f64, f64) {
-        let q = r / h;
+    pub fn w_and_dw_dr(&self, r: f64) -> (f64, f64) {
+        let q = r * self.inv_h;
         if q >= SUPPORT {
             return (0.0, 0.0);
         }
-        let a = self.a(h);
         let s = 1.0 - 0.5 * q;
         let s3 = s * s * s;
-        (a * s3 * s * (2.0 * q + 1.0), -5.0 * a * q * s3 / h)
+        (
+            self.a * s3 * s * (2.0 * q + 1.0),
+            -5.0 * self.a * self.inv_h * q * s3,
+        )
     }
 }
 

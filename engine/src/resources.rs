@@ -69,6 +69,9 @@ pub struct StepStats {
     pub capped_particles: usize,
     /// Neighbour list rebuilds forced by h outgrowing the list's skin, all run long.
     pub forced_rebuilds: u64,
+    /// Newton iterations summed over every column and density solve, all run long: the
+    /// benchmark's mean iterations per column.
+    pub newton_iterations_total: u64,
 }
 
 /// What, where and when, once a run has gone unstable; the first report of a step wins.

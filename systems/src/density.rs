@@ -14,7 +14,7 @@ use swesph_engine::components::{
     Alpha, Density, FluidColumn, Mass, Position, SmoothingLaw, SmoothingLength, WallParticle,
 };
 use swesph_engine::grid::NeighbourGrid;
-use swesph_engine::kernel::Wendland;
+use swesph_engine::kernel::KernelAt;
 use swesph_engine::resources::{Numerics, Physics, StepStats};
 use swesph_engine::tables::one_table;
 
@@ -30,7 +30,7 @@ pub struct KernelSums {
 }
 
 /// The solved state of one column.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ColumnSolve {
     pub rho: f64,
     pub h: f64,
@@ -112,12 +112,11 @@ pub fn solve_column(
     }
 }
 
-/// Kernel sums over one neighbour list.
+/// Kernel sums over one neighbour list, at the trial h of `kernel`.
 #[inline]
 fn accumulate(
-    kernel: &Wendland,
+    kernel: &KernelAt,
     xi: DVec2,
-    h: f64,
     list: &[u32],
     x: &[Position],
     m: &[Mass],
@@ -125,8 +124,12 @@ fn accumulate(
 ) {
     for &j in list {
         let j = j as usize;
-        let r = (xi - x[j].0).length();
-        let (w, dw) = kernel.w_and_dw_dr(r, h);
+        let r2 = (xi - x[j].0).length_squared();
+        if r2 >= kernel.support_sq {
+            continue;
+        }
+        let r = r2.sqrt();
+        let (w, dw) = kernel.w_and_dw_dr(r);
         if w > 0.0 && r > 0.0 {
             sums.others += 1;
         }
@@ -156,8 +159,9 @@ pub type WallMassQuery<'w, 's> = Query<
     (With<WallParticle>, Without<FluidColumn>),
 >;
 
-/// Solves E2-E4 for every fluid column. Where h outgrows the skin of the neighbour
-/// lists, the lists are rebuilt for the new h and the solve is repeated.
+/// Solves E2-E4 for every fluid column. Where h outgrows what the neighbour lists hold,
+/// the lists are rebuilt for the new h and the solve is repeated from the same warm
+/// start, so that the result does not depend on when lists were built.
 pub fn solve_density(
     physics: Res<Physics>,
     numerics: Res<Numerics>,
@@ -165,6 +169,7 @@ pub fn solve_density(
     mut stats: ResMut<StepStats>,
     mut fluid: FluidDensityQuery,
     walls: WallMassQuery,
+    mut solved: Local<Vec<ColumnSolve>>,
 ) {
     let Some((x, m, law, mut rho, mut h, mut alpha)) =
         one_table(fluid.contiguous_iter_mut().expect("dense query"))
@@ -175,57 +180,51 @@ pub fn solve_density(
     let kernel = physics.kernel;
     loop {
         let grid_ref = &*grid;
-        let (iterations, capped, outgrown) = (&mut *rho, &mut *h, &mut *alpha)
+        solved.resize(x.len(), ColumnSolve::default());
+        let (iterations, total, capped, outgrown) = (&mut *solved, &*rho)
             .into_par_iter()
             .enumerate()
-            .map(|(i, (rho_i, h_i, alpha_i))| {
-                let solved = solve_column(
+            .map(|(i, (solved, rho_i))| {
+                *solved = solve_column(
                     law[i],
                     physics.dimension,
                     rho_i.0,
                     numerics.newton_tolerance,
                     numerics.newton_max_iterations,
                     |trial| {
+                        let kernel = kernel.at(trial);
                         let mut s = KernelSums::default();
-                        accumulate(
-                            &kernel,
-                            x[i].0,
-                            trial,
-                            grid_ref.fluid_fluid.of(i),
-                            x,
-                            m,
-                            &mut s,
-                        );
-                        accumulate(
-                            &kernel,
-                            x[i].0,
-                            trial,
-                            grid_ref.fluid_wall.of(i),
-                            wx,
-                            wm,
-                            &mut s,
-                        );
+                        accumulate(&kernel, x[i].0, grid_ref.fluid_fluid.of(i), x, m, &mut s);
+                        accumulate(&kernel, x[i].0, grid_ref.fluid_wall.of(i), wx, wm, &mut s);
                         s
                     },
                 );
-                rho_i.0 = solved.rho;
-                h_i.0 = solved.h;
-                alpha_i.0 = solved.alpha;
                 (
                     solved.iterations,
+                    solved.iterations as u64,
                     solved.capped as usize,
                     solved.h > grid_ref.fluid_h_limit[i],
                 )
             })
             .reduce(
-                || (0, 0, false),
-                |a, b| (a.0.max(b.0), a.1 + b.1, a.2 || b.2),
+                || (0, 0, 0, false),
+                |a, b| (a.0.max(b.0), a.1 + b.1, a.2 + b.2, a.3 || b.3),
             );
         stats.newton_iterations_max = iterations;
+        stats.newton_iterations_total += total;
         stats.capped_particles = capped;
         if !outgrown {
+            (&mut *rho, &mut *h, &mut *alpha, &*solved)
+                .into_par_iter()
+                .for_each(|(rho_i, h_i, alpha_i, solved)| {
+                    (rho_i.0, h_i.0, alpha_i.0) = (solved.rho, solved.h, solved.alpha);
+                });
             return;
         }
+        // The lists for the new h, then the same solve again.
+        (&mut *h, &*solved)
+            .into_par_iter()
+            .for_each(|(h_i, solved)| h_i.0 = solved.h);
         stats.forced_rebuilds += 1;
         grid.rebuild(x, &h, wx, wh);
     }
@@ -234,6 +233,7 @@ pub fn solve_density(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use swesph_engine::kernel::Wendland;
 
     /// Kernel sums of an infinite 1-D lattice of spacing dx and particle mass m at h.
     fn lattice(kernel: Wendland, dx: f64, m: f64) -> impl Fn(f64) -> KernelSums {

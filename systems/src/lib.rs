@@ -29,7 +29,7 @@ impl Plugin for DensityPlugin {
             world,
             EvaluateForces,
             (
-                neighbours::rebuild_neighbour_grid.in_set(ForceStage::NeighbourGrid),
+                neighbours::refresh_neighbour_lists.in_set(ForceStage::NeighbourGrid),
                 density::solve_density.in_set(ForceStage::Density),
             ),
         );
@@ -206,7 +206,7 @@ pub fn prepare(world: &mut World, scene: &Scene) {
         plugin.build(world);
     }
     world
-        .run_system_once(neighbours::rebuild_neighbour_grid)
+        .run_system_once(neighbours::refresh_neighbour_lists)
         .expect("the grid system runs");
     world
         .run_system_once(walls::extrapolate_wall_particles)

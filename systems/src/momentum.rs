@@ -17,30 +17,62 @@ use swesph_engine::components::{
     WallParticle,
 };
 use swesph_engine::grid::NeighbourGrid;
-use swesph_engine::kernel::Wendland;
+use swesph_engine::kernel::KernelAt;
 use swesph_engine::resources::Physics;
 use swesph_engine::tables::one_table;
 
-/// The state of one particle that E5 reads.
-#[derive(Clone, Copy, Debug)]
+/// The state of one particle that E5 reads, with the factors that depend on it alone
+/// computed once per evaluation rather than once per pair.
+#[derive(Clone, Copy, Debug, Default)]
 pub struct PairSide {
     pub x: DVec2,
     pub v: DVec2,
     pub m: f64,
     pub rho: f64,
     pub h: f64,
-    pub alpha: f64,
+    /// g / (2 rho_w alpha): the pressure factor of E5.
+    pub pressure: f64,
+    /// c = sqrt(g d), d = rho / rho_w.
+    pub c: f64,
+    /// The kernel at this particle's h.
+    pub kernel: KernelAt,
+}
+
+impl PairSide {
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub fn new(
+        physics: &Physics,
+        x: DVec2,
+        v: DVec2,
+        m: f64,
+        rho: f64,
+        h: f64,
+        alpha: f64,
+    ) -> Self {
+        let (g, rho_w) = (physics.gravity, physics.water_density);
+        Self {
+            x,
+            v,
+            m,
+            rho,
+            h,
+            pressure: g / (2.0 * rho_w * alpha),
+            c: (g * rho / rho_w).sqrt(),
+            kernel: physics.kernel.at(h),
+        }
+    }
 }
 
 /// Pi_ij of E5: positive when i and j approach, zero when they separate.
 #[inline]
-pub fn lax_friedrichs(i: &PairSide, j: &PairSide, g: f64, rho_w: f64) -> f64 {
+pub fn lax_friedrichs(i: &PairSide, j: &PairSide) -> f64 {
     let x_ij = i.x - j.x;
     let approach = (i.v - j.v).dot(x_ij);
     if approach >= 0.0 {
         return 0.0;
     }
-    let c_bar = 0.5 * ((g * i.rho / rho_w).sqrt() + (g * j.rho / rho_w).sqrt());
+    let c_bar = 0.5 * (i.c + j.c);
     let rho_bar = 0.5 * (i.rho + j.rho);
     let eta = 0.05 * (i.h + j.h);
     -c_bar * approach / (rho_bar * (x_ij.length_squared() + eta * eta).sqrt())
@@ -48,16 +80,22 @@ pub fn lax_friedrichs(i: &PairSide, j: &PairSide, g: f64, rho_w: f64) -> f64 {
 
 /// The contribution of neighbour j to t_i (E5), for a given Pi_ij.
 #[inline]
-pub fn pair_term(kernel: &Wendland, i: &PairSide, j: &PairSide, pi: f64, g_half: f64) -> DVec2 {
+pub fn pair_term(i: &PairSide, j: &PairSide, pi: f64) -> DVec2 {
     let x_ij = i.x - j.x;
     let r = x_ij.length();
     if r == 0.0 {
         return DVec2::ZERO;
     }
-    let dw_j = kernel.dw_dr(r, j.h);
-    let dw_i = kernel.dw_dr(r, i.h);
-    let scale = (g_half / j.alpha + 0.5 * pi) * dw_j + (g_half / i.alpha + 0.5 * pi) * dw_i;
+    let dw_j = j.kernel.dw_dr(r);
+    let dw_i = i.kernel.dw_dr(r);
+    let scale = (j.pressure + 0.5 * pi) * dw_j + (i.pressure + 0.5 * pi) * dw_i;
     (j.m * scale / r) * x_ij
+}
+
+/// Whether i and j are out of each other's support: then both kernel gradients vanish.
+#[inline]
+fn apart(i: &PairSide, j: &PairSide) -> bool {
+    (i.x - j.x).length_squared() >= i.kernel.support_sq.max(j.kernel.support_sq)
 }
 
 pub type FluidMomentumQuery<'w, 's> = Query<
@@ -89,12 +127,20 @@ pub type WallMomentumQuery<'w, 's> = Query<
     (With<WallParticle>, Without<FluidColumn>),
 >;
 
+/// Per-particle factors of the fluid and the walls, kept between evaluations.
+#[derive(Default)]
+pub struct Sides {
+    fluid: Vec<PairSide>,
+    walls: Vec<PairSide>,
+}
+
 /// Sets the acceleration of every fluid column to -t_i (E5, flat bed).
 pub fn compute_momentum(
     physics: Res<Physics>,
     grid: Res<NeighbourGrid>,
     mut fluid: FluidMomentumQuery,
     walls: WallMomentumQuery,
+    mut sides: Local<Sides>,
 ) {
     let Some((x, v, m, rho, h, alpha, mut acc)) =
         one_table(fluid.contiguous_iter_mut().expect("dense query"))
@@ -103,36 +149,48 @@ pub fn compute_momentum(
     };
     let (wx, wv, wm, wrho, wh, walpha) =
         one_table(walls.contiguous_iter().expect("dense query")).unwrap_or_default();
-    let fluid_side = |j: usize| PairSide {
-        x: x[j].0,
-        v: v[j].0,
-        m: m[j].0,
-        rho: rho[j].0,
-        h: h[j].0,
-        alpha: alpha[j].0,
-    };
-    let wall_side = |k: usize| PairSide {
-        x: wx[k].0,
-        v: wv[k].0,
-        m: wm[k].0,
-        rho: wrho[k].0,
-        h: wh[k].0,
-        alpha: walpha[k].0,
-    };
-    let kernel = physics.kernel;
-    let g = physics.gravity;
-    let rho_w = physics.water_density;
-    let g_half = g / (2.0 * rho_w);
+    let physics = &*physics;
+    let Sides {
+        fluid: fluid_sides,
+        walls: wall_sides,
+    } = &mut *sides;
+    fluid_sides.resize(x.len(), PairSide::default());
+    fluid_sides
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(j, side)| {
+            *side = PairSide::new(
+                physics, x[j].0, v[j].0, m[j].0, rho[j].0, h[j].0, alpha[j].0,
+            );
+        });
+    wall_sides.resize(wx.len(), PairSide::default());
+    wall_sides.par_iter_mut().enumerate().for_each(|(k, side)| {
+        *side = PairSide::new(
+            physics,
+            wx[k].0,
+            wv[k].0,
+            wm[k].0,
+            wrho[k].0,
+            wh[k].0,
+            walpha[k].0,
+        );
+    });
+    let (fluid_sides, wall_sides) = (&*fluid_sides, &*wall_sides);
     acc.par_iter_mut().enumerate().for_each(|(i, acc_i)| {
-        let me = fluid_side(i);
+        let me = &fluid_sides[i];
         let mut t = DVec2::ZERO;
         for &j in grid.fluid_fluid.of(i) {
-            let other = fluid_side(j as usize);
-            let pi = lax_friedrichs(&me, &other, g, rho_w);
-            t += pair_term(&kernel, &me, &other, pi, g_half);
+            let other = &fluid_sides[j as usize];
+            if apart(me, other) {
+                continue;
+            }
+            t += pair_term(me, other, lax_friedrichs(me, other));
         }
         for &k in grid.fluid_wall.of(i) {
-            t += pair_term(&kernel, &me, &wall_side(k as usize), 0.0, g_half);
+            let wall = &wall_sides[k as usize];
+            if !apart(me, wall) {
+                t += pair_term(me, wall, 0.0);
+            }
         }
         acc_i.0 = -t;
     });
@@ -143,31 +201,29 @@ mod tests {
     use super::*;
 
     fn side(x: f64, v: f64) -> PairSide {
-        PairSide {
-            x: DVec2::new(x, 0.0),
-            v: DVec2::new(v, 0.0),
-            m: 1.0,
-            rho: 5.0,
-            h: 0.012,
-            alpha: 1.0,
-        }
+        let physics = Physics::new(1, 9.81);
+        PairSide::new(
+            &physics,
+            DVec2::new(x, 0.0),
+            DVec2::new(v, 0.0),
+            1.0,
+            5.0,
+            0.012,
+            1.0,
+        )
     }
 
     #[test]
     fn pair_terms_are_antisymmetric_and_repulsive() {
-        let k = Wendland::new(1);
         let (a, b) = (side(0.0, 0.1), side(0.01, -0.1));
-        let pi = lax_friedrichs(&a, &b, 9.81, 1000.0);
+        let pi = lax_friedrichs(&a, &b);
         assert!(pi > 0.0, "approaching pair: Pi = {pi}");
-        assert_eq!(lax_friedrichs(&b, &a, 9.81, 1000.0), pi);
-        let t_ab = pair_term(&k, &a, &b, pi, 9.81 / 2000.0);
-        let t_ba = pair_term(&k, &b, &a, pi, 9.81 / 2000.0);
+        assert_eq!(lax_friedrichs(&b, &a), pi);
+        let t_ab = pair_term(&a, &b, pi);
+        let t_ba = pair_term(&b, &a, pi);
         assert_eq!(t_ab, -t_ba);
         // dv/dt = -t pushes a (left of b) to the left.
         assert!(-t_ab.x < 0.0);
-        assert_eq!(
-            lax_friedrichs(&side(0.0, -0.1), &side(0.01, 0.1), 9.81, 1000.0),
-            0.0
-        );
+        assert_eq!(lax_friedrichs(&side(0.0, -0.1), &side(0.01, 0.1)), 0.0);
     }
 }

@@ -15,13 +15,14 @@ pub type WallPlaces<'w, 's> = Query<
     (With<WallParticle>, Without<FluidColumn>),
 >;
 
-/// Rebuilds the fluid-fluid, fluid-wall and wall-fluid lists.
-pub fn rebuild_neighbour_grid(
+/// Keeps the fluid-fluid, fluid-wall and wall-fluid lists while they hold every
+/// interacting pair, and rebuilds them when not.
+pub fn refresh_neighbour_lists(
     mut grid: ResMut<NeighbourGrid>,
     fluid: FluidPlaces,
     walls: WallPlaces,
 ) {
     let (fx, fh) = one_table(fluid.contiguous_iter().expect("dense query")).unwrap_or_default();
     let (wx, wh) = one_table(walls.contiguous_iter().expect("dense query")).unwrap_or_default();
-    grid.rebuild(fx, fh, wx, wh);
+    grid.refresh(fx, fh, wx, wh);
 }

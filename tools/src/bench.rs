@@ -5,10 +5,17 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::Result;
+use bevy_ecs::prelude::*;
+use glam::DVec2;
 use serde::Serialize;
+use swesph_engine::components::{FluidColumn, Position, SmoothingLength};
+use swesph_engine::grid::NeighbourGrid;
+use swesph_engine::kernel::SUPPORT;
+use swesph_engine::resources::StepStats;
 use swesph_engine::scene::parse_scene;
 use swesph_engine::timing::{STAGES, StageTimes, install_stage_timers};
 
+use crate::plot::{Panel, Series, log_log_panels};
 use crate::simulation::Simulation;
 use crate::validation::{
     CaseResult, builtin_scene, dam_break, lake_at_rest, normal_flow, piston, radial_dam_break,
@@ -32,6 +39,16 @@ pub struct BenchResult {
     /// Wall time per stage over the timed steps (s), in schedule order; stages the scene
     /// does not schedule show zero.
     pub stage_seconds: Vec<(String, f64)>,
+    /// Neighbour-list builds over the timed steps (two force evaluations a step).
+    pub list_builds: u64,
+    /// Of those, the builds that the density solve forced, repeating its solve.
+    pub forced_builds: u64,
+    /// Fluid-fluid list entries per fluid particle at the end.
+    pub pairs_per_particle: f64,
+    /// Fluid particles within 2 h of a particle (itself included), on average at the end.
+    pub neighbours_per_particle: f64,
+    /// Newton iterations per column and density solve, on average.
+    pub newton_iterations_mean: f64,
 }
 
 /// The radial dam break at about `particles` particles.
@@ -50,6 +67,8 @@ pub fn bench_scene(mut scene: Scene, steps: u64, threads: Option<usize>) -> Resu
     thread_pool(threads)?.install(|| {
         let mut sim = Simulation::new(scene);
         install_stage_timers(&mut sim.world);
+        let builds_before = sim.world.resource::<NeighbourGrid>().builds;
+        let stats_before = *sim.world.resource::<StepStats>();
         let started = Instant::now();
         for _ in 0..steps {
             // Outputs are not written, but their schedule still shapes the steps.
@@ -58,6 +77,11 @@ pub fn bench_scene(mut scene: Scene, steps: u64, threads: Option<usize>) -> Resu
         }
         let wall_seconds = started.elapsed().as_secs_f64();
         let n = sim.spawned.fluid_particles;
+        let stats = *sim.world.resource::<StepStats>();
+        let iterations = stats.newton_iterations_total - stats_before.newton_iterations_total;
+        let neighbours = within_support(&mut sim);
+        let grid = sim.world.resource::<NeighbourGrid>();
+        let (list_builds, pairs) = (grid.builds - builds_before, grid.fluid_fluid.pairs());
         Ok(BenchResult {
             scene: sim.scene.name.clone(),
             particle_spacing: sim.scene.numerics.particle_spacing,
@@ -71,8 +95,31 @@ pub fn bench_scene(mut scene: Scene, steps: u64, threads: Option<usize>) -> Resu
                 .zip(sim.world.resource::<StageTimes>().seconds)
                 .map(|(name, s)| (name.to_string(), s))
                 .collect(),
+            list_builds,
+            forced_builds: stats.forced_rebuilds - stats_before.forced_rebuilds,
+            pairs_per_particle: pairs as f64 / n.max(1) as f64,
+            neighbours_per_particle: neighbours as f64 / n.max(1) as f64,
+            // At least two solves a step; forced rebuilds repeat one.
+            newton_iterations_mean: iterations as f64 / (2 * steps * n.max(1) as u64) as f64,
         })
     })
+}
+
+/// Fluid-fluid list entries within r < 2 max(h_i, h_j): the pairs that interact.
+fn within_support(sim: &mut Simulation) -> usize {
+    let mut q = (sim.world).query_filtered::<(&Position, &SmoothingLength), With<FluidColumn>>();
+    let rows: Vec<(DVec2, f64)> = q.iter(&sim.world).map(|(x, h)| (x.0, h.0)).collect();
+    let grid = sim.world.resource::<NeighbourGrid>();
+    (0..rows.len())
+        .map(|i| {
+            (grid.fluid_fluid.of(i).iter())
+                .filter(|&&j| {
+                    let (xj, hj) = rows[j as usize];
+                    (rows[i].0 - xj).length() < SUPPORT * rows[i].1.max(hj)
+                })
+                .count()
+        })
+        .sum()
 }
 
 /// Every validation case at 3-4 resolutions: error and wall time.
@@ -143,6 +190,51 @@ fn with_model(mut scene: Scene, model: BedModel) -> Scene {
         scene.bed.model = model;
     }
     scene
+}
+
+/// Error against wall time, a line per case through its resolutions: relative errors on
+/// one panel, absolute ones (lakes at rest: speeds and surface deviations) on another.
+pub fn validation_plot(rows: &[CaseResult], threads: usize) -> Result<Vec<u8>> {
+    use plotters::style::{Color as _, Palette, Palette99};
+    let mut cases: Vec<(&str, bool)> = Vec::new();
+    for r in rows {
+        if !cases.contains(&(r.case.as_str(), r.error_measure.relative)) {
+            cases.push((r.case.as_str(), r.error_measure.relative));
+        }
+    }
+    let panel = |relative: bool, title: String| Panel {
+        title,
+        series: (cases.iter().enumerate())
+            .filter(|(_, c)| c.1 == relative)
+            .map(|(k, &(case, _))| Series {
+                label: case.to_string(),
+                colour: {
+                    let (r, g, b) = Palette99::pick(k).to_rgba().rgb();
+                    plotters::style::RGBColor(r, g, b)
+                },
+                points: (rows.iter())
+                    .filter(|r| r.case == case && r.error != 0.0)
+                    .map(|r| {
+                        (
+                            r.wall_seconds,
+                            r.error.abs() * if relative { 100.0 } else { 1.0 },
+                        )
+                    })
+                    .collect(),
+            })
+            .collect(),
+    };
+    let panels = [
+        panel(
+            true,
+            format!("relative error (%) against wall time, {threads} threads"),
+        ),
+        panel(
+            false,
+            format!("absolute error against wall time, {threads} threads"),
+        ),
+    ];
+    log_log_panels(&panels, ("wall time (s)", "error"))?.png()
 }
 
 /// The table as Markdown.

@@ -258,12 +258,12 @@ pub fn plot(log: &RunLog, measured: &Measured, scores: &[GaugeScore]) -> Result<
                 ),
                 series: vec![
                     Series {
-                        label: "measured",
+                        label: "measured".into(),
                         colour: BLACK,
                         points: readings,
                     },
                     Series {
-                        label: "simulated",
+                        label: "simulated".into(),
                         colour: BLUE,
                         points: log.gauges.iter().map(|s| (s.time, s.depth[g])).collect(),
                     },

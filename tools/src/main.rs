@@ -143,7 +143,8 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
         /// Run the validation cases at 3-4 resolutions instead; writes
-        /// DIR/validation.md and DIR/validation.json.
+        /// DIR/validation.md, DIR/validation.json and DIR/validation.png (error against
+        /// wall time).
         #[arg(long, value_name = "DIR")]
         validation: Option<PathBuf>,
         /// Folder of the radial dam break's digitised reference profiles.
@@ -401,8 +402,12 @@ fn validation_table(
     force: bool,
 ) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
-    let (md_path, json_path) = (dir.join("validation.md"), dir.join("validation.json"));
-    for path in [&md_path, &json_path] {
+    let (md_path, json_path, png_path) = (
+        dir.join("validation.md"),
+        dir.join("validation.json"),
+        dir.join("validation.png"),
+    );
+    for path in [&md_path, &json_path, &png_path] {
         if path.exists() && !force {
             anyhow::bail!("{}: exists; pass --force to replace it", path.display());
         }
@@ -417,7 +422,13 @@ fn validation_table(
         &(serde_json::to_string_pretty(&rows)? + "\n"),
         force,
     )?;
-    println!("wrote {} and {}", md_path.display(), json_path.display());
+    write_new(&png_path, bench::validation_plot(&rows, used)?, force)?;
+    println!(
+        "wrote {}, {} and {}",
+        md_path.display(),
+        json_path.display(),
+        png_path.display()
+    );
     Ok(())
 }
 
@@ -492,6 +503,15 @@ fn main() -> ExitCode {
                     seconds / r.wall_seconds * 100.0
                 );
             }
+            println!(
+                "  neighbour lists: {} builds ({} forced by the density solve) in {} force evaluations; per particle {:.1} list entries, {:.1} within 2h; {:.2} Newton iterations per column and solve",
+                r.list_builds,
+                r.forced_builds,
+                2 * r.steps,
+                r.pairs_per_particle,
+                r.neighbours_per_particle,
+                r.newton_iterations_mean
+            );
             println!("{}", serde_json::to_string(&r).context("result serialises")?);
             Ok(())
         }),

@@ -183,12 +183,12 @@ fn profile(frame: &ParticleFrame, scene: Option<&Scene>, view: &View) -> Result<
         title: format!("{name}: t = {:.3} s", frame.time),
         series: vec![
             Series {
-                label: "water surface",
+                label: "water surface".into(),
                 colour: BLUE,
                 points: surface,
             },
             Series {
-                label: "bed",
+                label: "bed".into(),
                 colour: RGBColor(120, 80, 40),
                 points: bed,
             },

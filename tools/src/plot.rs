@@ -91,7 +91,7 @@ pub fn gif(images: impl IntoIterator<Item = Result<(Image, u16)>>) -> Result<Vec
 
 /// One line of a panel.
 pub struct Series {
-    pub label: &'static str,
+    pub label: String,
     pub colour: RGBColor,
     pub points: Vec<(f64, f64)>,
 }
@@ -133,7 +133,7 @@ pub fn panels(
                         series.points.iter().copied(),
                         colour.stroke_width(2),
                     ))?
-                    .label(series.label)
+                    .label(series.label.as_str())
                     .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
             }
             chart
@@ -155,4 +155,64 @@ pub fn panels_png(
     axes: (&str, &str),
 ) -> Result<Vec<u8>> {
     self::panels(panels, x, y, axes)?.png()
+}
+
+/// Panels side by side on log-log axes, each spanning its own points, every series drawn
+/// as a line with a dot at each point: figures such as error against wall time.
+pub fn log_log_panels(panels: &[Panel], (x_desc, y_desc): (&str, &str)) -> Result<Image> {
+    let width = 760 * panels.len().max(1) as u32;
+    render(width, 620, |root| {
+        for (panel, area) in panels
+            .iter()
+            .zip(root.split_evenly((1, panels.len().max(1))).iter())
+        {
+            let points = || panel.series.iter().flat_map(|s| s.points.iter().copied());
+            let span = |f: fn((f64, f64)) -> f64| {
+                let (lo, hi) = points()
+                    .map(f)
+                    .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+                        (lo.min(v), hi.max(v))
+                    });
+                if lo.is_finite() && hi > 0.0 {
+                    (lo / 1.5)..(hi * 1.5)
+                } else {
+                    1e-3..1.0
+                }
+            };
+            let mut chart = ChartBuilder::on(area)
+                .caption(&panel.title, (FONT, 22))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(70)
+                .build_cartesian_2d(span(|p| p.0).log_scale(), span(|p| p.1).log_scale())?;
+            chart
+                .configure_mesh()
+                .x_desc(x_desc)
+                .y_desc(y_desc)
+                .label_style((FONT, 15))
+                .y_label_formatter(&|v| format!("{v:.0e}"))
+                .draw()?;
+            for series in &panel.series {
+                let colour = series.colour;
+                chart
+                    .draw_series(LineSeries::new(
+                        series.points.iter().copied(),
+                        colour.stroke_width(2),
+                    ))?
+                    .label(series.label.as_str())
+                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
+                chart.draw_series(
+                    (series.points.iter()).map(|&p| Circle::new(p, 4, colour.filled())),
+                )?;
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .label_font((FONT, 14))
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()?;
+        }
+        Ok(())
+    })
 }

@@ -113,7 +113,7 @@ pub fn gauges_png(log: &RunLog) -> Result<Vec<u8>> {
         .map(|(g, name)| Panel {
             title: name.clone(),
             series: vec![Series {
-                label: "depth",
+                label: "depth".into(),
                 colour: BLUE,
                 points: log.gauges.iter().map(|s| (s.time, s.depth[g])).collect(),
             }],

@@ -16,8 +16,11 @@ use crate::components::{
 use crate::grid::NeighbourGrid;
 use crate::resources::{Instability, Numerics, Physics, SimClock, StepStats, WallGeometry};
 
-/// Relative skin of the neighbour lists: h may grow this much before a rebuild.
-const LIST_SKIN: f64 = 0.1;
+/// Relative skin of the neighbour lists: they are built at radius 2 h (1 + skin) and kept
+/// while h growth plus displacement (in units of h) stay within it. On the radial dam
+/// break at 40k particles (`swesph bench`), 0.1 built lists 98 times in 200 force
+/// evaluations, 0.2 61 times, 0.3 42 times; 0.2 was the fastest, with 0.3 level.
+const LIST_SKIN: f64 = 0.2;
 
 /// The wall contact's tolerance, in particle spacings: a column less deep in a wall than
 /// this is on its face (lattice sites lie on wall faces, and round-off moves them by
