@@ -271,3 +271,56 @@ pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
     }
     md
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::validation::Measure;
+
+    fn row(case: &str, relative: bool, wall_seconds: f64, error: f64) -> CaseResult {
+        CaseResult {
+            case: case.into(),
+            particle_spacing: 0.01,
+            fluid_particles: 100,
+            steps: 10,
+            wall_seconds,
+            error,
+            error_measure: Measure {
+                name: "test",
+                relative,
+            },
+            mass_change: 0.0,
+            figures: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn the_validation_plot_draws_every_case_with_an_error() {
+        let rows = [
+            row("a", true, 0.1, 0.01),
+            row("a", true, 1.0, 0.002),
+            row("lake", false, 0.5, 1e-3),
+            // A zero error has no place on log axes; it is left out, not drawn at 0.
+            row("lake", false, 2.0, 0.0),
+        ];
+        // Pixels of strong colour: the series' lines, dots and legend swatches (axes,
+        // grid and text are grey or black).
+        let coloured = |rows: &[CaseResult]| {
+            let png = validation_plot(rows, 2).unwrap();
+            let mut reader = png::Decoder::new(std::io::Cursor::new(png))
+                .read_info()
+                .unwrap();
+            let mut rgb = vec![0; reader.output_buffer_size().unwrap()];
+            reader.next_frame(&mut rgb).unwrap();
+            (rgb.chunks(3))
+                .filter(|p| p.iter().max().unwrap() - p.iter().min().unwrap() > 60)
+                .count()
+        };
+        let drawn = coloured(&rows);
+        let blank = coloured(&[]);
+        assert!(
+            drawn > 1_000 && blank < 50,
+            "{drawn} coloured pixels, {blank} blank"
+        );
+    }
+}

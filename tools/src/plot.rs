@@ -167,14 +167,15 @@ pub fn log_log_panels(panels: &[Panel], (x_desc, y_desc): (&str, &str)) -> Resul
             .zip(root.split_evenly((1, panels.len().max(1))).iter())
         {
             let points = || panel.series.iter().flat_map(|s| s.points.iter().copied());
-            let span = |f: fn((f64, f64)) -> f64| {
+            // Room above the points for the legend: `headroom` times the largest value.
+            let span = |f: fn((f64, f64)) -> f64, headroom: f64| {
                 let (lo, hi) = points()
                     .map(f)
                     .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
                         (lo.min(v), hi.max(v))
                     });
                 if lo.is_finite() && hi > 0.0 {
-                    (lo / 1.5)..(hi * 1.5)
+                    (lo / 1.5)..(hi * headroom)
                 } else {
                     1e-3..1.0
                 }
@@ -184,7 +185,10 @@ pub fn log_log_panels(panels: &[Panel], (x_desc, y_desc): (&str, &str)) -> Resul
                 .margin(12)
                 .x_label_area_size(40)
                 .y_label_area_size(70)
-                .build_cartesian_2d(span(|p| p.0).log_scale(), span(|p| p.1).log_scale())?;
+                .build_cartesian_2d(
+                    span(|p| p.0, 1.5).log_scale(),
+                    span(|p| p.1, 10f64.powf(0.4 * panel.series.len() as f64)).log_scale(),
+                )?;
             chart
                 .configure_mesh()
                 .x_desc(x_desc)
