@@ -5,7 +5,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use super::raster::Raster;
-use super::schema::{BedShape, Elevation, Roughness, SCENE_VERSION, Scene, Shape};
+use super::schema::{BedShape, Elevation, Roughness, SCENE_VERSION, Scene, Shape, Wave};
 
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
@@ -252,6 +252,33 @@ impl Scene {
                 )?;
             }
             finite2(region.velocity, &format!("{field}.velocity"))?;
+            require(
+                self.dimension == 2 || region.velocity.y == 0.0,
+                format!("{field}.velocity"),
+                format!("in 1-D it is along x: (vx, 0.0), got {}", region.velocity),
+            )?;
+            if let Some(Wave::Solitary {
+                height,
+                depth,
+                crest,
+                heading,
+            }) = region.wave
+            {
+                let field = format!("{field}.wave");
+                positive(height, &format!("{field}.height"))?;
+                positive(depth, &format!("{field}.depth"))?;
+                finite2(crest, &format!("{field}.crest"))?;
+                require(
+                    heading.is_finite(),
+                    format!("{field}.heading"),
+                    format!("must be finite, got {heading}"),
+                )?;
+                require(
+                    self.dimension == 2 || heading.to_radians().sin().abs() < 1e-9,
+                    format!("{field}.heading"),
+                    format!("in 1-D a wave runs along x: 0 or 180 degrees, got {heading}"),
+                )?;
+            }
             if let Some(s) = region.spacing {
                 positive(s, &format!("{field}.spacing"))?;
             }

@@ -128,12 +128,59 @@ pub struct FluidRegion {
     /// Initial velocity (m/s).
     #[serde(default)]
     pub velocity: DVec2,
+    /// A wave on the region's water at t = 0: it raises the surface by eta and adds its
+    /// velocity.
+    #[serde(default)]
+    pub wave: Option<Wave>,
     /// Particle spacing of this region (m); default `numerics.particle_spacing`. A thin
     /// layer beside a deep one (a wet dam break at a large depth ratio) is better
     /// resolved with a coarser spacing: its particles then weigh more, and a shock does
     /// not squeeze them into a tiny h and time step.
     #[serde(default)]
     pub spacing: Option<f64>,
+}
+
+/// An initial wave on a fluid region.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Wave {
+    /// A solitary wave of height H on still water of depth d (Synolakis 1987; the NTHMP
+    /// benchmarks BP1 and BP4): eta = H sech^2(gamma s / d), gamma = sqrt(3 H / (4 d)),
+    /// and velocity sqrt(g / d) eta along `heading`. s is the distance from the crest
+    /// along the heading, which is in degrees anticlockwise from +x (180: towards -x;
+    /// in 1-D only 0 or 180).
+    Solitary {
+        height: f64,
+        depth: f64,
+        crest: DVec2,
+        heading: f64,
+    },
+}
+
+impl Wave {
+    /// The surface rise eta (m) and the velocity (m/s) of the wave at p.
+    pub fn at(&self, p: DVec2, gravity: f64, dimension: usize) -> (f64, DVec2) {
+        match *self {
+            Wave::Solitary {
+                height,
+                depth,
+                crest,
+                heading,
+            } => {
+                // In 1-D along x exactly: a y component of 1e-16 from the cosine of
+                // 180 degrees grew into a sideways instability of the 1-D columns.
+                let (direction, offset) = if dimension == 1 {
+                    let along = DVec2::new(heading.to_radians().cos().signum(), 0.0);
+                    (along, DVec2::new(p.x - crest.x, 0.0))
+                } else {
+                    (DVec2::from_angle(heading.to_radians()), p - crest)
+                };
+                let gamma = (0.75 * height / depth).sqrt();
+                let sech = 1.0 / (gamma * offset.dot(direction) / depth).cosh();
+                let eta = height * sech * sech;
+                (eta, (gravity / depth).sqrt() * eta * direction)
+            }
+        }
+    }
 }
 
 impl FluidRegion {

@@ -75,19 +75,21 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
         let region_sum = region_lattice.kernel_sum(&physics.kernel, h0);
         for p in region_lattice.points_in(&region.shape) {
             let claimed = scene.fluid[..r].iter().any(|e| e.shape.contains(p, d));
-            let depth = region.depth_at(p, bed_at(p));
-            if claimed || inside_wall(p) || depth <= 0.0 {
+            let still = region.depth_at(p, bed_at(p));
+            if claimed || inside_wall(p) || still <= 0.0 {
                 continue;
             }
+            let (eta, wave_velocity) =
+                (region.wave.as_ref()).map_or((0.0, DVec2::ZERO), |w| w.at(p, scene.gravity, d));
+            let (depth, velocity) = (still + eta, region.velocity + wave_velocity);
             let rho0 = physics.water_density * depth;
             let mass = rho0 * region_cell / region_sum;
             let law = SmoothingLaw {
                 scale: h0 * rho0.powf(1.0 / d as f64),
                 max: n.max_h_ratio * h0,
             };
-            fastest_wave =
-                fastest_wave.max((scene.gravity * depth).sqrt() + region.velocity.length());
-            fluid.push(fluid_column(p, region.velocity, mass, rho0, h0, law));
+            fastest_wave = fastest_wave.max((scene.gravity * depth).sqrt() + velocity.length());
+            fluid.push(fluid_column(p, velocity, mass, rho0, h0, law));
             fluid_mass += mass;
         }
     }
