@@ -844,3 +844,63 @@ fn resume_equals_the_uninterrupted_run_byte_for_byte() {
             && text(&refused).contains("--until must be later than the keyframe")
     );
 }
+
+/// A scene's run-up zone lands in summary.json, and `replay --png` draws a 1-D window
+/// with a measured profile over it; a window the wrong way round is refused.
+#[test]
+fn run_up_is_summarised_and_a_measured_profile_is_drawn_over_the_run() {
+    let dir = scratch("runup");
+    let run = dir.join("beach");
+    let printed = ok(swesph(&[
+        "run",
+        "scenes/solitary_wave_beach.ron",
+        "--dx",
+        "0.05",
+        "--out",
+        run.to_str().unwrap(),
+    ]));
+    assert!(
+        printed.contains("maximum run-up in beach: bed elevation"),
+        "{printed}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
+    let reached = &summary["runup"][0]["reached"];
+    assert_eq!(summary["runup"][0]["zone"], "beach");
+    // Above still water and on the beach, inland of the initial shoreline.
+    assert!(reached["elevation"].as_f64().unwrap() > 0.01, "{summary}");
+    assert!(reached["x"].as_f64().unwrap() < 0.0, "{summary}");
+
+    let measured = dir.join("measured.txt");
+    std::fs::write(&measured, "0.0 0.01\n1.0 0.0\n2.0 0.0\n").unwrap();
+    let png = dir.join("profile.png");
+    let log = run.join("run.mcap");
+    let args = |x_range: [&str; 2]| {
+        [
+            "replay",
+            log.to_str().unwrap(),
+            "--at",
+            "8.74",
+            "--png",
+            png.to_str().unwrap(),
+            "--x-range",
+            x_range[0],
+            x_range[1],
+            "--y-range",
+            "-0.01",
+            "0.03",
+            "--measured",
+            measured.to_str().unwrap(),
+            "--measured-scale",
+            "0.3",
+            "--force",
+        ]
+        .map(String::from)
+    };
+    let good = args(["-1", "4"]);
+    ok(swesph(&good.iter().map(String::as_str).collect::<Vec<_>>()));
+    assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
+    let bad = args(["4", "-1"]);
+    let refused = swesph(&bad.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(!refused.status.success() && text(&refused).contains("--x-range needs MIN < MAX"));
+}

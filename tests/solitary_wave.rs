@@ -6,6 +6,7 @@ mod common;
 use std::path::Path;
 
 use swesph::validation::{CaseResult, beach_profiles, solitary_beach};
+use swesph_engine::scene::{Roughness, Scene};
 
 /// The laboratory data of BP4, beside the checkout.
 fn data() -> &'static Path {
@@ -16,15 +17,17 @@ fn data() -> &'static Path {
 }
 
 /// Runs the case at dx, prints its figures and checks that mass is exact and that every
-/// lab profile was compared (and lies within `profile_bound` H on average).
-fn run(scene: &str, dx: f64, lab_runup: f64, times: &[u32], case: &str) -> CaseResult {
+/// lab profile was compared.
+fn run(scene: Scene, dx: f64, lab_runup: f64, times: &[u32], case: &str) -> CaseResult {
     let profiles = beach_profiles(data(), case, times).unwrap();
-    let r = solitary_beach(common::scene(scene), dx, 19.85, lab_runup, &profiles).unwrap();
+    let friction = scene.bed.manning.clone();
+    let name = scene.name.clone();
+    let r = solitary_beach(scene, dx, 19.85, lab_runup, &profiles).unwrap();
     let figures: Vec<String> = (r.figures.iter())
         .map(|f| format!("{} {:.4}", f.name, f.value))
         .collect();
     println!(
-        "{scene}, dx = {dx} m: {} {:+.3}; {}; {} steps in {:.2} s",
+        "{name}, Manning {friction:?}, dx = {dx} m: {} {:+.3}; {}; {} steps in {:.2} s",
         r.error_measure.name,
         r.error,
         figures.join("; "),
@@ -49,41 +52,57 @@ fn worst_profile(r: &CaseResult) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// H/d = 0.0185: the run-up within 10 % of the run-up law at two resolutions. The lab
-/// measured R/d 0.074-0.078 near H/d = 0.0185 (0.0758 between them), 12 % below the law:
-/// a frictionless, non-dispersive model lands near the law, so against the lab the
-/// bound is 15 %.
+/// The lab measured R/d 0.074-0.078 near H/d = 0.0185 (0.0758 between them).
+const LAB_RUNUP_0185: f64 = 0.0758;
+
+/// H/d = 0.0185 on a frictionless bed: the run-up within 10 % of the run-up law (which
+/// is for a frictionless bed) at two resolutions, at the time of BP1's highest run-up.
 #[test]
 fn a_non_breaking_solitary_wave_runs_up_as_the_law_says() {
-    let lab = 0.0758;
     for dx in [0.02, 0.01] {
         let r = run(
-            "solitary_wave_beach.ron",
+            common::scene("solitary_wave_beach.ron"),
             dx,
-            lab,
+            LAB_RUNUP_0185,
             &[30, 40, 50, 60, 70],
             "0_0185",
         );
         assert!(r.error.abs() < 0.1, "R off the law by {:+.3}", r.error);
-        let against_lab = r.figure("R against the lab").unwrap();
-        assert!(
-            against_lab.abs() < 0.15,
-            "R off the lab by {against_lab:+.3}"
-        );
         assert!(
             worst_profile(&r) < 0.25,
             "profile error {}",
             worst_profile(&r)
         );
+        // BP1's analytic solution (H/d = 0.019) reaches its highest at t = 55 T.
+        let at = r.figure("time of the maximum run-up t/T").unwrap();
+        assert!((52.0..59.0).contains(&at), "maximum run-up at t = {at} T");
     }
 }
 
-/// H/d = 0.3 breaks before the shore; the run stays stable through it and runs up
-/// within 20 % of the lab's R/d = 0.54-0.55.
+/// The same wave on the lab tank's smooth bed (Manning n = 0.01): the run-up within
+/// 10 % of the lab's at two resolutions, below the frictionless law as the lab is.
+#[test]
+fn on_the_lab_beds_friction_the_run_up_is_the_labs() {
+    for dx in [0.02, 0.01] {
+        let mut scene = common::scene("solitary_wave_beach.ron");
+        scene.bed.manning = Some(Roughness::Uniform(0.01));
+        let r = run(scene, dx, LAB_RUNUP_0185, &[30, 70], "0_0185");
+        let against_lab = r.figure("R against the lab").unwrap();
+        assert!(
+            against_lab.abs() < 0.1,
+            "R off the lab by {against_lab:+.3}"
+        );
+        assert!(r.error < 0.0, "friction lowers R below the law");
+    }
+}
+
+/// H/d = 0.3 breaks before the shore; on the tank's smooth bed (n = 0.01, in the scene)
+/// the run stays stable through breaking and runs up within 20 % of the lab's R/d =
+/// 0.54-0.55, before the run's end.
 #[test]
 fn a_breaking_solitary_wave_stays_stable_and_runs_up_near_the_lab() {
     let r = run(
-        "solitary_wave_beach_breaking.ron",
+        common::scene("solitary_wave_beach_breaking.ron"),
         0.01,
         0.545,
         &[15, 20, 25, 30],
@@ -95,4 +114,6 @@ fn a_breaking_solitary_wave_stays_stable_and_runs_up_near_the_lab() {
         "profile error {}",
         worst_profile(&r)
     );
+    let at = r.figure("time of the maximum run-up t/T").unwrap();
+    assert!(at < 49.0, "maximum run-up at t = {at} T, the end");
 }

@@ -11,6 +11,7 @@ pub mod plan_view;
 pub mod plot;
 pub mod replay;
 pub mod run;
+pub mod runup;
 pub mod simulation;
 pub mod validation;
 

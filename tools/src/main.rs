@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 use bevy_ecs::world::World;
 use clap::{Args, Parser, Subcommand};
+use swesph::plan_view::{View, frame_image};
 use swesph::replay::{frame_csv, gauges_csv, lines_csv, write_new};
 use swesph::run::{RunOptions, run_scene};
 use swesph::{DEFAULT_SCENE, bench};
@@ -25,6 +26,19 @@ struct ReplayArgs {
     /// bar), the water surface and bed along the channel in 1-D.
     #[arg(long, requires = "at")]
     png: Option<PathBuf>,
+    /// Draw only x in [MIN, MAX] (m) in --png, --frames and --gif.
+    #[arg(long, num_args = 2, value_names = ["MIN", "MAX"], allow_negative_numbers = true)]
+    x_range: Option<Vec<f64>>,
+    /// Draw only y in [MIN, MAX] (m; the elevation in 1-D) in --png, --frames and --gif.
+    #[arg(long, num_args = 2, value_names = ["MIN", "MAX"], allow_negative_numbers = true)]
+    y_range: Option<Vec<f64>>,
+    /// A measured surface profile to draw over a 1-D --png: two columns, x and surface
+    /// elevation, separated by a comma or spaces.
+    #[arg(long, requires = "png")]
+    measured: Option<PathBuf>,
+    /// Multiplies both columns of --measured (for non-dimensional data: the depth d).
+    #[arg(long, default_value_t = 1.0, requires = "measured")]
+    measured_scale: f64,
     /// Write the gauge series: t, depth at each gauge, then <gauge>_vx,<gauge>_vy.
     #[arg(long)]
     gauges: Option<PathBuf>,
@@ -215,6 +229,15 @@ fn print_summary(out: &Path, s: &swesph::run::Summary) {
         s.mass_initial,
         s.mass_final
     );
+    for r in &s.runup {
+        match r.reached {
+            Some(p) => println!(
+                "maximum run-up in {}: bed elevation {:.4} m at ({:.4}, {:.4}) m, t = {:.3} s",
+                r.zone, p.elevation, p.x, p.y, p.time
+            ),
+            None => println!("maximum run-up in {}: no water reached it", r.zone),
+        }
+    }
     println!("wrote {0}/run.mcap and {0}/summary.json", out.display());
 }
 
@@ -284,17 +307,33 @@ fn replay(args: &ReplayArgs) -> Result<()> {
     let scene = (log.metadata.get("scene"))
         .and_then(|m| m.get("text"))
         .and_then(|text| parse_scene_layout(text, "the log's scene").ok());
+    let range = |r: &Option<Vec<f64>>, flag: &str| -> Result<Option<(f64, f64)>> {
+        match r.as_deref() {
+            Some(&[a, b]) if a.is_finite() && b.is_finite() && a < b => Ok(Some((a, b))),
+            Some(r) => bail!("{flag} needs MIN < MAX, got {r:?}"),
+            None => Ok(None),
+        }
+    };
+    let (x_range, y_range) = (
+        range(&args.x_range, "--x-range")?,
+        range(&args.y_range, "--y-range")?,
+    );
+    let measured: Vec<(f64, f64)> = match &args.measured {
+        Some(path) => (swesph::validation::read_profile(path)?.into_iter())
+            .map(|(x, z)| (x * args.measured_scale, z * args.measured_scale))
+            .collect(),
+        None => Vec::new(),
+    };
     if let (Some(t), Some(path)) = (args.at, &args.png) {
         let frame = log.frame_nearest(t);
-        write_new(
-            path,
-            swesph::plan_view::frame_png(frame, scene.as_ref())?,
-            args.force,
-        )?;
+        let view =
+            (View::of([frame], scene.as_ref(), x_range).including(&measured)).with_y_range(y_range);
+        let picture = frame_image(frame, scene.as_ref(), &view, &measured)?;
+        write_new(path, picture.png()?, args.force)?;
         println!("wrote {} (t = {} s)", path.display(), frame.time);
     }
-    let view = swesph::plan_view::View::of(&log.frames, scene.as_ref());
-    let image = |frame| swesph::plan_view::frame_image(frame, scene.as_ref(), &view);
+    let view = View::of(&log.frames, scene.as_ref(), x_range).with_y_range(y_range);
+    let image = |frame| frame_image(frame, scene.as_ref(), &view, &[]);
     if let Some(dir) = &args.frames {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("{}: cannot create", dir.display()))?;

@@ -30,19 +30,24 @@ fn dimension(scene: Option<&Scene>) -> usize {
 }
 
 impl View {
-    /// The view that holds every particle of `frames` and every wall.
+    /// The view that holds every particle of `frames` and every wall, or only those in
+    /// the x window `x_range` (which it then spans).
     pub fn of<'a>(
         frames: impl IntoIterator<Item = &'a ParticleFrame>,
         scene: Option<&Scene>,
+        x_range: Option<(f64, f64)>,
     ) -> Self {
+        let (x_min, x_max) = x_range.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
         let mut view = View {
             lo: DVec2::splat(f64::INFINITY),
             hi: DVec2::splat(f64::NEG_INFINITY),
             top: 1e-6,
         };
         let mut take = |p: DVec2| {
-            view.lo = view.lo.min(p);
-            view.hi = view.hi.max(p);
+            if p.x >= x_min && p.x <= x_max {
+                view.lo = view.lo.min(p);
+                view.hi = view.hi.max(p);
+            }
         };
         let one_d = dimension(scene) == 1;
         for f in frames {
@@ -59,21 +64,45 @@ impl View {
         if !one_d {
             walls_of(scene).into_iter().flatten().for_each(take);
         }
+        if let Some((a, b)) = x_range {
+            (view.lo.x, view.hi.x) = (a, b);
+        }
         view
     }
-}
 
-/// The frame drawn in `view`; `scene` (the log's own) supplies walls and gauges.
-pub fn frame_image(frame: &ParticleFrame, scene: Option<&Scene>, view: &View) -> Result<Image> {
-    match dimension(scene) {
-        1 => profile(frame, scene, view),
-        _ => plan(frame, scene, view),
+    /// The view with its y (elevation in 1-D) spanning [a, b], when given.
+    pub fn with_y_range(mut self, y_range: Option<(f64, f64)>) -> Self {
+        if let Some((a, b)) = y_range {
+            (self.lo.y, self.hi.y) = (a, b);
+        }
+        self
+    }
+
+    /// The view widened to hold `points` too (x, elevation in 1-D).
+    pub fn including(mut self, points: &[(f64, f64)]) -> Self {
+        for &(_, y) in points
+            .iter()
+            .filter(|p| p.0 >= self.lo.x && p.0 <= self.hi.x)
+        {
+            self.lo.y = self.lo.y.min(y);
+            self.hi.y = self.hi.y.max(y);
+        }
+        self
     }
 }
 
-/// The frame drawn as PNG bytes, in a view of its own.
-pub fn frame_png(frame: &ParticleFrame, scene: Option<&Scene>) -> Result<Vec<u8>> {
-    frame_image(frame, scene, &View::of([frame], scene))?.png()
+/// The frame drawn in `view`; `scene` (the log's own) supplies walls and gauges. In 1-D,
+/// `measured` (x, surface elevation) is drawn over the simulated surface.
+pub fn frame_image(
+    frame: &ParticleFrame,
+    scene: Option<&Scene>,
+    view: &View,
+    measured: &[(f64, f64)],
+) -> Result<Image> {
+    match dimension(scene) {
+        1 => profile(frame, scene, view, measured),
+        _ => plan(frame, scene, view),
+    }
 }
 
 fn walls_of(scene: Option<&Scene>) -> Vec<Vec<DVec2>> {
@@ -168,8 +197,14 @@ fn colour_bar(area: &DrawingArea<BitMapBackend, plotters::coord::Shift>, top: f6
 }
 
 /// 1-D: water surface (depth + bed) and bed through the particles, along x.
-fn profile(frame: &ParticleFrame, scene: Option<&Scene>, view: &View) -> Result<Image> {
-    let mut order: Vec<usize> = (0..frame.x.len()).collect();
+fn profile(
+    frame: &ParticleFrame,
+    scene: Option<&Scene>,
+    view: &View,
+    measured: &[(f64, f64)],
+) -> Result<Image> {
+    let inside = |x: f64| x >= view.lo.x && x <= view.hi.x;
+    let mut order: Vec<usize> = (0..frame.x.len()).filter(|&i| inside(frame.x[i])).collect();
     order.sort_by(|&a, &b| frame.x[a].total_cmp(&frame.x[b]));
     let along = |f: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> {
         order.iter().map(|&i| (frame.x[i], f(i))).collect()
@@ -192,7 +227,14 @@ fn profile(frame: &ParticleFrame, scene: Option<&Scene>, view: &View) -> Result<
                 colour: RGBColor(120, 80, 40),
                 points: bed,
             },
-        ],
+        ]
+        .into_iter()
+        .chain((!measured.is_empty()).then(|| Series {
+            label: "measured surface".into(),
+            colour: RED,
+            points: measured.iter().copied().filter(|p| inside(p.0)).collect(),
+        }))
+        .collect(),
     };
     panels(
         &[panel],

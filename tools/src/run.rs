@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use swesph_engine::record::{Keyframe, Recorder, RunInfo, RunLog};
 use swesph_engine::scene::{Scene, SpawnReport};
 
+use crate::runup::RunupTracker;
 use crate::simulation::Simulation;
 
 /// How a run is made.
@@ -112,6 +113,9 @@ pub struct Summary {
     pub threads: usize,
     /// "completed", or the instability message.
     pub status: String,
+    /// The maximum run-up of each of the scene's run-up zones (over this run's steps).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub runup: Vec<crate::runup::Runup>,
 }
 
 /// Applies the command-line overrides and checks the result again.
@@ -241,6 +245,8 @@ fn run_in_pool(
         recorder.write_bed(sim.clock().time, &bed)?;
     }
     let (mass_initial, _) = sim.totals();
+    let mut runup = RunupTracker::new(&sim.scene);
+    sim.observe_runup(&mut runup);
     let progress = progress_bar(options.progress, sim.end_time());
     let mut ending = Ending::Completed;
     loop {
@@ -266,6 +272,7 @@ fn run_in_pool(
             ending = Ending::Unstable(message);
             break;
         }
+        sim.observe_runup(&mut runup);
         if options
             .stop
             .as_ref()
@@ -308,6 +315,7 @@ fn run_in_pool(
             Ending::Completed => "completed".into(),
             Ending::Unstable(why) | Ending::Interrupted(why) => why.clone(),
         },
+        runup: runup.runup(),
     };
     let summary_path = options.out.join("summary.json");
     std::fs::write(

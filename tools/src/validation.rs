@@ -204,7 +204,8 @@ pub fn radial_error(frame: &ParticleFrame, fv: &RadialProfile, k: usize, dx: f64
     err / total
 }
 
-/// A digitised profile (x along y = 0, depth), sorted by x.
+/// A profile of two columns (x and a value: a digitised depth, a measured surface),
+/// separated by a comma or white space, sorted by x.
 pub fn read_profile(path: &Path) -> Result<Vec<(f64, f64)>> {
     let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
     let mut points = Vec::new();
@@ -214,11 +215,13 @@ pub fn read_profile(path: &Path) -> Result<Vec<(f64, f64)>> {
         .filter(|(_, l)| !l.trim().is_empty())
     {
         let parse = || -> Option<(f64, f64)> {
-            let (x, d) = line.split_once(',')?;
-            Some((x.trim().parse().ok()?, d.trim().parse().ok()?))
+            let mut v = line.split(|c: char| c == ',' || c.is_whitespace());
+            let mut next = || v.find(|s| !s.is_empty())?.parse().ok();
+            Some((next()?, next()?))
         };
         points.push(
-            parse().with_context(|| format!("{}:{}: expected x, depth", path.display(), n + 1))?,
+            parse()
+                .with_context(|| format!("{}:{}: expected two numbers", path.display(), n + 1))?,
         );
     }
     points.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -565,22 +568,9 @@ pub fn beach_profiles(dir: &Path, case: &str, times: &[u32]) -> Result<Vec<Beach
     times
         .iter()
         .map(|&k| {
-            let path = dir.join(format!("BP4_Case{case}_t{k}.txt"));
-            let text = std::fs::read_to_string(&path)
-                .with_context(|| format!("{}: cannot read", path.display()))?;
-            let points = (text.lines().enumerate())
-                .filter(|(_, l)| !l.trim().is_empty())
-                .map(|(n, l)| {
-                    let mut v = l.split_whitespace().map(str::parse::<f64>);
-                    match (v.next(), v.next()) {
-                        (Some(Ok(x)), Some(Ok(eta))) => Ok((x, eta)),
-                        _ => bail!("{}:{}: expected x/d and eta/d", path.display(), n + 1),
-                    }
-                })
-                .collect::<Result<_>>()?;
             Ok(BeachProfile {
                 t_over_period: k as f64,
-                points,
+                points: read_profile(&dir.join(format!("BP4_Case{case}_t{k}.txt")))?,
             })
         })
         .collect()
@@ -597,7 +587,8 @@ pub fn runup_law(height_over_depth: f64, cot_beta: f64) -> f64 {
 const BREAKS_ABOVE: f64 = 0.045;
 
 /// The solitary wave on a plane beach (NTHMP BP4) at spacing dx: the maximum run-up R
-/// (the highest bed elevation under the landward-most column, over every step) against
+/// (of the scene's first run-up zone: the highest bed elevation under a column there,
+/// over every step) against
 /// the run-up law and `lab_runup` (R/d), and the surface at each profile's time against
 /// it: mean |eta - eta_lab| / H over the measured points on wet sim ground. The error is
 /// R against the law, relative, or against the lab for a breaking wave. x is seaward in
@@ -617,8 +608,12 @@ pub fn solitary_beach(
     };
     let period = (depth / scene.gravity).sqrt();
     let end = scene.end_time;
+    let mut tracker = crate::runup::RunupTracker::new(&scene);
+    if tracker.is_empty() {
+        bail!("the solitary-wave case needs a run-up zone over its beach");
+    }
     let mut sim = Simulation::new(scene);
-    let (mut wall_seconds, mut runup) = (0.0, f64::NEG_INFINITY);
+    let mut wall_seconds = 0.0;
     let mut profile_errors = Vec::new();
     loop {
         // At each frame time, the profiles measured then (to 1 % of T).
@@ -636,12 +631,12 @@ pub fn solitary_beach(
         let started = Instant::now();
         sim.step().map_err(anyhow::Error::msg)?;
         wall_seconds += started.elapsed().as_secs_f64();
-        let f = sim.frame();
-        let shore = (0..f.x.len()).min_by(|&a, &b| f.x[a].total_cmp(&f.x[b]));
-        if let Some(i) = shore {
-            runup = runup.max(f.bed[i]);
-        }
+        sim.observe_runup(&mut tracker);
     }
+    let reached = tracker.runup()[0]
+        .reached
+        .context("water never reached the run-up zone")?;
+    let runup = reached.elevation;
     let frame = sim.frame();
     let law = runup_law(height / depth, cot_beta);
     let mut run = TimedRun {
@@ -654,6 +649,7 @@ pub fn solitary_beach(
         figure("law R/d", law, ""),
         figure("lab R/d", lab_runup, ""),
         figure("R against the lab", runup / depth / lab_runup - 1.0, ""),
+        figure("time of the maximum run-up t/T", reached.time / period, ""),
     ];
     for (t, e) in profile_errors {
         figures.push(figure(format!("profile L1/H at t/T {t}"), e, ""));

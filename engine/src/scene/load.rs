@@ -346,6 +346,12 @@ impl Scene {
                 format!("must be at least 2 (both ends), got {}", line.points),
             )?;
         }
+        for (i, zone) in o.runup.iter().enumerate() {
+            let field = format!("outputs.runup[{i}]");
+            let earlier = o.runup[..i].iter().map(|z| &z.name);
+            check_gauge_name(&zone.name, earlier, &format!("{field}.name"))?;
+            self.check_shape(&zone.region, &format!("{field}.region"))?;
+        }
         Ok(())
     }
 

@@ -475,6 +475,18 @@ pub struct Outputs {
     /// none: a keyframe at the end (or at Ctrl-C) only.
     #[serde(default)]
     pub keyframe_interval: Option<f64>,
+    /// Run-up zones: the highest bed elevation that water reaches inside each, over every
+    /// step of the run, with where and when (in `summary.json`).
+    #[serde(default)]
+    pub runup: Vec<RunupZone>,
+}
+
+/// A named region over which the maximum run-up is taken: a beach, a valley.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunupZone {
+    pub name: String,
+    pub region: Shape,
 }
 
 impl Default for Outputs {
@@ -485,6 +497,7 @@ impl Default for Outputs {
             gauges: Vec::new(),
             lines: Vec::new(),
             keyframe_interval: None,
+            runup: Vec::new(),
         }
     }
 }
