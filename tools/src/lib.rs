@@ -6,12 +6,12 @@ pub mod bench;
 pub mod compare;
 pub mod foxglove;
 pub mod info;
+pub mod inundation;
 pub mod metrics;
 pub mod plan_view;
 pub mod plot;
 pub mod replay;
 pub mod run;
-pub mod runup;
 pub mod simulation;
 pub mod validation;
 

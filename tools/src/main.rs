@@ -238,7 +238,16 @@ fn print_summary(out: &Path, s: &swesph::run::Summary) {
             None => println!("maximum run-up in {}: no water reached it", r.zone),
         }
     }
-    println!("wrote {0}/run.mcap and {0}/summary.json", out.display());
+    let map = out.join("max_depth.asc");
+    if map.exists() {
+        println!(
+            "wrote {0}/run.mcap, {0}/summary.json and {1}",
+            out.display(),
+            map.display()
+        );
+    } else {
+        println!("wrote {0}/run.mcap and {0}/summary.json", out.display());
+    }
 }
 
 /// The default job: the built-in scene into the first free `runs/<name>[-k]/`.

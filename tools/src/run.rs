@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use swesph_engine::record::{Keyframe, Recorder, RunInfo, RunLog};
 use swesph_engine::scene::{Scene, SpawnReport};
 
-use crate::runup::RunupTracker;
+use crate::inundation::{MaxDepthMap, RunupTracker};
 use crate::simulation::Simulation;
 
 /// How a run is made.
@@ -115,7 +115,7 @@ pub struct Summary {
     pub status: String,
     /// The maximum run-up of each of the scene's run-up zones (over this run's steps).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub runup: Vec<crate::runup::Runup>,
+    pub runup: Vec<crate::inundation::Runup>,
 }
 
 /// Applies the command-line overrides and checks the result again.
@@ -149,7 +149,7 @@ pub fn require_fluid(spawned: &SpawnReport, scene: &str) -> Result<()> {
     Ok(())
 }
 
-const RUN_FILES: [&str; 2] = ["run.mcap", "summary.json"];
+const RUN_FILES: [&str; 3] = ["run.mcap", "summary.json", "max_depth.asc"];
 
 /// Refuses an output folder that holds a run, unless `force`.
 fn refuse_existing_run(out: &Path, force: bool) -> Result<()> {
@@ -246,7 +246,14 @@ fn run_in_pool(
     }
     let (mass_initial, _) = sim.totals();
     let mut runup = RunupTracker::new(&sim.scene);
-    sim.observe_runup(&mut runup);
+    let mut max_depth = MaxDepthMap::of(&sim);
+    let mut observe_inundation = |sim: &mut Simulation| {
+        sim.observe_runup(&mut runup);
+        if let Some(map) = &mut max_depth {
+            sim.observe_max_depth(map);
+        }
+    };
+    observe_inundation(&mut sim);
     let progress = progress_bar(options.progress, sim.end_time());
     let mut ending = Ending::Completed;
     loop {
@@ -272,7 +279,7 @@ fn run_in_pool(
             ending = Ending::Unstable(message);
             break;
         }
-        sim.observe_runup(&mut runup);
+        observe_inundation(&mut sim);
         if options
             .stop
             .as_ref()
@@ -292,6 +299,11 @@ fn run_in_pool(
     }
     progress.finish_and_clear();
     recorder.finish()?;
+    if let Some(map) = &max_depth {
+        let path = options.out.join("max_depth.asc");
+        std::fs::write(&path, map.raster().to_text())
+            .with_context(|| format!("{}: cannot write", path.display()))?;
+    }
     let clock = sim.clock();
     let (mass_final, momentum) = sim.totals();
     let wall_seconds = started.elapsed().as_secs_f64();

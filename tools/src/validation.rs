@@ -608,7 +608,7 @@ pub fn solitary_beach(
     };
     let period = (depth / scene.gravity).sqrt();
     let end = scene.end_time;
-    let mut tracker = crate::runup::RunupTracker::new(&scene);
+    let mut tracker = crate::inundation::RunupTracker::new(&scene);
     if tracker.is_empty() {
         bail!("the solitary-wave case needs a run-up zone over its beach");
     }

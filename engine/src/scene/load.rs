@@ -352,6 +352,11 @@ impl Scene {
             check_gauge_name(&zone.name, earlier, &format!("{field}.name"))?;
             self.check_shape(&zone.region, &format!("{field}.region"))?;
         }
+        require(
+            !o.max_depth_map || self.bed.elevation != Elevation::Flat,
+            "outputs.max_depth_map",
+            "is drawn on the bed particles, and a flat bed has none: give bed.elevation",
+        )?;
         Ok(())
     }
 

@@ -1,7 +1,7 @@
 //! ESRI ASCII grids (`.asc`): the raster format every GIS exports, for bed elevation and
 //! Manning coefficient maps. A header of `ncols`, `nrows`, `xllcorner` or `xllcenter`,
 //! `yllcorner` or `yllcenter`, `cellsize` and an optional `NODATA_value`, then the rows
-//! from north to south.
+//! from north to south. Written too: the maximum-depth map of a run is one.
 
 use std::path::Path;
 
@@ -26,7 +26,48 @@ pub struct NoData {
     pub centre: DVec2,
 }
 
+/// The no-data value a written raster uses.
+const NODATA: f64 = -9999.0;
+
 impl Raster {
+    /// A raster of `values`, south row first, NaN where there is no data; `origin` is the
+    /// centre of the south-west cell.
+    pub fn new(ncols: usize, nrows: usize, origin: DVec2, cell: f64, values: Vec<f64>) -> Self {
+        assert_eq!(values.len(), ncols * nrows, "one value per cell");
+        Self {
+            ncols,
+            nrows,
+            origin,
+            cell,
+            values,
+        }
+    }
+
+    /// The value of cell (col, row), row counted from the south; NaN for no data.
+    pub fn value(&self, col: usize, row: usize) -> f64 {
+        self.values[row * self.ncols + col]
+    }
+
+    /// The grid as ESRI ASCII text, cell centres in the header, no data as -9999.
+    /// Numbers are written in full, so that reading it back gives the same values.
+    pub fn to_text(&self) -> String {
+        use std::fmt::Write as _;
+        let mut text = format!(
+            "ncols {}\nnrows {}\nxllcenter {}\nyllcenter {}\ncellsize {}\nNODATA_value {NODATA}\n",
+            self.ncols, self.nrows, self.origin.x, self.origin.y, self.cell
+        );
+        for row in (0..self.nrows).rev() {
+            let cells: Vec<String> = (0..self.ncols)
+                .map(|col| match self.value(col, row) {
+                    v if v.is_nan() => NODATA.to_string(),
+                    v => v.to_string(),
+                })
+                .collect();
+            let _ = writeln!(text, "{}", cells.join(" "));
+        }
+        text
+    }
+
     /// Reads `path`; the error says which line is wrong and why.
     pub fn read(path: &Path) -> Result<Self, String> {
         let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read: {e}"))?;
@@ -177,6 +218,25 @@ mod tests {
         assert_eq!(r.sample(DVec2::new(2.0, 12.0)), Ok(3.0));
         let e = r.sample(DVec2::new(4.5, 11.0)).unwrap_err();
         assert_eq!((e.row, e.col), (1, 2));
+    }
+
+    #[test]
+    fn a_written_grid_reads_back_the_same() {
+        let r = Raster::parse(GRID).unwrap();
+        let again = Raster::parse(&r.to_text()).unwrap();
+        assert_eq!(
+            (again.ncols, again.nrows, again.origin, again.cell),
+            (3, 2, r.origin, 2.0)
+        );
+        for (col, row) in [(0, 0), (1, 0), (0, 1), (2, 1)] {
+            assert_eq!(again.value(col, row), r.value(col, row));
+        }
+        assert!(again.value(2, 0).is_nan(), "no data stays no data");
+        let exact = Raster::new(1, 1, DVec2::ZERO, 0.1, vec![0.1 + 0.2]);
+        assert_eq!(
+            Raster::parse(&exact.to_text()).unwrap().value(0, 0),
+            0.1 + 0.2
+        );
     }
 
     #[test]

@@ -479,6 +479,10 @@ pub struct Outputs {
     /// step of the run, with where and when (in `summary.json`).
     #[serde(default)]
     pub runup: Vec<RunupZone>,
+    /// Write the maximum-depth (inundation) map, `max_depth.asc`: the greatest depth at
+    /// each bed particle over the run. Needs a bed that is not flat.
+    #[serde(default)]
+    pub max_depth_map: bool,
 }
 
 /// A named region over which the maximum run-up is taken: a beach, a valley.
@@ -498,6 +502,7 @@ impl Default for Outputs {
             lines: Vec::new(),
             keyframe_interval: None,
             runup: Vec::new(),
+            max_depth_map: false,
         }
     }
 }
