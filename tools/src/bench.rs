@@ -18,12 +18,12 @@ use swesph_engine::timing::{STAGES, StageTimes, install_stage_timers};
 use crate::plot::{Panel, Series, log_log_panels};
 use crate::simulation::Simulation;
 use crate::validation::{
-    CaseResult, builtin_scene, dam_break, lake_at_rest, normal_flow, piston, radial_dam_break,
-    radial_reference, thacker,
+    CaseResult, beach_profiles, builtin_scene, dam_break, lake_at_rest, normal_flow, piston,
+    radial_dam_break, radial_reference, solitary_beach, thacker,
 };
 use crate::{
-    BENCH_SCENE, DEFAULT_SCENE, LAKE_EMERGED, LAKE_IMMERSED, NORMAL_FLOW, PISTON, THACKER_1D,
-    THACKER_1D_MILD, THACKER_2D, WET_DAM_BREAK, thread_pool,
+    BENCH_SCENE, DEFAULT_SCENE, LAKE_EMERGED, LAKE_IMMERSED, NORMAL_FLOW, PISTON, SOLITARY_BEACH,
+    SOLITARY_BEACH_BREAKING, THACKER_1D, THACKER_1D_MILD, THACKER_2D, WET_DAM_BREAK, thread_pool,
 };
 use swesph_engine::scene::{BedModel, Scene};
 
@@ -122,8 +122,16 @@ fn within_support(sim: &mut Simulation) -> usize {
         .sum()
 }
 
-/// Every validation case at 3-4 resolutions: error and wall time.
-pub fn validation_table(reference_dir: &Path, threads: Option<usize>) -> Result<Vec<CaseResult>> {
+/// Where the validation cases' measured and reference data are.
+pub struct ValidationData<'a> {
+    /// The radial dam break's digitised profiles.
+    pub radial: &'a Path,
+    /// The solitary wave's laboratory profiles (NTHMP BP4).
+    pub beach: &'a Path,
+}
+
+/// Every validation case at 2-4 resolutions: error and wall time.
+pub fn validation_table(data: &ValidationData, threads: Option<usize>) -> Result<Vec<CaseResult>> {
     thread_pool(threads)?.install(|| {
         let mut rows = Vec::new();
         for scene in [DEFAULT_SCENE, WET_DAM_BREAK] {
@@ -137,7 +145,7 @@ pub fn validation_table(reference_dir: &Path, threads: Option<usize>) -> Result<
                 builtin_scene(BENCH_SCENE)?,
                 dx,
                 &fv,
-                reference_dir,
+                data.radial,
             )?);
         }
         for lake in [LAKE_IMMERSED, LAKE_EMERGED] {
@@ -169,6 +177,27 @@ pub fn validation_table(reference_dir: &Path, threads: Option<usize>) -> Result<
         }
         for dx in [0.04, 0.02, 0.01] {
             rows.push(piston(builtin_scene(PISTON)?, dx)?);
+        }
+        // Lab run-up near H/d = 0.0185 and 0.3 (BP4_Lab_runup.txt; tests/solitary_wave.rs).
+        let profiles = beach_profiles(data.beach, "0_0185", &[30, 40, 50, 60, 70])?;
+        for dx in [0.04, 0.02, 0.01] {
+            rows.push(solitary_beach(
+                builtin_scene(SOLITARY_BEACH)?,
+                dx,
+                19.85,
+                0.0758,
+                &profiles,
+            )?);
+        }
+        let profiles = beach_profiles(data.beach, "0_3", &[15, 20, 25, 30])?;
+        for dx in [0.02, 0.01] {
+            rows.push(solitary_beach(
+                builtin_scene(SOLITARY_BEACH_BREAKING)?,
+                dx,
+                19.85,
+                0.545,
+                &profiles,
+            )?);
         }
         Ok(rows)
     })

@@ -45,6 +45,10 @@ pub const NORMAL_FLOW: (&str, &str) = builtin!("normal_flow_slope.ron");
 /// The moving-wall case of the validation table.
 pub const PISTON: (&str, &str) = builtin!("piston_bore_1d.ron");
 
+/// The solitary wave on a plane beach (NTHMP BP4), non-breaking and breaking.
+pub const SOLITARY_BEACH: (&str, &str) = builtin!("solitary_wave_beach.ron");
+pub const SOLITARY_BEACH_BREAKING: (&str, &str) = builtin!("solitary_wave_beach_breaking.ron");
+
 /// A worker pool of `threads` threads (default one per core): every parallel loop of a
 /// run executes inside it.
 pub fn thread_pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {

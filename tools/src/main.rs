@@ -167,6 +167,12 @@ enum Command {
             default_value = "../shared/data/cylindrical_dambreak_reference_pysph"
         )]
         reference_dir: PathBuf,
+        /// Folder of the solitary wave's laboratory profiles (NTHMP BP4).
+        #[arg(
+            long,
+            default_value = "../shared/data/solitary_wave_simple_beach_bp1_bp4"
+        )]
+        beach_dir: PathBuf,
         /// Replace existing tables.
         #[arg(long)]
         force: bool,
@@ -445,7 +451,7 @@ fn compare(args: &CompareArgs) -> Result<()> {
 
 fn validation_table(
     dir: &Path,
-    reference_dir: &Path,
+    data: &bench::ValidationData,
     threads: Option<usize>,
     force: bool,
 ) -> Result<()> {
@@ -460,7 +466,7 @@ fn validation_table(
             anyhow::bail!("{}: exists; pass --force to replace it", path.display());
         }
     }
-    let rows = bench::validation_table(reference_dir, threads)?;
+    let rows = bench::validation_table(data, threads)?;
     let used = threads.unwrap_or_else(rayon::current_num_threads);
     let md = bench::validation_markdown(&rows, used);
     print!("{md}");
@@ -520,10 +526,19 @@ fn main() -> ExitCode {
         Some(Command::Bench {
             validation: Some(dir),
             reference_dir,
+            beach_dir,
             threads,
             force,
             ..
-        }) => validation_table(&dir, &reference_dir, threads, force),
+        }) => validation_table(
+            &dir,
+            &bench::ValidationData {
+                radial: &reference_dir,
+                beach: &beach_dir,
+            },
+            threads,
+            force,
+        ),
         Some(Command::Bench {
             particles,
             scene,
