@@ -377,8 +377,7 @@ impl NeighbourGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    const SUPPORT_OF_H: f64 = crate::kernel::SUPPORT;
+    use crate::kernel::SUPPORT;
 
     /// A deterministic scatter of points with radii spanning two decades.
     fn cloud(n: usize) -> (Vec<DVec2>, Vec<f64>) {
@@ -465,7 +464,7 @@ mod tests {
                 let list = grid.fluid_fluid.of(i);
                 assert!(list.is_sorted());
                 for j in 0..x.len() {
-                    if (x[i].0 - x[j].0).length() < SUPPORT_OF_H * h[i].0.max(h[j].0) {
+                    if (x[i].0 - x[j].0).length() < SUPPORT * h[i].0.max(h[j].0) {
                         assert!(
                             list.contains(&(j as u32)),
                             "step {step}: {j} missing from {i}"
