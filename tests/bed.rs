@@ -94,3 +94,47 @@ fn raster_bed_gives_the_flow_of_the_analytic_bed() {
     assert!(bed_gap < 1e-11);
     assert!(dx < 1e-6 && dd < 1e-6);
 }
+
+/// A bathymetry given as `x y z` depths (positive down), as the NTHMP's Monai valley
+/// (BP7) is, reads through the scene as elevations on its 393 x 244 grid of 0.014 m.
+#[test]
+fn an_xyz_bathymetry_of_depths_reads_as_the_bed() {
+    let data = std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/monai_valley_nthmp_bp7/MonaiValley_Bathymetry.txt"
+    ));
+    let dir = std::env::temp_dir().join(format!("swesph-xyz-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene_path = dir.join("monai.ron");
+    std::fs::write(
+        &scene_path,
+        format!(
+            r#"Scene(version: 1, name: "monai", dimension: 2,
+                numerics: (particle_spacing: 0.1),
+                fluid: [(shape: Box(min: (0.2, 0.2), max: (1.0, 1.0)), level: 0.0)],
+                bed: (elevation: Raster(file: "{}", format: Xyz, positive_down: true)),
+                end_time: 1.0)"#,
+            data.display()
+        ),
+    )
+    .unwrap();
+    let (scene, _) =
+        swesph_engine::scene::load_scene(&scene_path).unwrap_or_else(|e| panic!("{e}"));
+    let Elevation::Raster { grid: Some(r), .. } = &scene.bed.elevation else {
+        panic!("not read as a raster");
+    };
+    println!(
+        "Monai valley: {} x {} points, spacing {} m, origin {}",
+        r.ncols, r.nrows, r.cell, r.origin
+    );
+    assert_eq!((r.ncols, r.nrows), (393, 244));
+    assert!((r.cell - 0.014).abs() < 1e-12 && r.origin.length() < 1e-12);
+    // The README's range: depth 0.13535 m at x = 0, land 0.125 m high at the far corner.
+    assert!((r.value(0, 0) + 0.13535).abs() < 1e-9, "{}", r.value(0, 0));
+    assert!(
+        (r.value(392, 243) - 0.125).abs() < 1e-9,
+        "{}",
+        r.value(392, 243)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

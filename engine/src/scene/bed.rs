@@ -57,7 +57,9 @@ pub fn bed_elevation_at(scene: &Scene, p: DVec2) -> Result<f64, Problem> {
         Elevation::Shapes(shapes) => {
             Ok(shapes.iter().map(|s| s.elevation(p, scene.dimension)).sum())
         }
-        Elevation::Raster { file, grid } => sample(raster(grid, file)?, file, p, "bed.elevation"),
+        Elevation::Raster { file, grid, .. } => {
+            sample(raster(grid, file)?, file, p, "bed.elevation")
+        }
     }
 }
 
@@ -107,7 +109,7 @@ fn sample(raster: &Raster, file: &str, p: DVec2, field: &str) -> Result<f64, Pro
 fn check_coverage(scene: &Scene, (lo, hi): (DVec2, DVec2)) -> Result<(), Problem> {
     let rasters = [
         match &scene.bed.elevation {
-            Elevation::Raster { file, grid } => Some(("bed.elevation", file, grid)),
+            Elevation::Raster { file, grid, .. } => Some(("bed.elevation", file, grid)),
             _ => None,
         },
         match &scene.bed.manning {
@@ -141,7 +143,7 @@ pub fn build_bed(scene: &Scene) -> Result<Option<BuiltBed>, Problem> {
     let domain = domain(scene);
     check_coverage(scene, domain)?;
     let elevation_raster = match &bed.elevation {
-        Elevation::Raster { file, grid } => Some(raster(grid, file)?),
+        Elevation::Raster { file, grid, .. } => Some(raster(grid, file)?),
         _ => None,
     };
     let spacing = match elevation_raster {

@@ -5,7 +5,9 @@ use std::path::Path;
 use std::sync::Arc;
 
 use super::raster::Raster;
-use super::schema::{BedShape, Elevation, Roughness, SCENE_VERSION, Scene, Shape, Wave};
+use super::schema::{
+    BedShape, Elevation, RasterFormat, Roughness, SCENE_VERSION, Scene, Shape, Wave,
+};
 
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
@@ -80,18 +82,33 @@ type Check = Result<(), (String, String)>;
 fn read_rasters(scene: &mut Scene, folder: &Path) -> Check {
     let slots = [
         match &mut scene.bed.elevation {
-            Elevation::Raster { file, grid } => Some(("bed.elevation", file, grid)),
+            Elevation::Raster {
+                file,
+                format,
+                positive_down,
+                grid,
+            } => Some(("bed.elevation", file, *format, *positive_down, grid)),
             _ => None,
         },
         match &mut scene.bed.manning {
-            Some(Roughness::Raster { file, grid }) => Some(("bed.manning", file, grid)),
+            Some(Roughness::Raster { file, grid }) => {
+                Some(("bed.manning", file, RasterFormat::EsriAscii, false, grid))
+            }
             _ => None,
         },
     ];
-    for (field, file, grid) in slots.into_iter().flatten() {
-        let raster = Raster::read(&folder.join(&*file))
-            .map_err(|e| (field.to_string(), format!("{file}: {e}")))?;
-        *grid = Some(Arc::new(raster));
+    for (field, file, format, positive_down, grid) in slots.into_iter().flatten() {
+        let path = folder.join(&*file);
+        let raster = match format {
+            RasterFormat::EsriAscii => Raster::read(&path),
+            RasterFormat::Xyz => Raster::read_xyz(&path),
+        }
+        .map_err(|e| (field.to_string(), format!("{file}: {e}")))?;
+        *grid = Some(Arc::new(if positive_down {
+            raster.negated()
+        } else {
+            raster
+        }));
     }
     Ok(())
 }

@@ -68,6 +68,76 @@ impl Raster {
         text
     }
 
+    /// The raster with every value negated: depths positive down as elevations.
+    pub fn negated(mut self) -> Self {
+        self.values.iter_mut().for_each(|v| *v = -*v);
+        self
+    }
+
+    /// Reads an `x y z` grid file (see [`Raster::parse_xyz`]).
+    pub fn read_xyz(path: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read: {e}"))?;
+        Self::parse_xyz(&text)
+    }
+
+    /// Rows of `x y z` (spaces, tabs or commas) that cover a regular grid of one spacing
+    /// in x and y, in any order, after at most one header line; blank lines are skipped.
+    pub fn parse_xyz(text: &str) -> Result<Self, String> {
+        let mut points = Vec::new();
+        for (n, line) in text.lines().enumerate() {
+            let words: Vec<&str> = (line.split(|c: char| c == ',' || c.is_whitespace()))
+                .filter(|w| !w.is_empty())
+                .collect();
+            let numbers: Option<Vec<f64>> = words.iter().map(|w| w.parse().ok()).collect();
+            match numbers {
+                _ if words.is_empty() => {}
+                Some(v) if v.len() == 3 && v.iter().all(|x| x.is_finite()) => {
+                    points.push((v[0], v[1], v[2]))
+                }
+                None if points.is_empty() && n == 0 => {} // the header line
+                _ => return Err(format!("line {}: expected three numbers x y z", n + 1)),
+            }
+        }
+        if points.is_empty() {
+            return Err("no x y z rows".into());
+        }
+        // The grid's coordinates: the distinct x and y, to a thousandth of the spacing.
+        let distinct = |coordinate: fn(&(f64, f64, f64)) -> f64| {
+            let mut c: Vec<f64> = points.iter().map(coordinate).collect();
+            c.sort_by(f64::total_cmp);
+            c.dedup_by(|a, b| (*a - *b).abs() < 1e-9 * (1.0 + b.abs()));
+            c
+        };
+        let (xs, ys) = (distinct(|p| p.0), distinct(|p| p.1));
+        let (ncols, nrows) = (xs.len(), ys.len());
+        if ncols < 2 || nrows < 2 || ncols * nrows != points.len() {
+            return Err(format!(
+                "{} rows do not make a full grid of {ncols} x values by {nrows} y values",
+                points.len()
+            ));
+        }
+        let cell = (xs[ncols - 1] - xs[0]) / (ncols - 1) as f64;
+        let even = |c: &[f64]| {
+            (c.iter().enumerate()).all(|(i, v)| (v - c[0] - i as f64 * cell).abs() < 1e-3 * cell)
+        };
+        if !(cell > 0.0 && even(&xs) && even(&ys)) {
+            return Err(format!(
+                "the grid is not evenly spaced with one spacing in x and y ({cell} in x)"
+            ));
+        }
+        let origin = DVec2::new(xs[0], ys[0]);
+        let mut values = vec![f64::NAN; ncols * nrows];
+        for &(x, y, z) in &points {
+            let i = ((x - origin.x) / cell).round() as usize;
+            let j = ((y - origin.y) / cell).round() as usize;
+            values[j * ncols + i] = z;
+        }
+        if values.iter().any(|v| v.is_nan()) {
+            return Err("some grid points are given twice and others not at all".into());
+        }
+        Ok(Self::new(ncols, nrows, origin, cell, values))
+    }
+
     /// Reads `path`; the error says which line is wrong and why.
     pub fn read(path: &Path) -> Result<Self, String> {
         let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read: {e}"))?;
@@ -236,6 +306,38 @@ mod tests {
         assert_eq!(
             Raster::parse(&exact.to_text()).unwrap().value(0, 0),
             0.1 + 0.2
+        );
+    }
+
+    #[test]
+    fn an_xyz_grid_reads_in_any_order_after_a_header() {
+        let text = "x(m) y(m) z(m)\n0 0 1\n0 0.5 2\n1 0 3\n\n1 0.5 4\n0.5 0 5\n0.5 0.5 6\n";
+        let r = Raster::parse_xyz(text).unwrap();
+        assert_eq!(
+            (r.ncols, r.nrows, r.origin, r.cell),
+            (3, 2, DVec2::ZERO, 0.5)
+        );
+        assert_eq!(
+            (r.value(0, 0), r.value(1, 0), r.value(2, 1)),
+            (1.0, 5.0, 4.0)
+        );
+        assert_eq!(r.clone().negated().value(2, 1), -4.0);
+        assert!(
+            Raster::parse_xyz("0 0 1\n1 0 2\n0 1 3\n")
+                .unwrap_err()
+                .contains("full grid")
+        );
+        assert!(
+            Raster::parse_xyz("0 0 1\n0 1 x\n")
+                .unwrap_err()
+                .starts_with("line 2:"),
+            "a bad row names its line"
+        );
+        let uneven = "0 0 1\n1 0 1\n3 0 1\n0 1 1\n1 1 1\n3 1 1\n";
+        assert!(
+            Raster::parse_xyz(uneven)
+                .unwrap_err()
+                .contains("not evenly spaced")
         );
     }
 

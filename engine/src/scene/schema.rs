@@ -239,12 +239,29 @@ pub enum Elevation {
     Flat,
     /// The sum of analytic shapes.
     Shapes(Vec<BedShape>),
-    /// An ESRI ASCII grid, its path relative to the scene file.
+    /// A grid file, its path relative to the scene file.
     Raster {
         file: String,
+        #[serde(default)]
+        format: RasterFormat,
+        /// The file holds depths below the datum, positive down (as bathymetry often
+        /// does): b = -value.
+        #[serde(default)]
+        positive_down: bool,
         #[serde(skip)]
         grid: Option<Arc<Raster>>,
     },
+}
+
+/// How a grid file is laid out.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum RasterFormat {
+    /// ESRI ASCII (`.asc`).
+    #[default]
+    EsriAscii,
+    /// Rows of `x y z` (spaces, tabs or commas) covering a regular grid with one spacing
+    /// in x and y, in any order, after at most one header line.
+    Xyz,
 }
 
 /// Manning's n.
