@@ -138,3 +138,27 @@ fn an_xyz_bathymetry_of_depths_reads_as_the_bed() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// With `bed.spacing`, a raster bed is resampled: bed particles at that spacing, each
+/// with the raster's bilinear value there.
+#[test]
+fn a_raster_bed_resamples_at_a_given_spacing() {
+    let mut scene = common::scene("dem_example.ron");
+    let per_cell = build_bed(&scene).unwrap().unwrap();
+    scene.bed.spacing = Some(0.1);
+    let resampled = build_bed(&scene).unwrap().unwrap();
+    let Elevation::Raster { grid: Some(r), .. } = &scene.bed.elevation else {
+        panic!("dem_example has a raster bed");
+    };
+    assert_eq!(per_cell.grid.spacing, r.cell);
+    assert_eq!(resampled.grid.spacing, 0.1);
+    assert!(resampled.grid.len() * 3 < per_cell.grid.len());
+    for k in (0..resampled.grid.len()).step_by(37) {
+        let p = resampled.grid.position(k);
+        assert_eq!(
+            resampled.elevation[k],
+            r.sample(p).unwrap(),
+            "bed particle {k} at {p}"
+        );
+    }
+}

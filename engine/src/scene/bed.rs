@@ -146,9 +146,10 @@ pub fn build_bed(scene: &Scene) -> Result<Option<BuiltBed>, Problem> {
         Elevation::Raster { file, grid, .. } => Some(raster(grid, file)?),
         _ => None,
     };
-    let spacing = match elevation_raster {
-        Some(r) => r.cell,
-        None => bed.spacing.unwrap_or(scene.numerics.particle_spacing),
+    let spacing = match (bed.spacing, elevation_raster) {
+        (Some(s), _) => s,
+        (None, Some(r)) => r.cell,
+        (None, None) => scene.numerics.particle_spacing,
     };
     let h = scene.numerics.h_over_dx * spacing;
     let margin = DVec2::splat(SUPPORT * h);
@@ -156,10 +157,10 @@ pub fn build_bed(scene: &Scene) -> Result<Option<BuiltBed>, Problem> {
         Some(e) => (e.min, e.max),
         None => (domain.0 - margin, domain.1 + margin),
     };
-    // A raster bed puts its particles on the raster's cell centres.
+    // A raster bed puts its particles on the raster's cell centres, unless resampled.
     let mut origin = match elevation_raster {
-        Some(r) => r.origin + r.cell * ((lo - r.origin) / r.cell).floor(),
-        None => lo,
+        Some(r) if bed.spacing.is_none() => r.origin + r.cell * ((lo - r.origin) / r.cell).floor(),
+        _ => lo,
     };
     // Enough particles to reach hi, and no extra one for round-off in (hi - lo) / spacing.
     let count = |lo: f64, hi: f64| ((hi - lo) / spacing - 1e-9).ceil().max(0.0) as usize + 1;

@@ -393,11 +393,6 @@ impl Scene {
         }
         if let Some(s) = bed.spacing {
             positive(s, "bed.spacing")?;
-            require(
-                !matches!(bed.elevation, Elevation::Raster { .. }),
-                "bed.spacing",
-                "a raster bed has one bed particle per cell; leave spacing out",
-            )?;
         }
         if let Some(e) = bed.extent {
             finite2(e.min, "bed.extent.min")?;

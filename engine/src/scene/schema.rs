@@ -206,8 +206,10 @@ pub struct BedSpec {
     pub manning: Option<Roughness>,
     #[serde(default)]
     pub model: BedModel,
-    /// Spacing of the bed particles of an analytic bed (m); default the particle
-    /// spacing. A raster bed has one bed particle per cell.
+    /// Spacing of the bed particles (m). Default: the particle spacing for an analytic
+    /// bed, one bed particle per cell for a raster; given for a raster, the raster is
+    /// resampled (bilinearly) at it, so that the columns see the bed at about their own
+    /// resolution.
     #[serde(default)]
     pub spacing: Option<f64>,
     /// The region the bed particles cover; default the box around the fluid regions and
