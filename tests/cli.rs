@@ -679,6 +679,20 @@ fn a_killed_run_leaves_a_log_readable_to_its_last_chunk() {
     let read = swesph_engine::record::RunLog::read(&log).unwrap();
     assert!(read.truncated.is_some());
     assert!(read.frames.len() >= 2, "{} frames", read.frames.len());
+    // Every channel read is listed, Foxglove's and the keyframes too, with its count.
+    for (topic, count) in [
+        ("/particles", read.frames.len()),
+        ("/foxglove/particles", read.frames.len()),
+        ("/keyframes", read.keyframes.len()),
+    ] {
+        let line = format!("{topic} ");
+        let listed = (info.lines()).find(|l| l.trim_start().starts_with(&line));
+        let listed = listed.unwrap_or_else(|| panic!("{topic} not listed: {info}"));
+        assert!(
+            listed.ends_with(&format!(" {count} messages")) || count == 0,
+            "{listed} against {count}"
+        );
+    }
     let last = read.frames.last().unwrap();
     assert_eq!(
         last.x.len(),

@@ -502,6 +502,10 @@ pub struct RunLog {
     pub keyframes: Vec<Keyframe>,
     /// Metadata records by name.
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
+    /// Every channel read, Foxglove's included: topic -> (schema name, messages).
+    pub channels: BTreeMap<String, (String, u64)>,
+    /// The first and last message times (s), over every channel.
+    pub time_range: Option<(f64, f64)>,
     /// None for a closed log; for one whose run never closed it (killed), where its
     /// readable part ends. Such a log is read up to its last complete chunk.
     pub truncated: Option<String>,
@@ -556,6 +560,8 @@ impl RunLog {
             diagnostics: Vec::new(),
             keyframes: Vec::new(),
             metadata: BTreeMap::new(),
+            channels: BTreeMap::new(),
+            time_range: None,
             truncated: None,
         };
         // In a log that was not closed, the first unreadable record is the one its run
@@ -589,6 +595,17 @@ impl RunLog {
                     break;
                 }
             };
+            let schema =
+                (message.channel.schema.as_ref()).map_or_else(String::new, |s| s.name.clone());
+            log.channels
+                .entry(message.channel.topic.clone())
+                .or_insert((schema, 0))
+                .1 += 1;
+            let t = message.log_time as f64 * 1e-9;
+            log.time_range = Some(
+                log.time_range
+                    .map_or((t, t), |(lo, hi)| (lo.min(t), hi.max(t))),
+            );
             match message.channel.topic.as_str() {
                 PARTICLES_TOPIC => log.frames.push(
                     serde_json::from_slice(&message.data)

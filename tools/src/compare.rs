@@ -302,6 +302,8 @@ mod tests {
             diagnostics: Vec::new(),
             metadata: BTreeMap::new(),
             keyframes: Vec::new(),
+            channels: BTreeMap::new(),
+            time_range: None,
             truncated: None,
         }
     }

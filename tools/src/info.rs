@@ -103,20 +103,7 @@ impl LogInfo {
     /// A log without a summary (its run was killed): what its complete chunks hold,
     /// message by message.
     fn scanned(path: &Path, bytes: usize) -> Result<Self> {
-        use swesph_engine::record::*;
-        let log = RunLog::read_any(path)?;
-        let times = (log.frames.iter().map(|f| f.time))
-            .chain(log.gauges.iter().map(|g| g.time))
-            .chain(log.lines.iter().map(|l| l.time))
-            .chain(log.diagnostics.iter().map(|d| d.time));
-        let (lo, hi) = times.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| {
-            (lo.min(t), hi.max(t))
-        });
-        let channel = |topic: &str, schema: &str, messages: usize| ChannelInfo {
-            topic: topic.into(),
-            schema: schema.into(),
-            messages: messages as u64,
-        };
+        let log = swesph_engine::record::RunLog::read_any(path)?;
         let meta = |name: &str, key: &str| log.metadata.get(name).and_then(|m| m.get(key)).cloned();
         Ok(LogInfo {
             path: log.path.clone(),
@@ -124,19 +111,16 @@ impl LogInfo {
             scene: meta("scene", "text").map(|text| scene_name(&text)),
             program: meta("program", "version"),
             command_line: meta("command_line", "args"),
-            channels: vec![
-                channel(
-                    DIAGNOSTICS_TOPIC,
-                    "swesph.Diagnostics",
-                    log.diagnostics.len(),
-                ),
-                channel(GAUGES_TOPIC, "swesph.GaugeSample", log.gauges.len()),
-                channel(LINES_TOPIC, "swesph.LineSample", log.lines.len()),
-                channel(PARTICLES_TOPIC, "swesph.ParticleFrame", log.frames.len()),
-            ],
+            channels: (log.channels.iter())
+                .map(|(topic, (schema, messages))| ChannelInfo {
+                    topic: topic.clone(),
+                    schema: schema.clone(),
+                    messages: *messages,
+                })
+                .collect(),
             gauges: log.gauge_names.clone(),
             chunks: 0,
-            time_range: (lo, hi),
+            time_range: log.time_range.unwrap_or((f64::NAN, f64::NAN)),
             truncated: log.truncated.clone(),
         })
     }
