@@ -126,25 +126,50 @@ pub fn panels(
                 .y_desc(y_desc)
                 .label_style((FONT, 15))
                 .draw()?;
-            for series in &panel.series {
-                let colour = series.colour;
-                chart
-                    .draw_series(LineSeries::new(
-                        series.points.iter().copied(),
-                        colour.stroke_width(2),
-                    ))?
-                    .label(series.label.as_str())
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
-            }
-            chart
-                .configure_series_labels()
-                .label_font((FONT, 15))
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw()?;
+            draw_series(
+                &mut chart,
+                &panel.series,
+                false,
+                SeriesLabelPosition::MiddleRight,
+            )?;
         }
         Ok(())
     })
+}
+
+/// Each series as a line (with a dot at each point if `dots`), and the legend at
+/// `legend`.
+fn draw_series<'a, CT>(
+    chart: &mut ChartContext<'a, BitMapBackend<'a>, CT>,
+    series: &[Series],
+    dots: bool,
+    legend: SeriesLabelPosition,
+) -> Result<()>
+where
+    CT: plotters::coord::CoordTranslate<From = (f64, f64)>,
+{
+    for series in series {
+        let colour = series.colour;
+        chart
+            .draw_series(LineSeries::new(
+                series.points.iter().copied(),
+                colour.stroke_width(2),
+            ))?
+            .label(series.label.as_str())
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
+        if dots {
+            chart
+                .draw_series((series.points.iter()).map(|&p| Circle::new(p, 4, colour.filled())))?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(legend)
+        .label_font((FONT, 15))
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
 }
 
 /// [`panels`] as PNG bytes.
@@ -196,26 +221,12 @@ pub fn log_log_panels(panels: &[Panel], (x_desc, y_desc): (&str, &str)) -> Resul
                 .label_style((FONT, 15))
                 .y_label_formatter(&|v| format!("{v:.0e}"))
                 .draw()?;
-            for series in &panel.series {
-                let colour = series.colour;
-                chart
-                    .draw_series(LineSeries::new(
-                        series.points.iter().copied(),
-                        colour.stroke_width(2),
-                    ))?
-                    .label(series.label.as_str())
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
-                chart.draw_series(
-                    (series.points.iter()).map(|&p| Circle::new(p, 4, colour.filled())),
-                )?;
-            }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .label_font((FONT, 14))
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw()?;
+            draw_series(
+                &mut chart,
+                &panel.series,
+                true,
+                SeriesLabelPosition::UpperRight,
+            )?;
         }
         Ok(())
     })

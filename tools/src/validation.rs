@@ -617,12 +617,14 @@ pub fn solitary_beach(
     let mut profile_errors = Vec::new();
     loop {
         // At each frame time, the profiles measured then (to 1 % of T).
-        let frame_due = sim.due_outputs().frame;
-        let f = sim.frame();
-        let t = sim.clock().time / period;
-        for p in (profiles.iter()).filter(|p| frame_due && (p.t_over_period - t).abs() < 0.01) {
-            if !profile_errors.iter().any(|&(k, _)| k == p.t_over_period) {
-                profile_errors.push((p.t_over_period, profile_error(&f, p, depth, height)));
+        // The frame is read only when one is due, not every step.
+        if sim.due_outputs().frame {
+            let f = sim.frame();
+            let t = sim.clock().time / period;
+            for p in (profiles.iter()).filter(|p| (p.t_over_period - t).abs() < 0.01) {
+                if !profile_errors.iter().any(|&(k, _)| k == p.t_over_period) {
+                    profile_errors.push((p.t_over_period, profile_error(&f, p, depth, height)));
+                }
             }
         }
         if sim.clock().time >= end - 1e-12 {
