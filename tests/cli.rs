@@ -134,6 +134,7 @@ fn results_do_not_depend_on_the_thread_count() {
         ("scenes/radial_dam_break.ron", "0.02", "0.1"),
         ("scenes/dam_break_wet_1d.ron", "0.01", "1"),
         ("scenes/dem_example.ron", "0.04", "0.5"),
+        ("scenes/open_channel_level_2d.ron", "0.04", "2"),
     ] {
         let mut csvs = Vec::new();
         for threads in ["1", "2"] {

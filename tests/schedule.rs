@@ -153,3 +153,39 @@ fn bed_and_friction_are_scheduled_only_where_a_scene_has_them() {
     assert!(!forces.contains(&"add_classical_bed_slope".to_string()));
     assert!(!step.contains("friction"));
 }
+
+#[test]
+fn open_boundaries_are_scheduled_only_where_a_scene_has_them() {
+    let mut open = Simulation::new(common::scene("open_channel_level_2d.ron"));
+    let forces = short(system_names(&mut open.world, EvaluateForces));
+    let step = short(system_names(&mut open.world, Step));
+    println!("open boundaries: {forces:?} | {step:?}");
+    assert_eq!(
+        forces,
+        [
+            "advance_buffers",
+            "refresh_neighbour_lists",
+            "solve_density",
+            "extrapolate_wall_particles",
+            "impose_buffer_state",
+            "compute_momentum"
+        ]
+    );
+    assert_eq!(
+        step[step.len() - 2..],
+        ["exchange_particles", "check_stability"]
+    );
+    let mut closed = Simulation::new(common::with(
+        common::scene("dam_break_dry_1d.ron"),
+        Some(0.05),
+        None,
+    ));
+    let all = (short(system_names(&mut closed.world, EvaluateForces)).into_iter())
+        .chain(short(system_names(&mut closed.world, Step)))
+        .collect::<Vec<_>>()
+        .join(" ");
+    assert!(
+        !all.contains("buffer") && !all.contains("exchange"),
+        "{all}"
+    );
+}

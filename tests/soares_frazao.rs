@@ -8,7 +8,7 @@ mod common;
 use std::path::Path;
 
 use glam::DVec2;
-use swesph::compare::{Measured, score, table};
+use swesph::compare::{Measured, Scoring, score, table};
 use swesph::run::{RunOptions, run_scene};
 use swesph_engine::record::RunLog;
 use swesph_engine::resources::WallGeometry;
@@ -52,7 +52,7 @@ fn the_obstacle_dam_break_follows_the_measured_gauges() {
 
     let measured = Measured::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join(MEASURED))
         .unwrap_or_else(|e| panic!("{e:#}"));
-    let scores = score(&log, &measured, 0.005).unwrap();
+    let scores = score(&log, &measured, &Scoring::depth(0.005)).unwrap();
     println!(
         "Soares-Frazao obstacle, dx = 0.05 m, first 10 s: {} fluid particles, {} steps, {:.0} s\n{}",
         summary.fluid_particles,

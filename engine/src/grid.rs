@@ -276,6 +276,8 @@ pub struct NeighbourGrid {
     wall_h_built: Vec<f64>,
     /// Builds since the start, for the benchmark.
     pub builds: u64,
+    /// The particles changed since the build (see [`NeighbourGrid::invalidate`]).
+    stale: bool,
 }
 
 impl NeighbourGrid {
@@ -303,8 +305,9 @@ impl NeighbourGrid {
                 .map(|(x, x0, h0)| (x.0 - *x0).length() / h0)
                 .reduce(|| 0.0, f64::max)
         };
-        let same_particles =
-            fluid_x.len() == self.fluid_built_at.len() && wall_x.len() == self.wall_built_at.len();
+        let same_particles = !self.stale
+            && fluid_x.len() == self.fluid_built_at.len()
+            && wall_x.len() == self.wall_built_at.len();
         if same_particles {
             let e = moved(fluid_x, &self.fluid_built_at, &self.fluid_h_built).max(moved(
                 wall_x,
@@ -330,6 +333,12 @@ impl NeighbourGrid {
         true
     }
 
+    /// Makes the next refresh rebuild: particles were created or removed, so rows no
+    /// longer name the particles the lists were built for.
+    pub fn invalidate(&mut self) {
+        self.stale = true;
+    }
+
     /// Rebuilds all lists for the given positions and smoothing lengths.
     pub fn rebuild(
         &mut self,
@@ -338,6 +347,7 @@ impl NeighbourGrid {
         wall_x: &[Position],
         wall_h: &[SmoothingLength],
     ) {
+        self.stale = false;
         let grow = 1.0 + self.skin;
         let support = crate::kernel::SUPPORT * grow;
         self.fluid_radii.clear();

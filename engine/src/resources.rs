@@ -74,6 +74,16 @@ pub struct StepStats {
     pub newton_iterations_total: u64,
 }
 
+/// Fluid mass that open boundaries let in and out (kg), all run long, summed in the order
+/// the particles crossed: mass now = mass at the start + created - removed.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+pub struct MassBudget {
+    pub created: f64,
+    pub removed: f64,
+    pub particles_created: u64,
+    pub particles_removed: u64,
+}
+
 /// What, where and when, once a run has gone unstable; the first report of a step wins.
 #[derive(Resource, Clone, Debug, Default, PartialEq)]
 pub struct Instability {

@@ -56,7 +56,9 @@ pub enum ForceStage {
 /// 6. `Correct`: v^{n+1} = v^n + dt a^{n+1/2}, x^{n+1} = x^n + dt (v^{n+1} + v^n)/2.
 /// 7. `Constrain`: the same constraints on the new state.
 /// 8. `Friction`: point-implicit sinks on v^{n+1} (E7); empty without friction.
-/// 9. `Diagnostics`: the stability check.
+/// 9. `Exchange`: particles created and removed where open boundaries let water in and
+///    out; empty without open boundaries.
+/// 10. `Diagnostics`: the stability check.
 ///
 /// Output writers run after the step, in the run driver, on their own time schedules.
 #[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
@@ -69,6 +71,7 @@ pub enum StepStage {
     Correct,
     Constrain,
     Friction,
+    Exchange,
     Diagnostics,
 }
 
@@ -111,6 +114,7 @@ pub fn install_schedules(world: &mut World) {
             StepStage::Correct,
             StepStage::Constrain,
             StepStage::Friction,
+            StepStage::Exchange,
             StepStage::Diagnostics,
         )
             .chain(),

@@ -18,8 +18,8 @@ pub const STAGES: [&str; 10] = [
     "forces",
     "bed forces",
     "source terms",
-    "time step and integration", // wall contact included
-    "friction and diagnostics",
+    "time step and integration",       // wall contact included
+    "friction, exchange, diagnostics", // open-boundary exchange included
 ];
 
 /// Accumulated wall time per stage (s).

@@ -9,6 +9,7 @@ pub mod gates;
 pub mod integrate;
 pub mod momentum;
 pub mod neighbours;
+pub mod open_boundaries;
 pub mod stability;
 pub mod wall_motion;
 pub mod walls;
@@ -151,6 +152,39 @@ impl Plugin for WallMotionPlugin {
     }
 }
 
+/// Open boundaries: their buffers filled for the water as spawned, moved (stage 1) and
+/// given the imposed state (stage 4), and the particles exchanged after each step.
+pub struct OpenBoundaryPlugin(pub Scene);
+
+impl Plugin for OpenBoundaryPlugin {
+    fn build(&self, world: &mut World) {
+        let boundaries = open_boundaries::OpenBoundaries::of(
+            &self.0,
+            world.resource::<swesph_engine::resources::Physics>(),
+            world.get_resource::<swesph_engine::bed::BedFit>(),
+        );
+        world.insert_resource(boundaries);
+        world.init_resource::<swesph_engine::resources::MassBudget>();
+        open_boundaries::fill_buffers(world);
+        add_systems(
+            world,
+            EvaluateForces,
+            (
+                open_boundaries::advance_buffers.in_set(ForceStage::Kinematics),
+                open_boundaries::impose_buffer_state
+                    .after(walls::extrapolate_wall_particles)
+                    .after(wall_motion::mirror_about_wall_motion)
+                    .in_set(ForceStage::WallExtrapolation),
+            ),
+        );
+        add_systems(
+            world,
+            Step,
+            open_boundaries::exchange_particles.in_set(StepStage::Exchange),
+        );
+    }
+}
+
 /// The predictor-corrector, its time step (E9) and the stability check.
 pub struct IntegratorPlugin;
 
@@ -182,6 +216,9 @@ pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
     let motions = wall_motion::WallMotions::of(scene);
     if !motions.0.is_empty() {
         plugins.push(Box::new(WallMotionPlugin(motions)));
+    }
+    if !scene.open_boundaries.is_empty() {
+        plugins.push(Box::new(OpenBoundaryPlugin(scene.clone())));
     }
     plugins.push(Box::new(MomentumPlugin));
     if scene.bed.elevation != Elevation::Flat {

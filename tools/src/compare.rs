@@ -76,10 +76,98 @@ impl Measured {
                 measured.depth[g].push(d);
             }
         }
-        if measured.time.len() < 2 {
+        measured.check_length(&p.to_string())?;
+        Ok(measured)
+    }
+
+    /// Reads a table without header lines, as tide-gauge records come: rows of t and one
+    /// value per gauge separated by spaces, tabs or commas, the gauges named by `names`.
+    pub fn read_columns(path: &Path, names: &[String]) -> Result<Self> {
+        let p = path.display();
+        let text = std::fs::read_to_string(path).with_context(|| format!("{p}: cannot read"))?;
+        let mut measured = Measured {
+            depth: vec![Vec::new(); names.len()],
+            names: names.to_vec(),
+            time: Vec::new(),
+        };
+        for (i, line) in text.lines().enumerate() {
+            let fields: Vec<&str> = (line.split(|c: char| c.is_whitespace() || c == ','))
+                .filter(|f| !f.is_empty())
+                .collect();
+            if fields.is_empty() {
+                continue;
+            }
+            if fields.len() != names.len() + 1 {
+                bail!(
+                    "{p}:{}: {} fields, expected {} (t and the gauges {names:?})",
+                    i + 1,
+                    fields.len(),
+                    names.len() + 1
+                );
+            }
+            let values: Vec<f64> = (fields.iter().enumerate())
+                .map(|(c, f)| {
+                    (f.parse::<f64>().ok().filter(|v| v.is_finite())).with_context(|| {
+                        format!("{p}:{}: column {}: {f:?} is not a number", i + 1, c + 1)
+                    })
+                })
+                .collect::<Result<_>>()?;
+            if measured.time.last().is_some_and(|&t| values[0] <= t) {
+                bail!(
+                    "{p}:{}: time {} does not follow the row before",
+                    i + 1,
+                    values[0]
+                );
+            }
+            measured.time.push(values[0]);
+            for (g, &v) in values[1..].iter().enumerate() {
+                measured.depth[g].push(v);
+            }
+        }
+        measured.check_length(&p.to_string())?;
+        Ok(measured)
+    }
+
+    fn check_length(&self, p: &str) -> Result<()> {
+        if self.time.len() < 2 {
             bail!("{p}: needs at least two rows of readings");
         }
-        Ok(measured)
+        Ok(())
+    }
+
+    /// Every reading multiplied by `scale` (0.01 for centimetres).
+    pub fn scaled(mut self, scale: f64) -> Self {
+        self.depth.iter_mut().flatten().for_each(|v| *v *= scale);
+        self
+    }
+}
+
+/// What is scored.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scoring {
+    /// The rise above its start that marks a wave's arrival (m).
+    pub rise: f64,
+    /// Score the water-level anomaly, the depth minus the gauge's depth at t = 0, against
+    /// a measured level (a tide gauge's record over still water), rather than depth.
+    /// The readings count from t = 0 (or the window's start), not from the first
+    /// non-zero one, and the measured arrival is its first rise by `rise`.
+    pub anomaly: bool,
+    /// Only readings at times in [from, to] count.
+    pub window: Option<(f64, f64)>,
+}
+
+impl Scoring {
+    /// Depth against measured depth from the measured arrival on.
+    pub fn depth(rise: f64) -> Self {
+        Self {
+            rise,
+            anomaly: false,
+            window: None,
+        }
+    }
+
+    fn counts(&self, t: f64) -> bool {
+        self.window.is_none_or(|(from, to)| t >= from && t <= to)
     }
 }
 
@@ -112,14 +200,19 @@ impl GaugeScore {
     }
 }
 
-/// A run's series of one gauge, linearly interpolated in time.
+/// A run's series of one gauge, linearly interpolated in time, less `datum`.
 struct Simulated<'a> {
     log: &'a RunLog,
     gauge: usize,
+    datum: f64,
 }
 
 impl Simulated<'_> {
     fn at(&self, t: f64) -> f64 {
+        self.depth_at(t) - self.datum
+    }
+
+    fn depth_at(&self, t: f64) -> f64 {
         let samples = &self.log.gauges;
         let i = samples
             .partition_point(|s| s.time <= t)
@@ -138,7 +231,8 @@ impl Simulated<'_> {
 }
 
 /// Scores every measured gauge that the run also has, in the measured order.
-pub fn score(log: &RunLog, measured: &Measured, rise: f64) -> Result<Vec<GaugeScore>> {
+pub fn score(log: &RunLog, measured: &Measured, scoring: &Scoring) -> Result<Vec<GaugeScore>> {
+    let rise = scoring.rise;
     if log.gauges.len() < 2 {
         bail!("{}: holds fewer than two gauge samples", log.path);
     }
@@ -148,24 +242,38 @@ pub fn score(log: &RunLog, measured: &Measured, rise: f64) -> Result<Vec<GaugeSc
         let Some(gauge) = log.gauge_names.iter().position(|n| n == name) else {
             continue;
         };
-        let simulated = Simulated { log, gauge };
-        let depth = &measured.depth[m];
-        let Some(first) = depth.iter().position(|&d| d != 0.0) else {
-            bail!("measured gauge {name} has no reading");
-        };
-        let arrival_measured = if first == 0 {
+        let datum = if scoring.anomaly {
+            log.gauges[0].depth[gauge]
+        } else {
             0.0
-        } else {
-            measured.time[first]
         };
-        let arrival_simulated = if first == 0 {
-            Some(0.0)
+        let simulated = Simulated { log, gauge, datum };
+        let depth = &measured.depth[m];
+        let (first, arrival_measured, arrival_simulated) = if scoring.anomaly {
+            let start = depth[0];
+            let Some(arrival) = (depth.iter().zip(&measured.time))
+                .find(|&(&d, &t)| d > start + rise && scoring.counts(t))
+                .map(|(_, &t)| t)
+            else {
+                bail!("measured gauge {name} never rises {rise} above its start");
+            };
+            (0, arrival, simulated.arrival(rise))
         } else {
-            simulated.arrival(rise)
+            let Some(first) = depth.iter().position(|&d| d != 0.0) else {
+                bail!("measured gauge {name} has no reading");
+            };
+            if first == 0 {
+                (0, 0.0, Some(0.0))
+            } else {
+                (first, measured.time[first], simulated.arrival(rise))
+            }
         };
         let (mut sim2, mut exp2, mut diff2) = (0.0, 0.0, 0.0);
         let (mut peak_measured, mut peak_simulated, mut readings) = (0.0_f64, 0.0_f64, 0);
-        for i in (first..depth.len()).take_while(|&i| measured.time[i] <= end) {
+        let counted = (first..depth.len())
+            .take_while(|&i| measured.time[i] <= end)
+            .filter(|&i| scoring.counts(measured.time[i]));
+        for i in counted {
             let (d_exp, d_sim) = (depth[i], simulated.at(measured.time[i]));
             sim2 += d_sim * d_sim;
             exp2 += d_exp * d_exp;
@@ -176,7 +284,11 @@ pub fn score(log: &RunLog, measured: &Measured, rise: f64) -> Result<Vec<GaugeSc
         }
         if readings == 0 {
             bail!(
-                "gauge {name}: the run ends at {end} s, before the measured arrival at {arrival_measured} s"
+                "gauge {name}: no measured reading from {} s to the run's end at {end} s{}",
+                measured.time[first],
+                scoring
+                    .window
+                    .map_or(String::new(), |(a, b)| format!(" within {a}-{b} s"))
             );
         }
         scores.push(GaugeScore {
@@ -227,14 +339,20 @@ pub fn table(scores: &[GaugeScore]) -> String {
     out
 }
 
-/// Every scored gauge in its own panel: the measured depth from its arrival and the
-/// simulated depth over the whole run.
-pub fn plot(log: &RunLog, measured: &Measured, scores: &[GaugeScore]) -> Result<Vec<u8>> {
+/// Every scored gauge in its own panel: the measured depth from its arrival (the
+/// measured level over the window, for an anomaly) and the simulated one over the run.
+pub fn plot(
+    log: &RunLog,
+    measured: &Measured,
+    scores: &[GaugeScore],
+    scoring: &Scoring,
+) -> Result<Vec<u8>> {
     let end = log.gauges.last().expect("samples").time;
-    let top = (scores.iter())
-        .map(|s| s.peak_measured.max(s.peak_simulated))
-        .fold(0.0, f64::max)
-        * 1.1;
+    let (from, to) = match (scoring.anomaly, scoring.window) {
+        (_, Some((from, to))) => (from, to.min(end)),
+        (true, None) => (0.0, end),
+        (false, None) => (f64::NEG_INFINITY, end),
+    };
     let panels: Vec<Panel> = (scores.iter())
         .map(|score| {
             let m = measured
@@ -247,10 +365,20 @@ pub fn plot(log: &RunLog, measured: &Measured, scores: &[GaugeScore]) -> Result<
                 .iter()
                 .position(|n| *n == score.gauge)
                 .expect("scored");
+            let start = if scoring.anomaly {
+                from
+            } else {
+                score.arrival_measured.max(from)
+            };
             let readings = (measured.time.iter().zip(&measured.depth[m]))
-                .filter(|&(&t, _)| t >= score.arrival_measured && t <= end)
+                .filter(|&(&t, _)| t >= start && t <= to)
                 .map(|(&t, &d)| (t, d))
                 .collect();
+            let datum = if scoring.anomaly {
+                log.gauges[0].depth[g]
+            } else {
+                0.0
+            };
             Panel {
                 title: format!(
                     "{}: A_s = {:.3}, P_s = {:.3}",
@@ -265,13 +393,36 @@ pub fn plot(log: &RunLog, measured: &Measured, scores: &[GaugeScore]) -> Result<
                     Series {
                         label: "simulated".into(),
                         colour: BLUE,
-                        points: log.gauges.iter().map(|s| (s.time, s.depth[g])).collect(),
+                        points: (log.gauges.iter())
+                            .filter(|s| s.time >= from && s.time <= to)
+                            .map(|s| (s.time, s.depth[g] - datum))
+                            .collect(),
                     },
                 ],
             }
         })
         .collect();
-    panels_png(&panels, 0.0..end, 0.0..top, ("t (s)", "depth (m)"))
+    let values = || {
+        panels
+            .iter()
+            .flat_map(|p| &p.series)
+            .flat_map(|s| &s.points)
+    };
+    let top = values().map(|p| p.1).fold(0.0, f64::max);
+    let bottom = values().map(|p| p.1).fold(0.0, f64::min);
+    let margin = 0.1 * (top - bottom);
+    let label = if scoring.anomaly {
+        "water level (m)"
+    } else {
+        "depth (m)"
+    };
+    let low = if bottom < 0.0 { bottom - margin } else { 0.0 };
+    panels_png(
+        &panels,
+        from.max(0.0)..to,
+        low..top + margin,
+        ("t (s)", label),
+    )
 }
 
 #[cfg(test)]
@@ -326,7 +477,7 @@ mod tests {
     fn scores_count_from_the_measured_arrival_to_the_end_of_the_run() {
         // 10 % too deep after an arrival 0.3 s late, on a 0.02 m film.
         let log = log_of(|t| if t < 1.3 { 0.02 } else { 0.11 });
-        let scores = score(&log, &measured(), 0.005).unwrap();
+        let scores = score(&log, &measured(), &Scoring::depth(0.005)).unwrap();
         assert_eq!(scores.len(), 1, "only the gauge both have");
         let s = &scores[0];
         assert_eq!(s.readings, 41, "1.00 to 3.00 s");
@@ -378,8 +529,8 @@ mod tests {
     #[test]
     fn the_figure_is_a_png() {
         let log = log_of(|t| if t < 1.3 { 0.02 } else { 0.11 });
-        let scores = score(&log, &measured(), 0.005).unwrap();
-        let png = plot(&log, &measured(), &scores).unwrap();
+        let scores = score(&log, &measured(), &Scoring::depth(0.005)).unwrap();
+        let png = plot(&log, &measured(), &scores, &Scoring::depth(0.005)).unwrap();
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     }
 }

@@ -67,8 +67,26 @@ struct ReplayArgs {
 struct CompareArgs {
     run: PathBuf,
     /// Measured depths: tab-separated, gauge names on line 1, units on line 2, then
-    /// rows of t and one depth per gauge (0 = no reading yet).
+    /// rows of t and one depth per gauge (0 = no reading yet); with --columns, rows
+    /// only.
     measured: PathBuf,
+    /// The measured file has no header lines: these are its gauges, in column order
+    /// after the time (e.g. --columns g5,g7,g9).
+    #[arg(long, value_delimiter = ',')]
+    columns: Option<Vec<String>>,
+    /// Multiplies every measured value (0.01 for centimetres).
+    #[arg(long, default_value_t = 1.0)]
+    scale: f64,
+    /// Score the water-level anomaly (depth minus the gauge's depth at t = 0) against a
+    /// measured water level, as tide gauges over still water record it.
+    #[arg(long)]
+    anomaly: bool,
+    /// Score only readings from this time (s).
+    #[arg(long, requires = "to")]
+    from: Option<f64>,
+    /// Score only readings up to this time (s).
+    #[arg(long, requires = "from")]
+    to: Option<f64>,
     /// Rise above its initial depth that marks the wave's arrival at a simulated gauge
     /// (m).
     #[arg(long, default_value_t = 0.005)]
@@ -235,6 +253,12 @@ fn print_summary(out: &Path, s: &swesph::run::Summary) {
         s.mass_initial,
         s.mass_final
     );
+    if let Some(b) = &s.mass_budget {
+        println!(
+            "open boundaries: {} kg in ({} particles), {} kg out ({} particles); unaccounted {:.3e} kg",
+            b.inflow, b.particles_in, b.outflow, b.particles_out, b.imbalance
+        );
+    }
     for r in &s.runup {
         match r.reached {
             Some(p) => println!(
@@ -426,9 +450,27 @@ fn compare(args: &CompareArgs) -> Result<()> {
     if !(args.rise.is_finite() && args.rise > 0.0) {
         anyhow::bail!("--rise must be a positive depth (m), got {}", args.rise);
     }
+    if !(args.scale.is_finite() && args.scale != 0.0) {
+        anyhow::bail!("--scale must be a non-zero number, got {}", args.scale);
+    }
+    let window = args.from.zip(args.to);
+    if let Some((from, to)) = window
+        && !(from.is_finite() && to.is_finite() && from < to)
+    {
+        anyhow::bail!("--from must come before --to, got {from} and {to}");
+    }
+    let scoring = swesph::compare::Scoring {
+        rise: args.rise,
+        anomaly: args.anomaly,
+        window,
+    };
     let log = RunLog::read(&args.run)?;
-    let measured = swesph::compare::Measured::read(&args.measured)?;
-    let scores = swesph::compare::score(&log, &measured, args.rise)?;
+    let measured = match &args.columns {
+        Some(names) => swesph::compare::Measured::read_columns(&args.measured, names)?,
+        None => swesph::compare::Measured::read(&args.measured)?,
+    }
+    .scaled(args.scale);
+    let scores = swesph::compare::score(&log, &measured, &scoring)?;
     print!("{}", swesph::compare::table(&scores));
     if let Some(path) = &args.json {
         write_new(
@@ -441,7 +483,7 @@ fn compare(args: &CompareArgs) -> Result<()> {
     if let Some(path) = &args.png {
         write_new(
             path,
-            swesph::compare::plot(&log, &measured, &scores)?,
+            swesph::compare::plot(&log, &measured, &scores, &scoring)?,
             args.force,
         )?;
         println!("wrote {}", path.display());

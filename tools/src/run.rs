@@ -9,6 +9,7 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 use swesph_engine::record::{Keyframe, Recorder, RunInfo, RunLog};
+use swesph_engine::resources::MassBudget;
 use swesph_engine::scene::{Scene, SpawnReport};
 
 use crate::inundation::{MaxDepthMap, RunupTracker};
@@ -116,6 +117,32 @@ pub struct Summary {
     /// The maximum run-up of each of the scene's run-up zones (over this run's steps).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub runup: Vec<crate::inundation::Runup>,
+    /// The mass through the open boundaries, when the scene has any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_budget: Option<MassBudgetReport>,
+}
+
+/// Fluid mass that came in and went out through the open boundaries (kg), and what is
+/// left unaccounted: mass_final - (mass_initial + inflow - outflow).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MassBudgetReport {
+    pub inflow: f64,
+    pub outflow: f64,
+    pub particles_in: u64,
+    pub particles_out: u64,
+    pub imbalance: f64,
+}
+
+impl MassBudgetReport {
+    fn of(budget: &MassBudget, initial: f64, now: f64) -> Self {
+        Self {
+            inflow: budget.created,
+            outflow: budget.removed,
+            particles_in: budget.particles_created,
+            particles_out: budget.particles_removed,
+            imbalance: now - (initial + budget.created - budget.removed),
+        }
+    }
 }
 
 /// Applies the command-line overrides and checks the result again.
@@ -328,6 +355,8 @@ fn run_in_pool(
             Ending::Unstable(why) | Ending::Interrupted(why) => why.clone(),
         },
         runup: runup.runup(),
+        mass_budget: (sim.world.get_resource::<MassBudget>())
+            .map(|b| MassBudgetReport::of(b, mass_initial, mass_final)),
     };
     let summary_path = options.out.join("summary.json");
     std::fs::write(

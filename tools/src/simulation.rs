@@ -321,6 +321,10 @@ impl Simulation {
 
     /// Puts this freshly made simulation of the keyframe's scene into the keyframe's state.
     pub fn restore(&mut self, k: &Keyframe) -> Result<(), String> {
+        if !self.scene.open_boundaries.is_empty() {
+            // Their buffers and mass budget are not in keyframes yet.
+            return Err("a scene with open boundaries cannot be resumed yet".into());
+        }
         // The set-up has removed the gates due at t = 0 already.
         let done = (self.world.get_resource::<WallGeometry>()).map_or(0, |g| g.removals().len());
         for batch in k.removed_pieces.iter().skip(done) {

@@ -41,6 +41,11 @@ impl Lattice {
         self.dx.powi(self.dimension as i32)
     }
 
+    /// Distance between neighbours (dx in 1-D).
+    pub fn pitch(&self) -> f64 {
+        self.pitch
+    }
+
     /// Site (i, j): rows j are offset by half a pitch on odd rows.
     pub fn site(&self, i: i64, j: i64) -> DVec2 {
         if self.dimension == 1 {

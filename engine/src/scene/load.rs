@@ -4,6 +4,7 @@
 use std::path::Path;
 use std::sync::Arc;
 
+use super::open_boundary::{BoundaryCondition, OpenBoundary, Series};
 use super::raster::Raster;
 use super::schema::{
     BedShape, Elevation, RasterFormat, Roughness, SCENE_VERSION, Scene, Shape, Wave,
@@ -61,11 +62,13 @@ pub fn parse_scene_layout(text: &str, file: &str) -> Result<Scene, SceneError> {
 pub fn parse_scene(text: &str, file: &str) -> Result<Scene, SceneError> {
     let mut scene = parse_scene_layout(text, file)?;
     let folder = Path::new(file).parent().unwrap_or(Path::new(""));
-    read_rasters(&mut scene, folder).map_err(|(field, message)| SceneError::Invalid {
-        file: file.to_string(),
-        field,
-        message,
-    })?;
+    read_rasters(&mut scene, folder)
+        .and_then(|()| read_series(&mut scene, folder))
+        .map_err(|(field, message)| SceneError::Invalid {
+            file: file.to_string(),
+            field,
+            message,
+        })?;
     scene
         .validate()
         .map_err(|(field, message)| SceneError::Invalid {
@@ -109,6 +112,31 @@ fn read_rasters(scene: &mut Scene, folder: &Path) -> Check {
         } else {
             raster
         }));
+    }
+    Ok(())
+}
+
+/// Reads the time series files the open boundaries name, relative to `folder`.
+fn read_series(scene: &mut Scene, folder: &Path) -> Check {
+    for (i, boundary) in scene.open_boundaries.iter_mut().enumerate() {
+        let switched = boundary.switch.as_mut().map(|s| (".switch.to", &mut s.to));
+        let conditions = std::iter::once((".condition", &mut boundary.condition)).chain(switched);
+        for (slot, condition) in conditions {
+            if let Some(Series::File {
+                file,
+                column,
+                scale,
+                points,
+            }) = condition.series_mut()
+            {
+                let field = format!("open_boundaries[{i}]{slot}");
+                let text = std::fs::read_to_string(folder.join(&*file))
+                    .map_err(|e| (field.clone(), format!("{file}: cannot read: {e}")))?;
+                let read = Series::parse(&text, *column, *scale)
+                    .map_err(|e| (field, format!("{file}: {e}")))?;
+                *points = Some(Arc::new(read));
+            }
+        }
     }
     Ok(())
 }
@@ -331,6 +359,9 @@ impl Scene {
             self.check_shape(&wall.shape, &format!("{field}.shape"))?;
             check_path(&wall.path, &format!("{field}.path"))?;
         }
+        for (i, boundary) in self.open_boundaries.iter().enumerate() {
+            self.check_open_boundary(boundary, &format!("open_boundaries[{i}]"))?;
+        }
         self.check_bed()?;
         positive(self.end_time, "end_time")?;
         let o = &self.outputs;
@@ -456,6 +487,97 @@ impl Scene {
     }
 }
 
+impl Scene {
+    fn check_open_boundary(&self, b: &OpenBoundary, field: &str) -> Check {
+        finite2(b.from, &format!("{field}.from"))?;
+        finite2(b.inward, &format!("{field}.inward"))?;
+        if self.dimension == 1 {
+            require(
+                b.inward.y == 0.0 && b.inward.x != 0.0 && b.from.y == 0.0,
+                format!("{field}.inward"),
+                format!(
+                    "in 1-D a boundary is a point on x and faces +x or -x: got from {:?}, inward {:?}",
+                    b.from, b.inward
+                ),
+            )?;
+        } else {
+            let to = b.to.unwrap_or(b.from);
+            finite2(to, &format!("{field}.to"))?;
+            require(
+                (to - b.from).length() >= self.numerics.particle_spacing,
+                format!("{field}.to"),
+                "a 2-D boundary is a segment at least one particle spacing long",
+            )?;
+            let n = b.frame(2, 1.0, 1.0).normal;
+            require(
+                n != glam::DVec2::ZERO,
+                format!("{field}.inward"),
+                format!(
+                    "must point off the segment, into the domain: got {:?}",
+                    b.inward
+                ),
+            )?;
+        }
+        check_condition(&b.condition, &format!("{field}.condition"))?;
+        if let Some(switch) = &b.switch {
+            require(
+                switch.at.is_finite() && switch.at >= 0.0,
+                format!("{field}.switch.at"),
+                format!("must be zero or positive, got {}", switch.at),
+            )?;
+            check_condition(&switch.to, &format!("{field}.switch.to"))?;
+        }
+        Ok(())
+    }
+}
+
+fn check_condition(condition: &BoundaryCondition, field: &str) -> Check {
+    if let BoundaryCondition::NonReflecting { level } = condition {
+        require(
+            level.is_finite(),
+            format!("{field}.level"),
+            "must be finite",
+        )?;
+    }
+    let Some(series) = condition.series() else {
+        return Ok(());
+    };
+    if let Series::File { column, scale, .. } = series {
+        require(
+            *column >= 1,
+            format!("{field}.column"),
+            "value columns count from 1",
+        )?;
+        require(
+            scale.is_finite(),
+            format!("{field}.scale"),
+            "must be finite",
+        )?;
+    }
+    let points = series.points();
+    require(
+        !points.is_empty(),
+        field,
+        "the series needs at least one point (t, value)",
+    )?;
+    for (i, &(t, v)) in points.iter().enumerate() {
+        require(
+            t.is_finite() && v.is_finite(),
+            format!("{field}[{i}]"),
+            format!("must be finite, got ({t}, {v})"),
+        )?;
+        if i > 0 {
+            let before = points[i - 1].0;
+            require(
+                t >= before,
+                format!("{field}[{i}]"),
+                format!("times must not go back: {t} s after {before} s"),
+            )?;
+        }
+    }
+    Ok(())
+}
+
 fn check_bed_shape(shape: &BedShape, field: &str) -> Check {
     let (centre, size, height) = match *shape {
         BedShape::CrossSection { ref profile, angle } => {
@@ -563,6 +685,48 @@ mod tests {
         assert_eq!(
             e,
             "t.ron: moving_walls[0].path[2]: times must not go back: 1 s after 2 s"
+        );
+    }
+
+    #[test]
+    fn open_boundaries_with_nonsense_name_the_field() {
+        let with = |boundary: &str| {
+            let text = GOOD.replace(
+                "end_time",
+                &format!("open_boundaries: [{boundary}], end_time"),
+            );
+            parse_scene(&text, "t.ron").unwrap_err().to_string()
+        };
+        assert_eq!(
+            with("(from: (0.0, 0.0), inward: (0.0, 1.0), condition: Outflow)"),
+            "t.ron: open_boundaries[0].inward: in 1-D a boundary is a point on x and faces +x or -x: got from DVec2(0.0, 0.0), inward DVec2(0.0, 1.0)"
+        );
+        assert_eq!(
+            with(
+                "(from: (0.0, 0.0), inward: (1.0, 0.0), condition: Level(Table([(1.0, 0.1), (0.5, 0.2)])))"
+            ),
+            "t.ron: open_boundaries[0].condition[1]: times must not go back: 0.5 s after 1 s"
+        );
+        assert_eq!(
+            with("(from: (0.0, 0.0), inward: (1.0, 0.0), condition: Discharge(Table([])))"),
+            "t.ron: open_boundaries[0].condition: the series needs at least one point (t, value)"
+        );
+        let missing = with(
+            r#"(from: (0.0, 0.0), inward: (1.0, 0.0), condition: Outflow, switch: (at: 1.0, to: Level(File(file: "nowhere.txt"))))"#,
+        );
+        assert!(
+            missing.starts_with("t.ron: open_boundaries[0].switch.to: nowhere.txt: cannot read:"),
+            "{missing}"
+        );
+        let plan = (GOOD.replace("dimension: 1", "dimension: 2"))
+            .replace("max: (1.0, 0.0)", "max: (1.0, 1.0)")
+            .replace(
+            "end_time",
+            "open_boundaries: [(from: (0.0, 0.0), to: (0.0, 1.0), inward: (0.0, 2.0), condition: Outflow)], end_time",
+        );
+        assert_eq!(
+            parse_scene(&plan, "t.ron").unwrap_err().to_string(),
+            "t.ron: open_boundaries[0].inward: must point off the segment, into the domain: got DVec2(0.0, 2.0)"
         );
     }
 

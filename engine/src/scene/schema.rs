@@ -37,6 +37,9 @@ pub struct Scene {
     /// particles too.
     #[serde(default)]
     pub moving_walls: Vec<MovingWall>,
+    /// Edges where water enters or leaves through a buffer of particles.
+    #[serde(default)]
+    pub open_boundaries: Vec<super::OpenBoundary>,
     /// The bed: flat and frictionless unless given.
     #[serde(default)]
     pub bed: BedSpec,

@@ -10,8 +10,8 @@ use super::lattice::Lattice;
 use super::schema::{Elevation, Scene};
 use crate::bed::BedFit;
 use crate::components::{
-    BedElevation, BedParticle, BedSample, Manning, Position, SmoothingLaw, fluid_column,
-    wall_particle,
+    BedElevation, BedParticle, BedSample, FluidBundle, Manning, Position, SmoothingLaw,
+    fluid_column, wall_particle,
 };
 use crate::grid::NeighbourGrid;
 use crate::resources::{Instability, Numerics, Physics, SimClock, StepStats, WallGeometry};
@@ -53,6 +53,11 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     // Where wall pieces overlap, the first wins.
     let wall_shapes = scene.wall_pieces();
     let inside_wall = |p: DVec2| wall_shapes.iter().any(|(w, _)| w.contains(p, d));
+    // Open boundaries keep the ground behind them for their buffers.
+    let buffers: Vec<_> = (scene.open_boundaries.iter())
+        .map(|b| b.frame(d, dx, n.h_over_dx))
+        .collect();
+    let in_buffer = |p: DVec2| buffers.iter().any(|f| f.in_buffer(p));
     let bed = build_bed(scene).unwrap_or_else(|(field, message)| {
         panic!("spawn_scene needs a validated scene: {field}: {message}")
     });
@@ -76,7 +81,7 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
         for p in region_lattice.points_in(&region.shape) {
             let claimed = scene.fluid[..r].iter().any(|e| e.shape.contains(p, d));
             let still = region.depth_at(p, bed_at(p));
-            if claimed || inside_wall(p) || still <= 0.0 {
+            if claimed || inside_wall(p) || in_buffer(p) || still <= 0.0 {
                 continue;
             }
             let (eta, wave_velocity) =
@@ -114,18 +119,15 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
         bed_particles: bed.as_ref().map_or(0, |b| b.grid.len()),
         fluid_mass,
     };
-    let fluid: Vec<Entity> = world.spawn_batch(fluid).collect();
-    world.spawn_batch(walls);
-    if scene.bed.elevation != Elevation::Flat {
-        world.insert_batch(fluid.iter().map(|&e| (e, BedSample::default())));
-    }
-    if let Some(roughness) = &scene.bed.manning {
-        let uniform = match roughness {
+    world.insert_resource(ColumnExtras {
+        bed_sample: scene.bed.elevation != Elevation::Flat,
+        manning: scene.bed.manning.as_ref().map(|roughness| match roughness {
             super::schema::Roughness::Uniform(n) => *n,
             super::schema::Roughness::Raster { .. } => 0.0,
-        };
-        world.insert_batch(fluid.iter().map(|&e| (e, Manning(uniform))));
-    }
+        }),
+    });
+    spawn_fluid_columns(world, fluid);
+    world.spawn_batch(walls);
     if let Some(bed) = bed {
         // Row by row, so that a bed particle's table row is its grid index.
         world.spawn_batch((0..bed.grid.len()).map(|k| {
@@ -163,6 +165,32 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     }
     world.insert_resource(NeighbourGrid::new(LIST_SKIN));
     report
+}
+
+/// The components a scene's fluid columns carry beyond [`FluidBundle`], so that every
+/// column, spawned with the scene or later at an open boundary, lives in one table.
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct ColumnExtras {
+    /// The bed under the column ([`BedSample`]), on a bed that is not flat.
+    pub bed_sample: bool,
+    /// Manning's n at the column, uniform or (0 until sampled) from a map.
+    pub manning: Option<f64>,
+}
+
+/// Spawns fluid columns with the scene's [`ColumnExtras`], in order.
+pub fn spawn_fluid_columns(
+    world: &mut World,
+    columns: impl IntoIterator<Item = FluidBundle>,
+) -> Vec<Entity> {
+    let extras = *world.resource::<ColumnExtras>();
+    let fluid: Vec<Entity> = world.spawn_batch(columns).collect();
+    if extras.bed_sample {
+        world.insert_batch(fluid.iter().map(|&e| (e, BedSample::default())));
+    }
+    if let Some(n) = extras.manning {
+        world.insert_batch(fluid.iter().map(|&e| (e, Manning(n))));
+    }
+    fluid
 }
 
 #[cfg(test)]

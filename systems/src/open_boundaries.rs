@@ -1,0 +1,554 @@
+//! Open boundaries (Vacondio et al. 2012, J. Hydraul. Eng. 138; method.md "Open
+//! boundaries"). Behind each boundary segment a buffer of a few layers of particles, on
+//! the scene's lattice continued past the segment (so that still water sees no seam),
+//! stands in for the water outside. Buffer particles are wall
+//! boundary particles whose depth and velocity are imposed rather than extrapolated, so
+//! the density sum (E2) and the momentum equation (E5) of the columns beside the
+//! boundary see the imposed state. The whole buffer moves rigidly along the boundary's
+//! normal at the imposed normal velocity:
+//! - `advance_buffers` (stage 1) places it for the current time;
+//! - `impose_buffer_state` (stage 4) sets its depth, velocity and mass from the
+//!   boundary's condition and the interior state next to the segment;
+//! - `exchange_particles` (step stage `Exchange`) turns the buffer particles that have
+//!   crossed into the domain into fluid columns and the columns that have crossed out of
+//!   it into buffer particles, removes the buffer particles left behind the buffer's
+//!   depth, fills the ground the buffer opens behind it as it moves in (with the
+//!   lattice, moved as the buffer has), and counts the mass
+//!   in [`MassBudget`]. A column that leaves joins the buffer where it is, rather than
+//!   vanishing beside new buffer particles: rows made at the front for an outflow sat on the
+//!   columns still leaving, and a boundary whose velocity changed sign pumped water in.
+//!
+//! The conditions take the normal velocity u and depth d of the buffer from the Riemann
+//! invariants u +- 2 sqrt(g d) along the inward normal: the outgoing one, u - 2c, is the
+//! interior's; the incoming one is imposed (a level, a discharge, or still water outside).
+
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+use swesph_engine::bed::BedFit;
+use swesph_engine::components::{
+    Alpha, Density, FluidColumn, Mass, Position, SmoothingLaw, Velocity, WallParticle,
+    fluid_column, wall_particle,
+};
+use swesph_engine::grid::NeighbourGrid;
+use swesph_engine::resources::{MassBudget, Physics, SimClock};
+use swesph_engine::scene::{
+    BoundaryCondition, BoundaryFrame, Lattice, OpenBoundary, Scene, Shape, spawn_fluid_columns,
+};
+
+/// How far behind the segment, in units of h0, a column must be to have left: lattice
+/// sites on the segment itself stay fluid when round-off moves them (1e-17 m in still
+/// water), rather than leaving and joining the buffer.
+const LINE_TOLERANCE: f64 = 1e-9;
+
+/// Below this depth (m) a buffer is dry: it carries no mass and does not move.
+const DRY_DEPTH: f64 = 1e-6;
+
+/// Depth, normal velocity (into the domain) and alpha (E4) of water beside a boundary.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WaterState {
+    pub depth: f64,
+    pub normal_velocity: f64,
+    pub alpha: f64,
+}
+
+/// The buffer's depth and normal velocity under `condition` at time t, given the
+/// interior state beside the boundary, the bed elevation there and the segment's width
+/// (1 in 1-D).
+pub fn buffer_state(
+    condition: &BoundaryCondition,
+    t: f64,
+    interior: WaterState,
+    bed: f64,
+    width: f64,
+    gravity: f64,
+) -> (f64, f64) {
+    let celerity = |d: f64| (gravity * d.max(0.0)).sqrt();
+    let (ui, ci) = (interior.normal_velocity, celerity(interior.depth));
+    let (depth, u) = match condition {
+        // The outgoing invariant: u - 2 c = u_i - 2 c_i.
+        BoundaryCondition::Level(level) => {
+            let d = level.at(t) - bed;
+            (d, ui + 2.0 * (celerity(d) - ci))
+        }
+        // At the interior's depth, but no less than the critical depth (q^2/g)^(1/3)
+        // that a discharge entering dry ground runs at.
+        BoundaryCondition::Discharge(discharge) => {
+            let q = discharge.at(t) / width;
+            let d = interior.depth.max((q * q / gravity).cbrt());
+            (d, q / d)
+        }
+        BoundaryCondition::Outflow => (interior.depth, ui),
+        // Incoming u + 2c = 2 c0 of still water at `level`; outgoing u - 2c = u_i - 2 c_i.
+        BoundaryCondition::NonReflecting { level } => {
+            let (incoming, outgoing) = (2.0 * celerity(level - bed), ui - 2.0 * ci);
+            let c = (0.25 * (incoming - outgoing)).max(0.0);
+            (c * c / gravity, 0.5 * (incoming + outgoing))
+        }
+    };
+    if depth < DRY_DEPTH {
+        (0.0, 0.0)
+    } else {
+        (depth, u)
+    }
+}
+
+/// One open boundary's buffer.
+#[derive(Clone, Debug)]
+pub struct Buffer {
+    pub frame: BoundaryFrame,
+    condition: BoundaryCondition,
+    switch: Option<(f64, BoundaryCondition)>,
+    lattice: Lattice,
+    /// Width of the segment for a discharge: its length, 1 in 1-D.
+    width: f64,
+    /// Volume, smoothing length and h cap of a buffer particle and of the columns it
+    /// becomes.
+    volume: f64,
+    h0: f64,
+    h_max: f64,
+    /// Bed elevation beside the segment's middle.
+    bed: f64,
+    /// How far the lattice has moved along the normal since the start (m), and when it
+    /// was last moved.
+    offset: f64,
+    moved_at: f64,
+    /// The imposed state, with alpha from the interior.
+    pub state: WaterState,
+    /// The buffer particles, each with where it would be at offset 0.
+    particles: Vec<(Entity, DVec2)>,
+    /// How far behind the segment (a normal coordinate at offset 0, negative) the
+    /// lattice has been filled.
+    filled_to: f64,
+}
+
+impl Buffer {
+    fn condition_at(&self, t: f64) -> &BoundaryCondition {
+        match &self.switch {
+            Some((at, to)) if t >= *at => to,
+            _ => &self.condition,
+        }
+    }
+
+    /// Where a particle resting at `rest` lies now.
+    fn place(&self, rest: DVec2) -> DVec2 {
+        rest + self.offset * self.frame.normal
+    }
+
+    /// The scene lattice's sites (at offset 0) across the segment's span with normal
+    /// coordinate in [from, to).
+    fn sites(&self, from: f64, to: f64) -> Vec<DVec2> {
+        let f = &self.frame;
+        let margin = self.lattice.pitch();
+        let corner = |a: f64, n: f64| f.origin + a * f.along + n * f.normal;
+        let (a0, a1, n0, n1) = (-margin, f.length + margin, from - margin, to + margin);
+        let cover = if f.length == 0.0 {
+            let (x0, x1) = (corner(0.0, n0).x, corner(0.0, n1).x);
+            Shape::Box {
+                min: DVec2::new(x0.min(x1), 0.0),
+                max: DVec2::new(x0.max(x1), 0.0),
+            }
+        } else {
+            Shape::Polygon {
+                points: vec![
+                    corner(a0, n0),
+                    corner(a1, n0),
+                    corner(a1, n1),
+                    corner(a0, n1),
+                ],
+            }
+        };
+        (self.lattice.points_in(&cover))
+            .filter(|&p| {
+                let (n, a) = f.coordinates(p);
+                f.spans(a) && n >= from && n < to
+            })
+            .collect()
+    }
+
+    /// Moves the lattice at the imposed velocity up to time t.
+    fn advance(&mut self, t: f64) {
+        self.offset += self.state.normal_velocity * (t - self.moved_at);
+        self.moved_at = t;
+    }
+
+    /// Sets the imposed state for time t from the interior state beside the segment.
+    fn impose(&mut self, t: f64, interior: WaterState, gravity: f64) {
+        let (depth, normal_velocity) = buffer_state(
+            self.condition_at(t),
+            t,
+            interior,
+            self.bed,
+            self.width,
+            gravity,
+        );
+        let alpha = if interior.alpha > 0.0 {
+            interior.alpha
+        } else {
+            1.0
+        };
+        self.state = WaterState {
+            depth,
+            normal_velocity,
+            alpha,
+        };
+    }
+
+    fn velocity(&self) -> DVec2 {
+        self.state.normal_velocity * self.frame.normal
+    }
+}
+
+/// Every open boundary's buffer, and the band beside a segment whose columns give the
+/// interior state (m).
+#[derive(Resource, Clone, Debug)]
+pub struct OpenBoundaries {
+    pub buffers: Vec<Buffer>,
+    band: f64,
+}
+
+impl OpenBoundaries {
+    /// The buffers of `scene`'s open boundaries, empty of particles and at rest.
+    pub fn of(scene: &Scene, physics: &Physics, fit: Option<&BedFit>) -> Self {
+        let (d, n) = (scene.dimension, &scene.numerics);
+        let dx = n.particle_spacing;
+        let h0 = n.h_over_dx * dx;
+        let lattice = Lattice::new(d, dx);
+        let lattice_sum = lattice.kernel_sum(&physics.kernel, h0);
+        let buffers = (scene.open_boundaries.iter())
+            .map(|b: &OpenBoundary| {
+                let frame = b.frame(d, dx, n.h_over_dx);
+                let beside =
+                    frame.origin + 0.5 * frame.length * frame.along + 0.5 * dx * frame.normal;
+                Buffer {
+                    frame,
+                    condition: b.condition.clone(),
+                    switch: b.switch.as_ref().map(|s| (s.at, s.to.clone())),
+                    lattice,
+                    width: if d == 1 { 1.0 } else { frame.length },
+                    volume: lattice.cell() / lattice_sum,
+                    h0,
+                    h_max: n.max_h_ratio * h0,
+                    bed: fit.and_then(|f| f.at(beside)).map_or(0.0, |p| p.elevation),
+                    offset: 0.0,
+                    moved_at: 0.0,
+                    state: WaterState::default(),
+                    particles: Vec::new(),
+                    filled_to: 0.0,
+                }
+            })
+            .collect();
+        Self {
+            buffers,
+            band: 2.0 * h0,
+        }
+    }
+
+    /// The mean depth, normal velocity and alpha of the columns within the band beside
+    /// each segment (zero where none is), summed in particle order.
+    fn interior_states(
+        &self,
+        fluid: impl Iterator<Item = (DVec2, DVec2, f64, f64)>,
+        rho_w: f64,
+    ) -> Vec<WaterState> {
+        let mut sums = vec![(WaterState::default(), 0usize); self.buffers.len()];
+        for (x, v, rho, alpha) in fluid {
+            for (buffer, (sum, count)) in self.buffers.iter().zip(&mut sums) {
+                let (inward, along) = buffer.frame.coordinates(x);
+                if inward >= 0.0 && inward <= self.band && buffer.frame.spans(along) {
+                    sum.depth += rho / rho_w;
+                    sum.normal_velocity += v.dot(buffer.frame.normal);
+                    sum.alpha += alpha;
+                    *count += 1;
+                }
+            }
+        }
+        (sums.into_iter())
+            .map(|(sum, count)| {
+                let n = count.max(1) as f64;
+                WaterState {
+                    depth: sum.depth / n,
+                    normal_velocity: sum.normal_velocity / n,
+                    alpha: sum.alpha / n,
+                }
+            })
+            .collect()
+    }
+}
+
+pub type BufferPlaces<'w, 's> = Query<'w, 's, &'static mut Position, With<WallParticle>>;
+
+/// Moves each buffer along its normal at its imposed velocity up to the current time.
+pub fn advance_buffers(
+    clock: Res<SimClock>,
+    mut boundaries: ResMut<OpenBoundaries>,
+    mut places: BufferPlaces,
+) {
+    for buffer in &mut boundaries.buffers {
+        buffer.advance(clock.time);
+        for &(e, rest) in &buffer.particles {
+            if let Ok(mut x) = places.get_mut(e) {
+                x.0 = buffer.place(rest);
+            }
+        }
+    }
+}
+
+pub type InteriorQuery<'w, 's> = Query<
+    'w,
+    's,
+    (
+        &'static Position,
+        &'static Velocity,
+        &'static Density,
+        &'static Alpha,
+    ),
+    With<FluidColumn>,
+>;
+
+pub type BufferStateQuery<'w, 's> = Query<
+    'w,
+    's,
+    (
+        &'static mut Velocity,
+        &'static mut Mass,
+        &'static mut Density,
+        &'static mut Alpha,
+    ),
+    (With<WallParticle>, Without<FluidColumn>),
+>;
+
+/// Imposes each boundary's condition on its buffer particles: depth, velocity, mass
+/// rho V, and the interior's alpha (as E8 gives wall particles).
+pub fn impose_buffer_state(
+    physics: Res<Physics>,
+    clock: Res<SimClock>,
+    mut boundaries: ResMut<OpenBoundaries>,
+    fluid: InteriorQuery,
+    mut particles: BufferStateQuery,
+) {
+    let interior = boundaries.interior_states(
+        fluid.iter().map(|(x, v, rho, a)| (x.0, v.0, rho.0, a.0)),
+        physics.water_density,
+    );
+    for (buffer, interior) in boundaries.buffers.iter_mut().zip(interior) {
+        buffer.impose(clock.time, interior, physics.gravity);
+        let rho = physics.water_density * buffer.state.depth;
+        for &(e, _) in &buffer.particles {
+            if let Ok((mut v, mut m, mut density, mut alpha)) = particles.get_mut(e) {
+                v.0 = buffer.velocity();
+                density.0 = rho;
+                m.0 = rho * buffer.volume;
+                alpha.0 = buffer.state.alpha;
+            }
+        }
+    }
+}
+
+/// Spawns a buffer particle at each of `places`, in the buffer's state.
+fn spawn_buffer_particles(
+    world: &mut World,
+    buffer: &mut Buffer,
+    places: impl IntoIterator<Item = DVec2>,
+    rho_w: f64,
+) {
+    let rho = rho_w * buffer.state.depth;
+    for p in places {
+        let (marker, x, _, _, _, h, _, volume, anchor) =
+            wall_particle(p, buffer.h0, buffer.volume, None);
+        let (v, m, density, alpha) = (
+            Velocity(buffer.velocity()),
+            Mass(rho * buffer.volume),
+            Density(rho),
+            Alpha(buffer.state.alpha),
+        );
+        let e = (world.spawn((marker, x, v, m, density, h, alpha, volume, anchor))).id();
+        buffer
+            .particles
+            .push((e, p - buffer.offset * buffer.frame.normal));
+    }
+}
+
+/// Fills the lattice from where it was filled to down to the buffer's depth behind the
+/// segment, as the buffer has moved; a buffer that moved out has lost that ground.
+fn fill_behind(world: &mut World, buffer: &mut Buffer, rho_w: f64) -> bool {
+    let deepest = -buffer.frame.buffer - buffer.offset;
+    let sites: Vec<DVec2> = if deepest < buffer.filled_to {
+        let sites = buffer.sites(deepest, buffer.filled_to);
+        sites.into_iter().map(|p| buffer.place(p)).collect()
+    } else {
+        Vec::new()
+    };
+    buffer.filled_to = deepest;
+    let made = !sites.is_empty();
+    spawn_buffer_particles(world, buffer, sites, rho_w);
+    made
+}
+
+/// Fills each buffer for the state beside it as spawned: the set-up's part.
+pub fn fill_buffers(world: &mut World) {
+    let physics = *world.resource::<Physics>();
+    let time = world.resource::<SimClock>().time;
+    let mut fluid =
+        world.query_filtered::<(&Position, &Velocity, &Density, &Alpha), With<FluidColumn>>();
+    let states: Vec<_> = (fluid.iter(world))
+        .map(|(x, v, rho, a)| (x.0, v.0, rho.0, a.0))
+        .collect();
+    world.resource_scope(|world, mut boundaries: Mut<OpenBoundaries>| {
+        let interior = boundaries.interior_states(states.into_iter(), physics.water_density);
+        for (buffer, interior) in boundaries.buffers.iter_mut().zip(interior) {
+            buffer.impose(time, interior, physics.gravity);
+            buffer.moved_at = time;
+            fill_behind(world, buffer, physics.water_density);
+        }
+    });
+}
+
+/// The state of a particle about to change kind.
+fn take_state(world: &mut World, e: Entity) -> (DVec2, DVec2, f64, f64, f64) {
+    let particle = world.entity(e);
+    let state = (
+        particle.get::<Position>().map_or(DVec2::ZERO, |x| x.0),
+        particle.get::<Velocity>().map_or(DVec2::ZERO, |v| v.0),
+        particle.get::<Mass>().map_or(0.0, |m| m.0),
+        particle.get::<Density>().map_or(0.0, |r| r.0),
+        particle.get::<Alpha>().map_or(1.0, |a| a.0),
+    );
+    world.despawn(e);
+    state
+}
+
+/// After a step: buffer particles inside the domain become fluid columns with their mass,
+/// columns behind a segment join its buffer, buffer particles behind the buffer's depth
+/// go, and the ground opened behind a buffer moving in is filled.
+pub fn exchange_particles(world: &mut World) {
+    let physics = *world.resource::<Physics>();
+    let time = world.resource::<SimClock>().time;
+    let exponent = 1.0 / physics.dimension as f64;
+    let mut budget = *world.resource::<MassBudget>();
+    let mut changed = false;
+    let mut fluid = world.query_filtered::<(Entity, &Position), With<FluidColumn>>();
+    let columns: Vec<(Entity, DVec2)> = fluid.iter(world).map(|(e, x)| (e, x.0)).collect();
+    world.resource_scope(|world, mut boundaries: Mut<OpenBoundaries>| {
+        for buffer in &mut boundaries.buffers {
+            buffer.advance(time);
+            let (mut entering, mut staying) = (Vec::new(), Vec::new());
+            for &(e, rest) in &buffer.particles {
+                let (inward, _) = buffer.frame.coordinates(buffer.place(rest));
+                if inward >= 0.0 {
+                    entering.push(e);
+                } else if inward >= -buffer.frame.buffer {
+                    staying.push((e, rest));
+                } else {
+                    world.despawn(e);
+                    changed = true;
+                }
+            }
+            buffer.particles = staying;
+            let mut columns_in = Vec::new();
+            let mut alphas = Vec::new();
+            for e in entering {
+                let (x, v, m, rho, alpha) = take_state(world, e);
+                changed = true;
+                if m > 0.0 {
+                    let law = SmoothingLaw {
+                        scale: buffer.h0 * rho.powf(exponent),
+                        max: buffer.h_max,
+                    };
+                    columns_in.push(fluid_column(x, v, m, rho, buffer.h0, law));
+                    alphas.push(alpha);
+                    budget.created += m;
+                    budget.particles_created += 1;
+                }
+            }
+            let leaving: Vec<Entity> = (columns.iter())
+                .filter(|&&(e, x)| {
+                    let (inward, along) = buffer.frame.coordinates(x);
+                    let behind =
+                        inward < -LINE_TOLERANCE * buffer.h0 && inward >= -buffer.frame.buffer;
+                    behind && buffer.frame.spans(along) && world.get_entity(e).is_ok()
+                })
+                .map(|&(e, _)| e)
+                .collect();
+            let mut places = Vec::new();
+            for e in leaving {
+                let (x, _, m, _, _) = take_state(world, e);
+                budget.removed += m;
+                budget.particles_removed += 1;
+                places.push(x);
+                changed = true;
+            }
+            spawn_buffer_particles(world, buffer, places, physics.water_density);
+            let spawned = spawn_fluid_columns(world, columns_in);
+            for (e, a) in spawned.into_iter().zip(alphas) {
+                world.entity_mut(e).insert(Alpha(a));
+            }
+            changed |= fill_behind(world, buffer, physics.water_density);
+        }
+    });
+    *world.resource_mut::<MassBudget>() = budget;
+    if changed {
+        world.resource_mut::<NeighbourGrid>().invalidate();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use swesph_engine::scene::Series;
+
+    const G: f64 = 9.81;
+
+    fn still(depth: f64) -> WaterState {
+        WaterState {
+            depth,
+            normal_velocity: 0.0,
+            alpha: 1.0,
+        }
+    }
+
+    #[test]
+    fn a_level_over_still_water_enters_as_a_simple_wave() {
+        let level = BoundaryCondition::Level(Series::Table(vec![(0.0, 0.6)]));
+        let (d, u) = buffer_state(&level, 0.0, still(0.5), 0.1, 1.0, G);
+        assert!((d - 0.5).abs() < 1e-12);
+        assert_eq!(u, 0.0);
+        let (d, u) = buffer_state(&level, 0.0, still(0.4), 0.0, 1.0, G);
+        assert!((d - 0.6).abs() < 1e-12);
+        assert!((u - 2.0 * ((G * 0.6).sqrt() - (G * 0.4).sqrt())).abs() < 1e-12);
+        // A level below the bed is a dry buffer.
+        assert_eq!(
+            buffer_state(&level, 0.0, still(0.4), 0.7, 1.0, G),
+            (0.0, 0.0)
+        );
+    }
+
+    #[test]
+    fn non_reflecting_passes_an_outgoing_simple_wave_unchanged() {
+        let boundary = BoundaryCondition::NonReflecting { level: 0.0 };
+        // A wave leaving the domain keeps u + 2c = 2 c0 of the water it entered.
+        let (d0, d) = (0.3, 0.33);
+        let u = 2.0 * ((G * d0).sqrt() - (G * d).sqrt());
+        let interior = WaterState {
+            depth: d,
+            normal_velocity: u,
+            alpha: 1.0,
+        };
+        let (db, ub) = buffer_state(&boundary, 0.0, interior, -d0, 1.0, G);
+        assert!(
+            (db - d).abs() < 1e-12 && (ub - u).abs() < 1e-12,
+            "{db} {ub}"
+        );
+        // Still water at the reference level stays still.
+        let (db, ub) = buffer_state(&boundary, 0.0, still(d0), -d0, 1.0, G);
+        assert!((db - d0).abs() < 1e-12 && ub.abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_discharge_runs_at_the_interior_depth_or_at_least_critical() {
+        let q = BoundaryCondition::Discharge(Series::Table(vec![(0.0, 0.0), (10.0, 2.0)]));
+        let (d, u) = buffer_state(&q, 5.0, still(0.5), 0.0, 2.0, G);
+        assert!((d - 0.5).abs() < 1e-12 && (u * d * 2.0 - 1.0).abs() < 1e-12);
+        let (d, u) = buffer_state(&q, 10.0, still(0.0), 0.0, 1.0, G);
+        assert!((u - (G * d).sqrt()).abs() < 1e-9, "critical: {d} {u}");
+    }
+}

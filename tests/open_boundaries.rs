@@ -1,0 +1,117 @@
+//! Open boundaries (issue 7): an imposed level reaches still water at that level, a
+//! discharge runs through the channel, a boundary switches to non-reflecting, and the
+//! mass budget of the particles made and removed closes to round-off.
+
+mod common;
+
+use swesph::simulation::Simulation;
+use swesph_engine::record::GaugeSample;
+use swesph_engine::resources::MassBudget;
+use swesph_engine::scene::{BoundaryCondition, Scene, Switch};
+
+/// Runs `scene` to its end, sampling the gauges every `every` seconds from `from` on;
+/// checks the mass budget at every sample.
+fn run_sampling(scene: Scene, from: f64, every: f64) -> (Simulation, Vec<GaugeSample>) {
+    let mut sim = Simulation::new(scene);
+    let (initial, _) = sim.totals();
+    let mut samples = Vec::new();
+    let mut next = from;
+    let mut worst: f64 = 0.0;
+    while !sim.finished() {
+        sim.due_outputs();
+        sim.step().unwrap_or_else(|e| panic!("{e}"));
+        if sim.clock().time >= next {
+            next += every;
+            samples.push(sim.gauge_sample());
+            let (now, _) = sim.totals();
+            let b = *sim.world.resource::<MassBudget>();
+            worst = worst.max((now - (initial + b.created - b.removed)).abs() / initial);
+        }
+    }
+    let b = *sim.world.resource::<MassBudget>();
+    println!(
+        "mass budget: {:.4} kg in ({} particles), {:.4} kg out ({} particles), worst relative imbalance {worst:.2e}",
+        b.created, b.particles_created, b.removed, b.particles_removed
+    );
+    assert!(worst < 1e-12, "the mass budget must close: {worst:e}");
+    (sim, samples)
+}
+
+/// The largest |depth - d| and |velocity| over the samples and gauges.
+fn departure(samples: &[GaugeSample], d: f64) -> (f64, f64) {
+    samples.iter().fold((0.0f64, 0.0f64), |(dd, dv), s| {
+        let depth = s.depth.iter().map(|h| (h - d).abs()).fold(dd, f64::max);
+        let speed = (s.vx.iter().zip(&s.vy))
+            .map(|(vx, vy)| vx.hypot(*vy))
+            .fold(dv, f64::max);
+        (depth, speed)
+    })
+}
+
+#[test]
+fn an_imposed_level_fills_the_channel_to_still_water_at_that_level() {
+    let (sim, late) = run_sampling(common::scene("open_channel_level_1d.ron"), 15.0, 0.5);
+    let (depth, speed) = departure(&late, 0.12);
+    println!("t = 15-20 s: |d - 0.12| <= {depth:.2e} m, |v| <= {speed:.2e} m/s");
+    assert!(depth < 1e-4 && speed < 1e-3, "{depth} {speed}");
+    let b = *sim.world.resource::<MassBudget>();
+    assert!(
+        b.particles_created > 50 && b.particles_removed > 20,
+        "{b:?}"
+    );
+}
+
+#[test]
+fn still_water_at_the_imposed_level_stays_still() {
+    let mut scene = common::scene("open_channel_level_1d.ron");
+    scene.fluid[0].depth = Some(0.12);
+    let (_, samples) = run_sampling(scene, 0.5, 0.5);
+    let (depth, speed) = departure(&samples, 0.12);
+    println!("t = 0.5-20 s: |d - 0.12| <= {depth:.2e} m, |v| <= {speed:.2e} m/s");
+    assert!(depth < 1e-5 && speed < 1e-4, "{depth} {speed}");
+}
+
+#[test]
+fn a_discharge_runs_through_the_channel() {
+    let scene = common::scene("open_channel_discharge_1d.ron");
+    let (sim, late) = run_sampling(scene, 15.0, 0.5);
+    let worst = (late.iter().flat_map(|s| s.depth.iter().zip(&s.vx)))
+        .map(|(d, u)| (d * u / 0.02 - 1.0).abs())
+        .fold(0.0, f64::max);
+    println!("t = 15-20 s: q within {:.2} % of 0.02 m^2/s", 100.0 * worst);
+    assert!(worst < 0.02, "{worst}");
+    // In over 20 s: 0.02 m^2/s, ramped over the first second, of water at 1000 kg/m^3,
+    // less what still stands in the buffer.
+    let b = *sim.world.resource::<MassBudget>();
+    let expected = 1000.0 * 0.02 * (20.0 - 0.5);
+    println!("inflow {:.2} kg against {expected} kg", b.created);
+    assert!((b.created / expected - 1.0).abs() < 0.03, "{b:?}");
+}
+
+#[test]
+fn a_level_switched_to_non_reflecting_lets_the_channel_drain() {
+    let mut scene = common::scene("open_channel_level_1d.ron");
+    scene.end_time = 25.0;
+    scene.open_boundaries[0].switch = Some(Switch {
+        at: 5.0,
+        to: BoundaryCondition::NonReflecting { level: 0.1 },
+    });
+    scene.open_boundaries[1].condition = BoundaryCondition::NonReflecting { level: 0.1 };
+    let (sim, late) = run_sampling(scene, 20.0, 0.5);
+    let (depth, speed) = departure(&late, 0.1);
+    println!("t = 20-25 s: |d - 0.10| <= {depth:.2e} m, |v| <= {speed:.2e} m/s");
+    assert!(depth < 1e-3 && speed < 5e-3, "{depth} {speed}");
+    let b = *sim.world.resource::<MassBudget>();
+    assert!(b.removed > b.created, "the raised water left again: {b:?}");
+}
+
+#[test]
+fn an_imposed_level_in_plan_view_reaches_still_water() {
+    let (_, late) = run_sampling(common::scene("open_channel_level_2d.ron"), 16.0, 0.5);
+    let (depth, speed) = departure(&late, 0.12);
+    println!("t = 16-20 s: |d - 0.12| <= {depth:.2e} m, |v| <= {speed:.2e} m/s");
+    // The columns that came in at 0.12 m meet those spawned at 0.10 m, 1.2 times
+    // lighter and compressed off their lattice, with a step of about 0.6 mm in the SPH
+    // depth; the 1-D channel, whose lattice cannot disorder, has none.
+    assert!(depth < 1.5e-3 && speed < 5e-3, "{depth} {speed}");
+}
