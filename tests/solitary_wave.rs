@@ -117,3 +117,55 @@ fn a_breaking_solitary_wave_stays_stable_and_runs_up_near_the_lab() {
     let at = r.figure("time of the maximum run-up t/T").unwrap();
     assert!(at < 49.0, "maximum run-up at t = {at} T, the end");
 }
+
+/// The run-up line along the 1-D beach, run through `swesph run`: its furthest reach is
+/// the zone's run-up (the beach rises landward, so the furthest column is the highest),
+/// and its edge series, one row per gauge sample, moves up the beach and back.
+#[test]
+fn a_run_up_line_follows_the_shoreline() {
+    use swesph::run::{RunOptions, run_scene};
+    use swesph_engine::scene::RunupLine;
+    let mut scene = common::with(common::scene("solitary_wave_beach.ron"), Some(0.04), None);
+    scene.outputs.runup_lines.push(RunupLine {
+        name: "beach".into(),
+        from: glam::DVec2::new(5.9, 0.0),
+        to: glam::DVec2::new(-3.0, 0.0),
+        width: None,
+    });
+    let out = std::env::temp_dir().join(format!("swesph-runup-line-{}", std::process::id()));
+    let options = RunOptions {
+        out: out.clone(),
+        force: true,
+        ..Default::default()
+    };
+    let summary = run_scene(scene, "", &options).unwrap_or_else(|e| panic!("{e:#}"));
+    let zone = summary.runup[0].reached.expect("water on the beach");
+    let edge = summary.reach[0].reached.expect("water on the line");
+    println!("zone: {zone:?}\nline: {edge:?}");
+    assert_eq!(
+        (edge.elevation, edge.x, edge.time),
+        (zone.elevation, zone.x, zone.time)
+    );
+    assert!((edge.distance - (5.9 - edge.x)).abs() < 1e-12);
+    let csv = std::fs::read_to_string(out.join("runup_lines.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = (csv.lines().skip(1))
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            assert_eq!(f[1], "beach");
+            [0, 2, 5].iter().map(|&c| f[c].parse().unwrap()).collect()
+        })
+        .collect();
+    // A row at t = 0 and at every gauge time to the end (the scene's 70 T, T apart).
+    assert_eq!(rows.len(), 71, "{}", &csv[..200]);
+    let highest = rows.iter().map(|r| r[2]).fold(f64::MIN, f64::max);
+    let (first, last) = (rows[0][2], rows[rows.len() - 1][2]);
+    println!(
+        "edge elevation: {first:.4} m at t = 0, highest {highest:.4} m, {last:.4} m at the end"
+    );
+    assert!(
+        highest > first + 0.02 && last < highest - 0.005,
+        "{first} {highest} {last}"
+    );
+    assert!(highest <= edge.elevation);
+    std::fs::remove_dir_all(&out).ok();
+}

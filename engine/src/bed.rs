@@ -211,18 +211,21 @@ impl BedFit {
         Self { grid, nodes }
     }
 
-    /// b, grad b and k at x, blended from the bed particles around it; None outside the
-    /// bed particles.
+    /// b, grad b and k at x, blended from the bed particles around it; None more than
+    /// half a bed spacing beyond the outermost bed particles. Within that margin the edge
+    /// particles' quadratics reach out: a column at an open boundary can cross the
+    /// segment, where the bed particles end, and come back within a step.
     pub fn at(&self, x: DVec2) -> Option<BedPoint> {
+        const MARGIN: f64 = 0.5;
         let g = &self.grid;
         let s = (x - g.origin) / g.spacing;
         // The cell [i, i + 1] holding s along an axis of n particles, and the offset in it.
         let cell = |s: f64, n: usize| -> Option<(usize, f64)> {
-            if !(s >= 0.0 && s <= (n - 1) as f64) {
+            if !(s >= -MARGIN && s <= (n - 1) as f64 + MARGIN) {
                 return None;
             }
-            let i = (s.floor() as usize).min(n.saturating_sub(2));
-            Some((i, s - i as f64))
+            let i = (s.floor().max(0.0) as usize).min(n.saturating_sub(2));
+            Some((i, (s - i as f64).clamp(0.0, 1.0)))
         };
         let (i, fx) = cell(s.x, g.nx)?;
         let (j, fy) = if g.ny == 1 {

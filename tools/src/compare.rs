@@ -497,7 +497,7 @@ mod tests {
 
     #[test]
     fn a_wave_that_never_comes_has_no_arrival() {
-        let scores = score(&log_of(|_| 0.02), &measured(), 0.005).unwrap();
+        let scores = score(&log_of(|_| 0.02), &measured(), &Scoring::depth(0.005)).unwrap();
         assert_eq!(scores[0].arrival_simulated, None);
         assert!(table(&scores).contains("| never |"));
     }
@@ -521,6 +521,54 @@ mod tests {
         let e = Measured::read(&path).unwrap_err().to_string();
         assert!(
             e.ends_with("m.txt:4: time 0 does not follow the row before"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn an_anomaly_is_scored_from_the_start_of_the_window_against_a_level() {
+        // A gauge over 0.5 m of still water that rises by 0.02 m from 1 s; the record is
+        // the level itself, 0 then 0.02 from 1.1 s: a tenth of a second late.
+        let log = log_of(|t| if t < 1.0 { 0.5 } else { 0.52 });
+        let mut m = measured();
+        m.depth[0] = (m.time.iter())
+            .map(|&t| if t < 1.1 { 0.0 } else { 0.02 })
+            .collect();
+        let scoring = Scoring {
+            rise: 0.01,
+            anomaly: true,
+            window: Some((0.5, 2.0)),
+        };
+        let s = &score(&log, &m, &scoring).unwrap()[0];
+        assert_eq!(s.readings, 31, "0.50 to 2.00 s");
+        assert!((s.arrival_measured - 1.1).abs() < 1e-12);
+        assert!((s.arrival_error().unwrap() + 0.1).abs() < 1e-12);
+        assert!((s.peak_simulated - 0.02).abs() < 1e-12 && s.peak_error().abs() < 1e-12);
+        // Readings at 1.00 and 1.05 s see 0.02 against 0, the one at 0.95 s halfway up the
+        // simulated rise (sampled every 0.1 s): sum (d_sim - d_exp)^2 = 2.25 (0.02)^2 over
+        // sum d_exp^2 = 19 (0.02)^2 (1.10 to 2.00 s).
+        assert!((s.p_s - (2.25f64 / 19.0).sqrt()).abs() < 1e-9, "{s:?}");
+        let png = plot(&log, &m, std::slice::from_ref(s), &scoring).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    }
+
+    #[test]
+    fn headerless_records_read_by_column_and_scale() {
+        let dir = std::env::temp_dir().join(format!("swesph-columns-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("m.txt");
+        let names = ["a".to_string(), "b".to_string()];
+        std::fs::write(&path, "0.0 1.0 2.0\n\n0.05  3.0\t-4.0\n").unwrap();
+        let m = Measured::read_columns(&path, &names).unwrap().scaled(0.01);
+        assert_eq!(m.time, vec![0.0, 0.05]);
+        assert_eq!(m.depth, vec![vec![0.01, 0.03], vec![0.02, -0.04]]);
+        std::fs::write(&path, "0.0 1.0 2.0\n0.05 3.0\n").unwrap();
+        let e = Measured::read_columns(&path, &names)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.ends_with("m.txt:2: 2 fields, expected 3 (t and the gauges [\"a\", \"b\"])"),
             "{e}"
         );
         std::fs::remove_dir_all(&dir).unwrap();

@@ -2,6 +2,8 @@
 //! - the maximum run-up: the highest bed elevation under any fluid column inside each of
 //!   the scene's run-up zones. Every column is water, so on a beach the landward-most
 //!   column marks the shoreline and its bed is the run-up;
+//! - the wet/dry edge along each run-up line: the column furthest from the line's
+//!   seaward end within its corridor, its bed elevation, and the furthest reach of the run;
 //! - the maximum-depth (inundation) map: at each bed particle, the greatest depth of the
 //!   columns nearest to it, written as an ESRI ASCII grid.
 
@@ -11,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use swesph_engine::bed::{BedFit, BedGrid};
 use swesph_engine::components::{BedSample, Density, FluidColumn, Position};
 use swesph_engine::resources::Physics;
-use swesph_engine::scene::{Raster, RunupZone, Scene};
+use swesph_engine::scene::{Raster, RunupLine, RunupZone, Scene};
 
 use crate::simulation::Simulation;
 
@@ -87,6 +89,152 @@ impl Simulation {
                     time,
                 });
             }
+        }
+    }
+}
+
+/// The wet/dry edge on a run-up line: how far along the line it is (m from `from`), the
+/// column there and its bed elevation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Edge {
+    pub distance: f64,
+    pub x: f64,
+    pub y: f64,
+    pub elevation: f64,
+    pub time: f64,
+}
+
+/// The furthest reach of the water along one run-up line; none where no column entered
+/// its corridor.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Reach {
+    pub line: String,
+    pub reached: Option<Edge>,
+}
+
+/// The edges of a run's run-up lines: the furthest reach over every step, and the edge
+/// at each gauge time as CSV rows.
+pub struct ReachTracker {
+    lines: Vec<RunupLine>,
+    spacing: f64,
+    furthest: Vec<Option<Edge>>,
+    /// The edges of the state being observed.
+    now: Vec<Option<Edge>>,
+    csv: String,
+}
+
+impl ReachTracker {
+    pub fn new(scene: &Scene) -> Self {
+        Self {
+            lines: scene.outputs.runup_lines.clone(),
+            spacing: scene.numerics.particle_spacing,
+            furthest: vec![None; scene.outputs.runup_lines.len()],
+            now: vec![None; scene.outputs.runup_lines.len()],
+            csv: "t,line,distance,x,y,elevation\n".into(),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.lines.is_empty()
+    }
+
+    /// Takes a column into the edges now: the furthest column along each line within its
+    /// corridor.
+    fn take(&mut self, x: DVec2, elevation: f64, time: f64) {
+        for (line, edge) in self.lines.iter().zip(&mut self.now) {
+            let length = (line.to - line.from).length();
+            let along = (line.to - line.from) / length;
+            let q = x - line.from;
+            let distance = q.dot(along);
+            let inside = (0.0..=length).contains(&distance)
+                && (q - distance * along).length() <= line.width.unwrap_or(self.spacing);
+            if inside && edge.is_none_or(|e| e.distance < distance) {
+                *edge = Some(Edge {
+                    distance,
+                    x: x.x,
+                    y: x.y,
+                    elevation,
+                    time,
+                });
+            }
+        }
+    }
+
+    /// The furthest reach of each line so far.
+    pub fn reach(&self) -> Vec<Reach> {
+        (self.lines.iter().zip(&self.furthest))
+            .map(|(l, e)| Reach {
+                line: l.name.clone(),
+                reached: *e,
+            })
+            .collect()
+    }
+
+    /// The edge of every line at each gauge time: t,line,distance,x,y,elevation, blank
+    /// where the corridor is dry.
+    pub fn csv(&self) -> &str {
+        &self.csv
+    }
+}
+
+impl Simulation {
+    /// Takes the edges now into the tracker's furthest reach, and into its series when
+    /// `record`.
+    pub fn observe_reach(&mut self, tracker: &mut ReachTracker, record: bool) {
+        use std::fmt::Write as _;
+        if tracker.is_empty() {
+            return;
+        }
+        let time = self.clock().time;
+        tracker.now.fill(None);
+        let mut q =
+            (self.world).query_filtered::<(&Position, Option<&BedSample>), With<FluidColumn>>();
+        for (x, bed) in q.iter(&self.world) {
+            tracker.take(x.0, bed.map_or(0.0, |b| b.0.elevation), time);
+        }
+        for (k, &edge) in tracker.now.iter().enumerate() {
+            if let Some(e) = edge
+                && tracker.furthest[k].is_none_or(|f| f.distance < e.distance)
+            {
+                tracker.furthest[k] = Some(e);
+            }
+            if record {
+                let name = &tracker.lines[k].name;
+                let _ = match edge {
+                    Some(e) => writeln!(
+                        tracker.csv,
+                        "{time},{name},{},{},{},{}",
+                        e.distance, e.x, e.y, e.elevation
+                    ),
+                    None => writeln!(tracker.csv, "{time},{name},,,,"),
+                };
+            }
+        }
+    }
+}
+
+/// Everything a run tracks of where the water went.
+pub struct Inundation {
+    pub runup: RunupTracker,
+    pub reach: ReachTracker,
+    pub max_depth: Option<MaxDepthMap>,
+}
+
+impl Inundation {
+    pub fn of(sim: &Simulation) -> Self {
+        Self {
+            runup: RunupTracker::new(&sim.scene),
+            reach: ReachTracker::new(&sim.scene),
+            max_depth: MaxDepthMap::of(sim),
+        }
+    }
+
+    /// Takes the state after a step into every maximum.
+    pub fn observe(&mut self, sim: &mut Simulation) {
+        sim.observe_runup(&mut self.runup);
+        sim.observe_reach(&mut self.reach, false);
+        if let Some(map) = &mut self.max_depth {
+            sim.observe_max_depth(map);
         }
     }
 }

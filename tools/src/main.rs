@@ -268,15 +268,28 @@ fn print_summary(out: &Path, s: &swesph::run::Summary) {
             None => println!("maximum run-up in {}: no water reached it", r.zone),
         }
     }
-    let map = out.join("max_depth.asc");
-    if map.exists() {
-        println!(
+    for r in &s.reach {
+        match r.reached {
+            Some(e) => println!(
+                "furthest reach along {}: {:.4} m from its start, at ({:.4}, {:.4}) m, bed elevation {:.4} m, t = {:.3} s",
+                r.line, e.distance, e.x, e.y, e.elevation, e.time
+            ),
+            None => println!("furthest reach along {}: no water reached it", r.line),
+        }
+    }
+    let extras: Vec<String> = ["max_depth.asc", "runup_lines.csv"]
+        .iter()
+        .map(|name| out.join(name))
+        .filter(|path| path.exists())
+        .map(|path| path.display().to_string())
+        .collect();
+    match extras.as_slice() {
+        [] => println!("wrote {0}/run.mcap and {0}/summary.json", out.display()),
+        _ => println!(
             "wrote {0}/run.mcap, {0}/summary.json and {1}",
             out.display(),
-            map.display()
-        );
-    } else {
-        println!("wrote {0}/run.mcap and {0}/summary.json", out.display());
+            extras.join(" and ")
+        ),
     }
 }
 

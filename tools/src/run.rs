@@ -12,7 +12,7 @@ use swesph_engine::record::{Keyframe, Recorder, RunInfo, RunLog};
 use swesph_engine::resources::MassBudget;
 use swesph_engine::scene::{Scene, SpawnReport};
 
-use crate::inundation::{MaxDepthMap, RunupTracker};
+use crate::inundation::Inundation;
 use crate::simulation::Simulation;
 
 /// How a run is made.
@@ -117,6 +117,9 @@ pub struct Summary {
     /// The maximum run-up of each of the scene's run-up zones (over this run's steps).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub runup: Vec<crate::inundation::Runup>,
+    /// The furthest reach along each run-up line (over this run's steps).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub reach: Vec<crate::inundation::Reach>,
     /// The mass through the open boundaries, when the scene has any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass_budget: Option<MassBudgetReport>,
@@ -176,7 +179,12 @@ pub fn require_fluid(spawned: &SpawnReport, scene: &str) -> Result<()> {
     Ok(())
 }
 
-const RUN_FILES: [&str; 3] = ["run.mcap", "summary.json", "max_depth.asc"];
+const RUN_FILES: [&str; 4] = [
+    "run.mcap",
+    "summary.json",
+    "max_depth.asc",
+    "runup_lines.csv",
+];
 
 /// Refuses an output folder that holds a run, unless `force`.
 fn refuse_existing_run(out: &Path, force: bool) -> Result<()> {
@@ -272,15 +280,8 @@ fn run_in_pool(
         recorder.write_bed(sim.clock().time, &bed)?;
     }
     let (mass_initial, _) = sim.totals();
-    let mut runup = RunupTracker::new(&sim.scene);
-    let mut max_depth = MaxDepthMap::of(&sim);
-    let mut observe_inundation = |sim: &mut Simulation| {
-        sim.observe_runup(&mut runup);
-        if let Some(map) = &mut max_depth {
-            sim.observe_max_depth(map);
-        }
-    };
-    observe_inundation(&mut sim);
+    let mut inundation = Inundation::of(&sim);
+    inundation.observe(&mut sim);
     let progress = progress_bar(options.progress, sim.end_time());
     let mut ending = Ending::Completed;
     loop {
@@ -294,6 +295,7 @@ fn run_in_pool(
             for line in sim.line_samples() {
                 recorder.write_line(&line)?;
             }
+            sim.observe_reach(&mut inundation.reach, true);
         }
         if due.keyframe {
             recorder.write_keyframe(&sim.keyframe())?;
@@ -306,7 +308,7 @@ fn run_in_pool(
             ending = Ending::Unstable(message);
             break;
         }
-        observe_inundation(&mut sim);
+        inundation.observe(&mut sim);
         if options
             .stop
             .as_ref()
@@ -326,9 +328,14 @@ fn run_in_pool(
     }
     progress.finish_and_clear();
     recorder.finish()?;
-    if let Some(map) = &max_depth {
+    if let Some(map) = &inundation.max_depth {
         let path = options.out.join("max_depth.asc");
         std::fs::write(&path, map.raster().to_text())
+            .with_context(|| format!("{}: cannot write", path.display()))?;
+    }
+    if !inundation.reach.is_empty() {
+        let path = options.out.join("runup_lines.csv");
+        std::fs::write(&path, inundation.reach.csv())
             .with_context(|| format!("{}: cannot write", path.display()))?;
     }
     let clock = sim.clock();
@@ -354,7 +361,8 @@ fn run_in_pool(
             Ending::Completed => "completed".into(),
             Ending::Unstable(why) | Ending::Interrupted(why) => why.clone(),
         },
-        runup: runup.runup(),
+        runup: inundation.runup.runup(),
+        reach: inundation.reach.reach(),
         mass_budget: (sim.world.get_resource::<MassBudget>())
             .map(|b| MassBudgetReport::of(b, mass_initial, mass_final)),
     };

@@ -105,8 +105,13 @@ fn sample(raster: &Raster, file: &str, p: DVec2, field: &str) -> Result<f64, Pro
     })
 }
 
-/// Every raster of the bed must cover the domain.
-fn check_coverage(scene: &Scene, (lo, hi): (DVec2, DVec2)) -> Result<(), Problem> {
+/// Every raster of the bed must cover where the bed particles go: the bed's extent when
+/// the scene gives one (walls carry no bed, so they may reach past it), else the domain.
+fn check_coverage(scene: &Scene, domain: (DVec2, DVec2)) -> Result<(), Problem> {
+    let ((lo, hi), what) = match scene.bed.extent {
+        Some(e) => ((e.min, e.max), "bed.extent spans"),
+        None => (domain, "the fluid and walls span"),
+    };
     let rasters = [
         match &scene.bed.elevation {
             Elevation::Raster { file, grid, .. } => Some(("bed.elevation", file, grid)),
@@ -124,7 +129,7 @@ fn check_coverage(scene: &Scene, (lo, hi): (DVec2, DVec2)) -> Result<(), Problem
             return Err((
                 field.into(),
                 format!(
-                    "{file} covers x {:.3} to {:.3}, y {:.3} to {:.3}, but the fluid and walls span x {:.3} to {:.3}, y {:.3} to {:.3}",
+                    "{file} covers x {:.3} to {:.3}, y {:.3} to {:.3}, but {what} x {:.3} to {:.3}, y {:.3} to {:.3}",
                     a.x, b.x, a.y, b.y, lo.x, hi.x, lo.y, hi.y
                 ),
             ));

@@ -302,17 +302,30 @@ impl Scene {
                 format!("{field}.velocity"),
                 format!("in 1-D it is along x: (vx, 0.0), got {}", region.velocity),
             )?;
-            if let Some(Wave::Solitary {
-                height,
-                depth,
-                crest,
-                heading,
-            }) = region.wave
-            {
+            if let Some(wave) = &region.wave {
                 let field = format!("{field}.wave");
-                positive(height, &format!("{field}.height"))?;
-                positive(depth, &format!("{field}.depth"))?;
-                finite2(crest, &format!("{field}.crest"))?;
+                let heading = match *wave {
+                    Wave::Solitary {
+                        height,
+                        depth,
+                        crest,
+                        heading,
+                    } => {
+                        positive(height, &format!("{field}.height"))?;
+                        positive(depth, &format!("{field}.depth"))?;
+                        finite2(crest, &format!("{field}.crest"))?;
+                        heading
+                    }
+                    Wave::Profile {
+                        origin,
+                        heading,
+                        ref points,
+                    } => {
+                        finite2(origin, &format!("{field}.origin"))?;
+                        check_profile(points, &format!("{field}.points"))?;
+                        heading
+                    }
+                };
                 require(
                     heading.is_finite(),
                     format!("{field}.heading"),
@@ -399,6 +412,21 @@ impl Scene {
             let earlier = o.runup[..i].iter().map(|z| &z.name);
             check_gauge_name(&zone.name, earlier, &format!("{field}.name"))?;
             self.check_shape(&zone.region, &format!("{field}.region"))?;
+        }
+        for (i, line) in o.runup_lines.iter().enumerate() {
+            let field = format!("outputs.runup_lines[{i}]");
+            let earlier = o.runup_lines[..i].iter().map(|l| &l.name);
+            check_gauge_name(&line.name, earlier, &format!("{field}.name"))?;
+            finite2(line.from, &format!("{field}.from"))?;
+            finite2(line.to, &format!("{field}.to"))?;
+            require(
+                line.from != line.to,
+                format!("{field}.to"),
+                "must differ from `from`: the line runs from the sea inland",
+            )?;
+            if let Some(w) = line.width {
+                positive(w, &format!("{field}.width"))?;
+            }
         }
         require(
             !o.max_depth_map || self.bed.elevation != Elevation::Flat,
@@ -529,6 +557,34 @@ impl Scene {
         }
         Ok(())
     }
+}
+
+/// A wave profile has two points or more, finite, with s in increasing order.
+fn check_profile(points: &[(f64, f64, f64)], field: &str) -> Check {
+    require(
+        points.len() >= 2,
+        field,
+        format!(
+            "needs at least two points (s, eta, u), got {}",
+            points.len()
+        ),
+    )?;
+    for (i, &(s, eta, u)) in points.iter().enumerate() {
+        require(
+            s.is_finite() && eta.is_finite() && u.is_finite(),
+            format!("{field}[{i}]"),
+            format!("must be finite, got ({s}, {eta}, {u})"),
+        )?;
+        if i > 0 {
+            let before = points[i - 1].0;
+            require(
+                s > before,
+                format!("{field}[{i}]"),
+                format!("s must increase: {s} m after {before} m"),
+            )?;
+        }
+    }
+    Ok(())
 }
 
 fn check_condition(condition: &BoundaryCondition, field: &str) -> Check {
@@ -727,6 +783,29 @@ mod tests {
         assert_eq!(
             parse_scene(&plan, "t.ron").unwrap_err().to_string(),
             "t.ron: open_boundaries[0].inward: must point off the segment, into the domain: got DVec2(0.0, 2.0)"
+        );
+    }
+
+    #[test]
+    fn a_wave_profile_interpolates_its_table_and_vanishes_outside_it() {
+        use super::super::schema::Wave;
+        use glam::DVec2;
+        let wave = Wave::Profile {
+            origin: DVec2::new(1.0, 0.0),
+            heading: 180.0,
+            points: vec![(0.0, 0.0, 0.0), (1.0, 0.02, -0.1), (2.0, 0.0, 0.0)],
+        };
+        // 180 degrees: s grows towards -x, so x = 0.5 is s = 0.5.
+        let (eta, v) = wave.at(DVec2::new(0.5, 0.0), 9.81, 1);
+        assert!((eta - 0.01).abs() < 1e-15 && (v - DVec2::new(0.05, 0.0)).length() < 1e-15);
+        assert_eq!(wave.at(DVec2::new(1.5, 0.0), 9.81, 1), (0.0, DVec2::ZERO));
+        let text = GOOD.replace(
+            "depth: 0.1)",
+            "depth: 0.1, wave: Profile(origin: (0.0, 0.0), heading: 0.0, points: [(0.0, 0.0, 0.0), (0.0, 0.01, 0.0)]))",
+        );
+        assert_eq!(
+            parse_scene(&text, "t.ron").unwrap_err().to_string(),
+            "t.ron: fluid[0].wave.points[1]: s must increase: 0 m after 0 m"
         );
     }
 

@@ -157,30 +157,63 @@ pub enum Wave {
         crest: DVec2,
         heading: f64,
     },
+    /// Any long-crested wave from a table: `points` are (s, eta, u), with s the distance
+    /// (m) from `origin` along `heading` (degrees, as above), in increasing order; eta
+    /// (m) and the velocity u (m/s, along the heading) are linear between them and zero
+    /// outside them.
+    Profile {
+        origin: DVec2,
+        heading: f64,
+        points: Vec<(f64, f64, f64)>,
+    },
 }
 
 impl Wave {
+    /// The heading and origin of the wave.
+    fn frame(&self) -> (f64, DVec2) {
+        match self {
+            Wave::Solitary { heading, crest, .. } => (*heading, *crest),
+            Wave::Profile {
+                heading, origin, ..
+            } => (*heading, *origin),
+        }
+    }
+
     /// The surface rise eta (m) and the velocity (m/s) of the wave at p.
     pub fn at(&self, p: DVec2, gravity: f64, dimension: usize) -> (f64, DVec2) {
-        match *self {
-            Wave::Solitary {
-                height,
-                depth,
-                crest,
-                heading,
-            } => {
-                // In 1-D along x exactly: a y component of 1e-16 from the cosine of
-                // 180 degrees grew into a sideways instability of the 1-D columns.
-                let (direction, offset) = if dimension == 1 {
-                    let along = DVec2::new(heading.to_radians().cos().signum(), 0.0);
-                    (along, DVec2::new(p.x - crest.x, 0.0))
-                } else {
-                    (DVec2::from_angle(heading.to_radians()), p - crest)
-                };
+        let (heading, origin) = self.frame();
+        // In 1-D along x exactly: a y component of 1e-16 from the cosine of 180 degrees
+        // grew into a sideways instability of the 1-D columns.
+        let (direction, offset) = if dimension == 1 {
+            let along = DVec2::new(heading.to_radians().cos().signum(), 0.0);
+            (along, DVec2::new(p.x - origin.x, 0.0))
+        } else {
+            (DVec2::from_angle(heading.to_radians()), p - origin)
+        };
+        let s = offset.dot(direction);
+        match self {
+            &Wave::Solitary { height, depth, .. } => {
                 let gamma = (0.75 * height / depth).sqrt();
-                let sech = 1.0 / (gamma * offset.dot(direction) / depth).cosh();
+                let sech = 1.0 / (gamma * s / depth).cosh();
                 let eta = height * sech * sech;
                 (eta, (gravity / depth).sqrt() * eta * direction)
+            }
+            Wave::Profile { points, .. } => {
+                let (first, last) = (points[0], points[points.len() - 1]);
+                if s < first.0 || s > last.0 {
+                    return (0.0, DVec2::ZERO);
+                }
+                let i = points
+                    .partition_point(|q| q.0 <= s)
+                    .clamp(1, points.len() - 1);
+                let (a, b) = (points[i - 1], points[i]);
+                let w = if b.0 > a.0 {
+                    (s - a.0) / (b.0 - a.0)
+                } else {
+                    1.0
+                };
+                let (eta, u) = (a.1 + w * (b.1 - a.1), a.2 + w * (b.2 - a.2));
+                (eta, u * direction)
             }
         }
     }
@@ -501,6 +534,11 @@ pub struct Outputs {
     /// step of the run, with where and when (in `summary.json`).
     #[serde(default)]
     pub runup: Vec<RunupZone>,
+    /// Run-up lines: the wet/dry edge along each line (the furthest column from its
+    /// seaward end) at every gauge time into `runup_lines.csv`, and the furthest reach of
+    /// the run in `summary.json`.
+    #[serde(default)]
+    pub runup_lines: Vec<RunupLine>,
     /// Write the maximum-depth (inundation) map, `max_depth.asc`: the greatest depth at
     /// each bed particle over the run. Needs a bed that is not flat.
     #[serde(default)]
@@ -515,6 +553,18 @@ pub struct RunupZone {
     pub region: Shape,
 }
 
+/// A line from the sea (`from`) inland (`to`) and the corridor round it, `width` (m) to
+/// either side (default the particle spacing), in which the wet/dry edge is sought.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunupLine {
+    pub name: String,
+    pub from: DVec2,
+    pub to: DVec2,
+    #[serde(default)]
+    pub width: Option<f64>,
+}
+
 impl Default for Outputs {
     fn default() -> Self {
         Self {
@@ -524,6 +574,7 @@ impl Default for Outputs {
             lines: Vec::new(),
             keyframe_interval: None,
             runup: Vec::new(),
+            runup_lines: Vec::new(),
             max_depth_map: false,
         }
     }
@@ -557,8 +608,8 @@ impl LineGauge {
 }
 
 impl Outputs {
-    /// Whether any gauge, point or line, is to be sampled.
+    /// Whether any gauge, point, line or run-up line, is to be sampled.
     pub fn has_gauges(&self) -> bool {
-        !self.gauges.is_empty() || !self.lines.is_empty()
+        !self.gauges.is_empty() || !self.lines.is_empty() || !self.runup_lines.is_empty()
     }
 }
