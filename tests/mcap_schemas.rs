@@ -57,6 +57,34 @@ fn check(schema: &Value, value: &Value, at: &str) -> Result<(), String> {
     }
 }
 
+/// Checks every message of a log against its channel's schema and counts them by topic;
+/// `keyframe` sees each keyframe.
+fn validate_log(
+    path: &std::path::Path,
+    mut keyframe: impl FnMut(&Value),
+) -> std::collections::BTreeMap<String, usize> {
+    let bytes = std::fs::read(path).unwrap();
+    let mut counts = std::collections::BTreeMap::new();
+    for message in mcap::MessageStream::new(&bytes).unwrap() {
+        let message = message.unwrap();
+        let schema = message
+            .channel
+            .schema
+            .as_ref()
+            .expect("every channel has a schema");
+        assert_eq!(schema.encoding, "jsonschema");
+        let schema: Value = serde_json::from_slice(&schema.data).unwrap();
+        let value: Value = serde_json::from_slice(&message.data).unwrap();
+        let topic = message.channel.topic.clone();
+        check(&schema, &value, &topic).unwrap_or_else(|e| panic!("{e}"));
+        if topic == "/keyframes" {
+            keyframe(&value);
+        }
+        *counts.entry(topic).or_insert(0) += 1;
+    }
+    counts
+}
+
 #[test]
 fn every_message_validates_against_its_channels_schema() {
     let mut scene = common::with(common::scene("dem_example.ron"), None, Some(0.6));
@@ -73,23 +101,20 @@ fn every_message_validates_against_its_channels_schema() {
         ..Default::default()
     };
     swesph::run::run_scene(scene, "", &options).unwrap_or_else(|e| panic!("{e:#}"));
-    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
-    let mut counts = std::collections::BTreeMap::new();
-    for message in mcap::MessageStream::new(&bytes).unwrap() {
-        let message = message.unwrap();
-        let schema = message
-            .channel
-            .schema
-            .as_ref()
-            .expect("every channel has a schema");
-        assert_eq!(schema.encoding, "jsonschema");
-        let schema: Value = serde_json::from_slice(&schema.data).unwrap();
-        let value: Value = serde_json::from_slice(&message.data).unwrap();
-        let topic = message.channel.topic.clone();
-        check(&schema, &value, &topic).unwrap_or_else(|e| panic!("{e}"));
-        *counts.entry(topic).or_insert(0) += 1;
-    }
+    let counts = validate_log(&out.join("run.mcap"), |_| {});
     println!("validated against their schemas: {counts:?}");
+    // A scene with open boundaries adds their state to its keyframes.
+    let open = common::with(
+        common::scene("open_channel_level_2d.ron"),
+        Some(0.04),
+        Some(0.5),
+    );
+    swesph::run::run_scene(open, "", &options).unwrap_or_else(|e| panic!("{e:#}"));
+    let mut buffers = 0;
+    validate_log(&out.join("run.mcap"), |keyframe| {
+        buffers += keyframe["open"]["buffers"].as_array().map_or(0, Vec::len);
+    });
+    assert_eq!(buffers, 2, "the keyframe holds both buffers");
     // The check itself can fail: a wrong type, a missing field, a stray field.
     let schema = serde_json::json!({"type": "object", "required": ["time"],
         "properties": {"time": {"type": "number"}, "depth": {"type": "array", "items": {"type": "number"}},

@@ -84,6 +84,9 @@ fn the_monai_tsunami_follows_the_measured_gauges_and_runs_up_the_gully() {
         "furthest reach along the gully's line: {:.3} m from its start, at x = {:.3} m, bed {:.4} m, t = {:.2} s",
         edge.distance, edge.x, edge.elevation, edge.time
     );
-    assert!(edge.elevation > 0.03 && edge.elevation <= reached.elevation + 0.02, "{edge:?}");
+    assert!(
+        edge.elevation > 0.03 && edge.elevation <= reached.elevation + 0.02,
+        "{edge:?}"
+    );
     std::fs::remove_dir_all(&out).ok();
 }

@@ -115,3 +115,49 @@ fn an_imposed_level_in_plan_view_reaches_still_water() {
     // depth; the 1-D channel, whose lattice cannot disorder, has none.
     assert!(depth < 1.5e-3 && speed < 5e-3, "{depth} {speed}");
 }
+
+/// A run with open boundaries resumed from a keyframe ends as the uninterrupted run does,
+/// bit for bit: the buffers, the particles made and removed, and the mass budget.
+#[test]
+fn a_run_with_open_boundaries_resumes_bit_for_bit() {
+    use swesph::run::{RunOptions, resume, run_scene};
+    use swesph_engine::record::RunLog;
+    let scene = common::with(common::scene("open_channel_level_2d.ron"), Some(0.04), None);
+    let dir = std::env::temp_dir().join(format!("swesph-open-resume-{}", std::process::id()));
+    let options = |name: &str, until: f64| RunOptions {
+        out: dir.join(name),
+        until: Some(until),
+        force: true,
+        ..Default::default()
+    };
+    let whole = run_scene(scene.clone(), "", &options("whole", 3.0)).unwrap();
+    let short = run_scene(scene, "", &options("short", 1.5)).unwrap();
+    let resumed = resume(&dir.join("short/run.mcap"), &options("resumed", 3.0))
+        .unwrap_or_else(|e| panic!("{e:#}"));
+    let last = |name: &str| {
+        let log = RunLog::read(&dir.join(name).join("run.mcap")).unwrap();
+        log.frames.last().unwrap().clone()
+    };
+    let (a, b) = (last("whole"), last("resumed"));
+    assert_eq!(a.time, 3.0);
+    assert!(a == b, "the resumed run ends elsewhere");
+    // The resumed run's budget covers its own steps, and closes over them.
+    let [wb, sb, rb] = [&whole, &short, &resumed].map(|s| s.mass_budget.unwrap());
+    println!(
+        "resumed at 1.5 s: {} particles at 3 s as uninterrupted; in {:.6} = {:.6} + {:.6} kg, out {:.6} = {:.6} + {:.6} kg; unaccounted {:.1e} kg",
+        a.x.len(),
+        wb.inflow,
+        sb.inflow,
+        rb.inflow,
+        wb.outflow,
+        sb.outflow,
+        rb.outflow,
+        rb.imbalance
+    );
+    assert!(rb.particles_in > 0 && rb.particles_out > 0, "{rb:?}");
+    assert_eq!(wb.particles_in, sb.particles_in + rb.particles_in);
+    assert!((wb.inflow - sb.inflow - rb.inflow).abs() < 1e-12 * wb.inflow);
+    assert!((wb.outflow - sb.outflow - rb.outflow).abs() < 1e-12 * wb.outflow);
+    assert!(rb.imbalance.abs() < 1e-12 * resumed.mass_initial, "{rb:?}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -80,6 +80,41 @@ pub struct Keyframe {
     /// Fluid only: the smoothing-length law (E3), scale and cap.
     pub law_scale: Vec<f64>,
     pub law_max: Vec<f64>,
+    /// Open boundaries only: what their particles' coming and going changes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub open: Option<OpenKeyframe>,
+}
+
+/// What a keyframe adds for a scene with open boundaries, where fluid and wall particles
+/// come and go: every wall particle's anchor and volume (so that the wall table is
+/// rebuilt in its order), each buffer's state and the mass budget.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct OpenKeyframe {
+    pub wall_rest_x: Vec<f64>,
+    pub wall_rest_y: Vec<f64>,
+    /// The wall piece of each wall particle; -1 for none.
+    pub wall_piece: Vec<i64>,
+    pub wall_volume: Vec<f64>,
+    pub buffers: Vec<BufferKeyframe>,
+    pub mass_created: f64,
+    pub mass_removed: f64,
+    pub particles_created: u64,
+    pub particles_removed: u64,
+}
+
+/// One open boundary's buffer between two steps.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct BufferKeyframe {
+    pub offset: f64,
+    pub moved_at: f64,
+    pub depth: f64,
+    pub normal_velocity: f64,
+    pub alpha: f64,
+    pub filled_to: f64,
+    /// Its particles' rows in the wall table, and where each rests at offset 0.
+    pub rows: Vec<u32>,
+    pub rest_x: Vec<f64>,
+    pub rest_y: Vec<f64>,
 }
 
 /// Per-particle state, one array per quantity.
@@ -169,6 +204,28 @@ fn keyframe_schema() -> String {
     });
     let number = serde_json::json!({"type": "number"});
     let integer = serde_json::json!({"type": "integer"});
+    let integers = serde_json::json!({"type": "array", "items": integer});
+    let buffer = serde_json::json!({
+        "type": "object",
+        "properties": {
+            "offset": number, "moved_at": number, "depth": number,
+            "normal_velocity": number, "alpha": number, "filled_to": number,
+            "rows": integers, "rest_x": numbers, "rest_y": numbers,
+        },
+        "required": ["offset", "moved_at", "depth", "normal_velocity", "alpha", "filled_to",
+                     "rows", "rest_x", "rest_y"],
+    });
+    let open = serde_json::json!({
+        "type": "object",
+        "properties": {
+            "wall_rest_x": numbers, "wall_rest_y": numbers, "wall_piece": integers,
+            "wall_volume": numbers, "buffers": {"type": "array", "items": buffer},
+            "mass_created": number, "mass_removed": number,
+            "particles_created": integer, "particles_removed": integer,
+        },
+        "required": ["wall_rest_x", "wall_rest_y", "wall_piece", "wall_volume", "buffers",
+                     "mass_created", "mass_removed", "particles_created", "particles_removed"],
+    });
     serde_json::json!({
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": "swesph.Keyframe",
@@ -179,7 +236,7 @@ fn keyframe_schema() -> String {
             "forced_rebuilds": integer,
             "removed_pieces": {"type": "array", "items": {"type": "array", "items": integer}},
             "fluid": state, "walls": state,
-            "law_scale": numbers, "law_max": numbers,
+            "law_scale": numbers, "law_max": numbers, "open": open,
         },
         "required": ["time", "step", "dt", "next_frame", "next_gauge", "next_keyframe",
                      "forced_rebuilds",

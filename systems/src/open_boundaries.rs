@@ -30,6 +30,7 @@ use swesph_engine::components::{
     fluid_column, wall_particle,
 };
 use swesph_engine::grid::NeighbourGrid;
+use swesph_engine::record::BufferKeyframe;
 use swesph_engine::resources::{MassBudget, Physics, SimClock};
 use swesph_engine::scene::{
     BoundaryCondition, BoundaryFrame, Lattice, OpenBoundary, Scene, Shape, spawn_fluid_columns,
@@ -241,6 +242,59 @@ impl OpenBoundaries {
             buffers,
             band: 2.0 * h0,
         }
+    }
+
+    /// The buffers' state for a keyframe, their particles named by wall-table row.
+    pub fn snapshot(&self, row_of: impl Fn(Entity) -> u32) -> Vec<BufferKeyframe> {
+        (self.buffers.iter())
+            .map(|b| BufferKeyframe {
+                offset: b.offset,
+                moved_at: b.moved_at,
+                depth: b.state.depth,
+                normal_velocity: b.state.normal_velocity,
+                alpha: b.state.alpha,
+                filled_to: b.filled_to,
+                rows: b.particles.iter().map(|&(e, _)| row_of(e)).collect(),
+                rest_x: b.particles.iter().map(|(_, r)| r.x).collect(),
+                rest_y: b.particles.iter().map(|(_, r)| r.y).collect(),
+            })
+            .collect()
+    }
+
+    /// Puts the buffers into a keyframe's state; `walls` are the wall particles in
+    /// table order.
+    pub fn restore(
+        &mut self,
+        keyframes: &[BufferKeyframe],
+        walls: &[Entity],
+    ) -> Result<(), String> {
+        if keyframes.len() != self.buffers.len() {
+            return Err(format!(
+                "the keyframe holds {} open boundaries, the scene has {}",
+                keyframes.len(),
+                self.buffers.len()
+            ));
+        }
+        for (b, k) in self.buffers.iter_mut().zip(keyframes) {
+            if let Some(&row) = k.rows.iter().find(|&&r| r as usize >= walls.len()) {
+                return Err(format!(
+                    "a buffer particle at wall row {row}, beyond the {} walls",
+                    walls.len()
+                ));
+            }
+            b.offset = k.offset;
+            b.moved_at = k.moved_at;
+            b.state = WaterState {
+                depth: k.depth,
+                normal_velocity: k.normal_velocity,
+                alpha: k.alpha,
+            };
+            b.filled_to = k.filled_to;
+            b.particles = (k.rows.iter().zip(k.rest_x.iter().zip(&k.rest_y)))
+                .map(|(&r, (&x, &y))| (walls[r as usize], DVec2::new(x, y)))
+                .collect();
+        }
+        Ok(())
     }
 
     /// The mean depth, normal velocity and alpha of the columns within the band beside

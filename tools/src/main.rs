@@ -48,6 +48,10 @@ struct ReplayArgs {
     /// Draw the gauge depths against time as a PNG, a panel per gauge.
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// Draw the wet/dry edge's bed elevation on each run-up line against time as a PNG,
+    /// from the runup_lines.csv beside the log.
+    #[arg(long)]
+    runup: Option<PathBuf>,
     /// Draw every recorded frame as a picture (as --png does) into DIR/frame_NNNN.png,
     /// all on the same axes and depth scale.
     #[arg(long, value_name = "DIR")]
@@ -341,6 +345,14 @@ fn check(path: &Path) -> Result<()> {
         scene.outputs.gauges.len(),
         scene.end_time
     );
+    if !scene.open_boundaries.is_empty() {
+        println!(
+            "open boundaries: {}, each with a buffer {} m deep behind it",
+            scene.open_boundaries.len(),
+            swesph_engine::scene::buffer_layers(scene.numerics.h_over_dx) as f64
+                * scene.numerics.particle_spacing
+        );
+    }
     Ok(())
 }
 
@@ -426,6 +438,20 @@ fn replay(args: &ReplayArgs) -> Result<()> {
             log.gauge_names.len(),
             log.gauges.len()
         );
+    }
+    if let Some(path) = &args.runup {
+        let csv_path = (args.run.parent())
+            .unwrap_or(Path::new("."))
+            .join("runup_lines.csv");
+        let csv = std::fs::read_to_string(&csv_path).with_context(|| {
+            format!(
+                "{}: cannot read (the scene needs outputs.runup_lines)",
+                csv_path.display()
+            )
+        })?;
+        let png = swesph::replay::runup_png(&csv, &csv_path.display().to_string())?;
+        write_new(path, png, args.force)?;
+        println!("wrote {}", path.display());
     }
     if let Some(path) = &args.plot {
         write_new(path, swesph::replay::gauges_png(&log)?, args.force)?;

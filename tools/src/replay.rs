@@ -127,9 +127,82 @@ pub fn gauges_png(log: &RunLog) -> Result<Vec<u8>> {
     )
 }
 
+/// The wet/dry edge's bed elevation on each run-up line against time, a panel per line,
+/// from a run's `runup_lines.csv` (its text; `source` names it in errors).
+pub fn runup_png(csv: &str, source: &str) -> Result<Vec<u8>> {
+    let mut lines: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    for (n, row) in csv.lines().enumerate().skip(1) {
+        let f: Vec<&str> = row.split(',').collect();
+        let number = |c: usize| -> Result<Option<f64>> {
+            match f.get(c) {
+                Some(v) if v.is_empty() => Ok(None),
+                Some(v) => v.parse().map(Some).map_err(|_| {
+                    anyhow::anyhow!(
+                        "{source}:{}: column {}: {v:?} is not a number",
+                        n + 1,
+                        c + 1
+                    )
+                }),
+                None => bail!("{source}:{}: expected 6 columns", n + 1),
+            }
+        };
+        let (Some(t), name, elevation) = (number(0)?, f[1], number(5)?) else {
+            bail!("{source}:{}: no time", n + 1);
+        };
+        let k = match lines.iter().position(|(l, _)| l == name) {
+            Some(k) => k,
+            None => {
+                lines.push((name.to_string(), Vec::new()));
+                lines.len() - 1
+            }
+        };
+        if let Some(b) = elevation {
+            lines[k].1.push((t, b));
+        }
+    }
+    let points = || lines.iter().flat_map(|(_, p)| p);
+    let Some(end) = points().map(|p| p.0).reduce(f64::max) else {
+        bail!("{source}: the water never reached a run-up line");
+    };
+    let (low, high) =
+        (points().map(|p| p.1)).fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+    let margin = 0.1 * (high - low).max(1e-3);
+    let panels: Vec<Panel> = (lines.into_iter())
+        .map(|(name, points)| Panel {
+            title: format!("{name}: wet/dry edge"),
+            series: vec![Series {
+                label: "bed elevation at the edge".into(),
+                colour: BLUE,
+                points,
+            }],
+        })
+        .collect();
+    panels_png(
+        &panels,
+        0.0..end.max(f64::MIN_POSITIVE),
+        low - margin..high + margin,
+        ("t (s)", "elevation (m)"),
+    )
+}
+
 #[cfg(test)]
 mod tests {
-    use super::frame_delays;
+    use super::{frame_delays, runup_png};
+
+    #[test]
+    fn the_run_up_figure_reads_the_edge_series_and_says_where_it_is_bad() {
+        let csv = "t,line,distance,x,y,elevation\n0,a,,,,\n0.5,a,1,2,3,0.01\n1,a,2,3,3,0.04\n";
+        let png = runup_png(csv, "r.csv").unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+        let e = runup_png("t,line\n0,a,,,,\n", "r.csv")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(e, "r.csv: the water never reached a run-up line");
+        let e = runup_png("h\n0,a,1,2,3,x\n", "r.csv")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(e, "r.csv:2: column 6: \"x\" is not a number");
+    }
 
     #[test]
     fn a_frame_shows_until_the_next_at_the_chosen_speed() {

@@ -125,8 +125,9 @@ pub struct Summary {
     pub mass_budget: Option<MassBudgetReport>,
 }
 
-/// Fluid mass that came in and went out through the open boundaries (kg), and what is
-/// left unaccounted: mass_final - (mass_initial + inflow - outflow).
+/// Fluid mass that came in and went out through the open boundaries over the run (a
+/// resumed run: since it resumed) (kg), and what is left unaccounted: mass_final -
+/// (mass_initial + inflow - outflow).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MassBudgetReport {
     pub inflow: f64,
@@ -137,13 +138,16 @@ pub struct MassBudgetReport {
 }
 
 impl MassBudgetReport {
-    fn of(budget: &MassBudget, initial: f64, now: f64) -> Self {
+    /// The budget between `start` and `end`, over which the fluid went from `initial` to
+    /// `now` kg.
+    fn of(start: &MassBudget, end: &MassBudget, initial: f64, now: f64) -> Self {
+        let (inflow, outflow) = (end.created - start.created, end.removed - start.removed);
         Self {
-            inflow: budget.created,
-            outflow: budget.removed,
-            particles_in: budget.particles_created,
-            particles_out: budget.particles_removed,
-            imbalance: now - (initial + budget.created - budget.removed),
+            inflow,
+            outflow,
+            particles_in: end.particles_created - start.particles_created,
+            particles_out: end.particles_removed - start.particles_removed,
+            imbalance: now - (initial + inflow - outflow),
         }
     }
 }
@@ -280,6 +284,7 @@ fn run_in_pool(
         recorder.write_bed(sim.clock().time, &bed)?;
     }
     let (mass_initial, _) = sim.totals();
+    let budget_start = sim.world.get_resource::<MassBudget>().copied();
     let mut inundation = Inundation::of(&sim);
     inundation.observe(&mut sim);
     let progress = progress_bar(options.progress, sim.end_time());
@@ -363,8 +368,8 @@ fn run_in_pool(
         },
         runup: inundation.runup.runup(),
         reach: inundation.reach.reach(),
-        mass_budget: (sim.world.get_resource::<MassBudget>())
-            .map(|b| MassBudgetReport::of(b, mass_initial, mass_final)),
+        mass_budget: (budget_start.zip(sim.world.get_resource::<MassBudget>()))
+            .map(|(start, end)| MassBudgetReport::of(&start, end, mass_initial, mass_final)),
     };
     let summary_path = options.out.join("summary.json");
     std::fs::write(

@@ -7,14 +7,18 @@ use glam::DVec2;
 use swesph_engine::bed::BedFit;
 use swesph_engine::components::{
     Alpha, BedSample, Density, FluidColumn, Mass, Position, SmoothingLaw, SmoothingLength,
-    Velocity, WallParticle,
+    Velocity, Volume, WallAnchor, WallParticle, fluid_column, wall_particle,
 };
+use swesph_engine::grid::NeighbourGrid;
 use swesph_engine::record::{
-    Diagnostics, GaugeSample, Keyframe, LineSample, ParticleFrame, ParticleState,
+    Diagnostics, GaugeSample, Keyframe, LineSample, OpenKeyframe, ParticleFrame, ParticleState,
 };
-use swesph_engine::resources::{Instability, Physics, SimClock, StepStats, WallGeometry};
-use swesph_engine::scene::{Scene, SpawnReport, spawn_scene};
+use swesph_engine::resources::{
+    Instability, MassBudget, Physics, SimClock, StepStats, WallGeometry,
+};
+use swesph_engine::scene::{Scene, SpawnReport, spawn_fluid_columns, spawn_scene};
 use swesph_engine::schedule::Step;
+use swesph_systems::open_boundaries::OpenBoundaries;
 
 /// A scene's world, ready to step.
 pub struct Simulation {
@@ -316,19 +320,106 @@ impl Simulation {
             walls,
             law_scale,
             law_max,
+            open: self.open_keyframe(),
         }
+    }
+
+    /// The open boundaries' part of a keyframe, if the scene has any.
+    fn open_keyframe(&mut self) -> Option<OpenKeyframe> {
+        self.world.get_resource::<OpenBoundaries>()?;
+        let mut q = (self.world)
+            .query_filtered::<(Entity, &WallAnchor, &Volume), (With<WallParticle>, Without<FluidColumn>)>();
+        let mut k = OpenKeyframe::default();
+        let mut rows = std::collections::HashMap::new();
+        for (row, (e, anchor, volume)) in q.iter(&self.world).enumerate() {
+            rows.insert(e, row as u32);
+            k.wall_rest_x.push(anchor.rest.x);
+            k.wall_rest_y.push(anchor.rest.y);
+            k.wall_piece.push(anchor.piece.map_or(-1, i64::from));
+            k.wall_volume.push(volume.0);
+        }
+        k.buffers = (self.world.resource::<OpenBoundaries>()).snapshot(|e| rows[&e]);
+        let budget = *self.world.resource::<MassBudget>();
+        (k.mass_created, k.mass_removed) = (budget.created, budget.removed);
+        (k.particles_created, k.particles_removed) =
+            (budget.particles_created, budget.particles_removed);
+        Some(k)
+    }
+
+    /// Rebuilds the fluid and wall tables from a keyframe of a scene with open boundaries,
+    /// in the keyframe's order, with the buffers and the mass budget.
+    fn restore_open(&mut self, k: &Keyframe) -> Result<(), String> {
+        let open = k
+            .open
+            .as_ref()
+            .ok_or("the keyframe holds no open-boundary state")?;
+        let n = k.walls.x.len();
+        if [
+            open.wall_rest_x.len(),
+            open.wall_piece.len(),
+            open.wall_volume.len(),
+        ] != [n; 3]
+        {
+            return Err("the keyframe's wall anchors do not match its walls".into());
+        }
+        let mut q = self
+            .world
+            .query_filtered::<Entity, Or<(With<FluidColumn>, With<WallParticle>)>>();
+        let old: Vec<Entity> = q.iter(&self.world).collect();
+        for e in old {
+            self.world.despawn(e);
+        }
+        let w = &k.walls;
+        let walls: Vec<Entity> = (0..n)
+            .map(|i| {
+                let piece = u32::try_from(open.wall_piece[i]).ok();
+                let rest = DVec2::new(open.wall_rest_x[i], open.wall_rest_y[i]);
+                let wall = wall_particle(rest, w.h[i], open.wall_volume[i], piece);
+                self.world.spawn(wall).id()
+            })
+            .collect();
+        let mut q = self
+            .world
+            .query_filtered::<StateRowMut, (With<WallParticle>, Without<FluidColumn>)>();
+        for (i, row) in q.iter_mut(&mut self.world).enumerate() {
+            set_state(w, i, row);
+        }
+        let f = &k.fluid;
+        let columns = (0..f.x.len()).map(|i| {
+            let law = SmoothingLaw {
+                scale: k.law_scale[i],
+                max: k.law_max[i],
+            };
+            let (x, v) = (DVec2::new(f.x[i], f.y[i]), DVec2::new(f.vx[i], f.vy[i]));
+            fluid_column(x, v, f.mass[i], f.density[i], f.h[i], law)
+        });
+        spawn_fluid_columns(&mut self.world, columns.collect::<Vec<_>>());
+        let mut q = self
+            .world
+            .query_filtered::<StateRowMut, With<FluidColumn>>();
+        for (i, row) in q.iter_mut(&mut self.world).enumerate() {
+            set_state(f, i, row);
+        }
+        (self.world.resource_mut::<OpenBoundaries>()).restore(&open.buffers, &walls)?;
+        *self.world.resource_mut::<MassBudget>() = MassBudget {
+            created: open.mass_created,
+            removed: open.mass_removed,
+            particles_created: open.particles_created,
+            particles_removed: open.particles_removed,
+        };
+        self.world.resource_mut::<NeighbourGrid>().invalidate();
+        Ok(())
     }
 
     /// Puts this freshly made simulation of the keyframe's scene into the keyframe's state.
     pub fn restore(&mut self, k: &Keyframe) -> Result<(), String> {
-        if !self.scene.open_boundaries.is_empty() {
-            // Their buffers and mass budget are not in keyframes yet.
-            return Err("a scene with open boundaries cannot be resumed yet".into());
-        }
         // The set-up has removed the gates due at t = 0 already.
         let done = (self.world.get_resource::<WallGeometry>()).map_or(0, |g| g.removals().len());
         for batch in k.removed_pieces.iter().skip(done) {
             swesph_systems::gates::remove_pieces(&mut self.world, batch);
+        }
+        if !self.scene.open_boundaries.is_empty() {
+            self.restore_open(k)?;
         }
         let mut q =
             (self.world).query_filtered::<(StateRowMut, &mut SmoothingLaw), With<FluidColumn>>();
