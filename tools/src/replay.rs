@@ -135,7 +135,7 @@ pub fn runup_png(csv: &str, source: &str) -> Result<Vec<u8>> {
         let f: Vec<&str> = row.split(',').collect();
         let number = |c: usize| -> Result<Option<f64>> {
             match f.get(c) {
-                Some(v) if v.is_empty() => Ok(None),
+                Some(&"") => Ok(None),
                 Some(v) => v.parse().map(Some).map_err(|_| {
                     anyhow::anyhow!(
                         "{source}:{}: column {}: {v:?} is not a number",
