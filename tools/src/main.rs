@@ -290,9 +290,9 @@ fn print_summary(out: &Path, s: &swesph::run::Summary) {
     match extras.as_slice() {
         [] => println!("wrote {0}/run.mcap and {0}/summary.json", out.display()),
         _ => println!(
-            "wrote {0}/run.mcap, {0}/summary.json and {1}",
+            "wrote {0}/run.mcap, {0}/summary.json, {1}",
             out.display(),
-            extras.join(" and ")
+            extras.join(", ")
         ),
     }
 }
