@@ -111,10 +111,9 @@ pub struct BufferKeyframe {
     pub normal_velocity: f64,
     pub alpha: f64,
     pub filled_to: f64,
-    /// Its particles' rows in the wall table, and where each rests at offset 0.
+    /// Its particles' rows in the wall table (their anchors hold where each rests at
+    /// offset 0).
     pub rows: Vec<u32>,
-    pub rest_x: Vec<f64>,
-    pub rest_y: Vec<f64>,
 }
 
 /// Per-particle state, one array per quantity.
@@ -210,10 +209,10 @@ fn keyframe_schema() -> String {
         "properties": {
             "offset": number, "moved_at": number, "depth": number,
             "normal_velocity": number, "alpha": number, "filled_to": number,
-            "rows": integers, "rest_x": numbers, "rest_y": numbers,
+            "rows": integers,
         },
         "required": ["offset", "moved_at", "depth", "normal_velocity", "alpha", "filled_to",
-                     "rows", "rest_x", "rest_y"],
+                     "rows"],
     });
     let open = serde_json::json!({
         "type": "object",

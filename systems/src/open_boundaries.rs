@@ -26,7 +26,7 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use swesph_engine::bed::BedFit;
 use swesph_engine::components::{
-    Alpha, Density, FluidColumn, Mass, Position, SmoothingLaw, Velocity, WallParticle,
+    Alpha, Density, FluidColumn, Mass, Position, SmoothingLaw, Velocity, WallAnchor, WallParticle,
     fluid_column, wall_particle,
 };
 use swesph_engine::grid::NeighbourGrid;
@@ -115,8 +115,8 @@ pub struct Buffer {
     moved_at: f64,
     /// The imposed state, with alpha from the interior.
     pub state: WaterState,
-    /// The buffer particles, each with where it would be at offset 0.
-    particles: Vec<(Entity, DVec2)>,
+    /// The buffer particles; each one's `WallAnchor::rest` is where it lies at offset 0.
+    particles: Vec<Entity>,
     /// How far behind the segment (a normal coordinate at offset 0, negative) the
     /// lattice has been filled.
     filled_to: f64,
@@ -254,9 +254,7 @@ impl OpenBoundaries {
                 normal_velocity: b.state.normal_velocity,
                 alpha: b.state.alpha,
                 filled_to: b.filled_to,
-                rows: b.particles.iter().map(|&(e, _)| row_of(e)).collect(),
-                rest_x: b.particles.iter().map(|(_, r)| r.x).collect(),
-                rest_y: b.particles.iter().map(|(_, r)| r.y).collect(),
+                rows: b.particles.iter().map(|&e| row_of(e)).collect(),
             })
             .collect()
     }
@@ -290,9 +288,7 @@ impl OpenBoundaries {
                 alpha: k.alpha,
             };
             b.filled_to = k.filled_to;
-            b.particles = (k.rows.iter().zip(k.rest_x.iter().zip(&k.rest_y)))
-                .map(|(&r, (&x, &y))| (walls[r as usize], DVec2::new(x, y)))
-                .collect();
+            b.particles = k.rows.iter().map(|&r| walls[r as usize]).collect();
         }
         Ok(())
     }
@@ -329,7 +325,8 @@ impl OpenBoundaries {
     }
 }
 
-pub type BufferPlaces<'w, 's> = Query<'w, 's, &'static mut Position, With<WallParticle>>;
+pub type BufferPlaces<'w, 's> =
+    Query<'w, 's, (&'static WallAnchor, &'static mut Position), With<WallParticle>>;
 
 /// Moves each buffer along its normal at its imposed velocity up to the current time.
 pub fn advance_buffers(
@@ -339,9 +336,9 @@ pub fn advance_buffers(
 ) {
     for buffer in &mut boundaries.buffers {
         buffer.advance(clock.time);
-        for &(e, rest) in &buffer.particles {
-            if let Ok(mut x) = places.get_mut(e) {
-                x.0 = buffer.place(rest);
+        for &e in &buffer.particles {
+            if let Ok((anchor, mut x)) = places.get_mut(e) {
+                x.0 = buffer.place(anchor.rest);
             }
         }
     }
@@ -387,7 +384,7 @@ pub fn impose_buffer_state(
     for (buffer, interior) in boundaries.buffers.iter_mut().zip(interior) {
         buffer.impose(clock.time, interior, physics.gravity);
         let rho = physics.water_density * buffer.state.depth;
-        for &(e, _) in &buffer.particles {
+        for &e in &buffer.particles {
             if let Ok((mut v, mut m, mut density, mut alpha)) = particles.get_mut(e) {
                 v.0 = buffer.velocity();
                 density.0 = rho;
@@ -398,27 +395,27 @@ pub fn impose_buffer_state(
     }
 }
 
-/// Spawns a buffer particle at each of `places`, in the buffer's state.
+/// Spawns a buffer particle resting at each of `rests` (where it lies at offset 0),
+/// placed for the buffer's offset, in the buffer's state.
 fn spawn_buffer_particles(
     world: &mut World,
     buffer: &mut Buffer,
-    places: impl IntoIterator<Item = DVec2>,
+    rests: impl IntoIterator<Item = DVec2>,
     rho_w: f64,
 ) {
     let rho = rho_w * buffer.state.depth;
-    for p in places {
-        let (marker, x, _, _, _, h, _, volume, anchor) =
-            wall_particle(p, buffer.h0, buffer.volume, None);
-        let (v, m, density, alpha) = (
+    for rest in rests {
+        let (marker, _, _, _, _, h, _, volume, anchor) =
+            wall_particle(rest, buffer.h0, buffer.volume, None);
+        let (x, v, m, density, alpha) = (
+            Position(buffer.place(rest)),
             Velocity(buffer.velocity()),
             Mass(rho * buffer.volume),
             Density(rho),
             Alpha(buffer.state.alpha),
         );
         let e = (world.spawn((marker, x, v, m, density, h, alpha, volume, anchor))).id();
-        buffer
-            .particles
-            .push((e, p - buffer.offset * buffer.frame.normal));
+        buffer.particles.push(e);
     }
 }
 
@@ -426,9 +423,8 @@ fn spawn_buffer_particles(
 /// segment, as the buffer has moved; a buffer that moved out has lost that ground.
 fn fill_behind(world: &mut World, buffer: &mut Buffer, rho_w: f64) -> bool {
     let deepest = -buffer.frame.buffer - buffer.offset;
-    let sites: Vec<DVec2> = if deepest < buffer.filled_to {
-        let sites = buffer.sites(deepest, buffer.filled_to);
-        sites.into_iter().map(|p| buffer.place(p)).collect()
+    let sites = if deepest < buffer.filled_to {
+        buffer.sites(deepest, buffer.filled_to)
     } else {
         Vec::new()
     };
@@ -480,24 +476,29 @@ pub fn exchange_particles(world: &mut World) {
     let exponent = 1.0 / physics.dimension as f64;
     let mut budget = *world.resource::<MassBudget>();
     let mut changed = false;
-    let mut fluid = world.query_filtered::<(Entity, &Position), With<FluidColumn>>();
-    let columns: Vec<(Entity, DVec2)> = fluid.iter(world).map(|(e, x)| (e, x.0)).collect();
+    let mut columns = world.query_filtered::<(Entity, &Position), With<FluidColumn>>();
     world.resource_scope(|world, mut boundaries: Mut<OpenBoundaries>| {
         for buffer in &mut boundaries.buffers {
             buffer.advance(time);
-            let (mut entering, mut staying) = (Vec::new(), Vec::new());
-            for &(e, rest) in &buffer.particles {
-                let (inward, _) = buffer.frame.coordinates(buffer.place(rest));
-                if inward >= 0.0 {
+            // Where each buffer particle is at the step's end: in the domain, in the
+            // buffer, or behind it.
+            let (mut entering, mut behind) = (Vec::new(), Vec::new());
+            let (frame, shift) = (buffer.frame, buffer.offset * buffer.frame.normal);
+            buffer.particles.retain(|&e| {
+                let rest = world.get::<WallAnchor>(e).map_or(DVec2::ZERO, |a| a.rest);
+                let (inward, _) = frame.coordinates(rest + shift);
+                let (enters, stays) = (inward >= 0.0, inward >= -frame.buffer);
+                if enters {
                     entering.push(e);
-                } else if inward >= -buffer.frame.buffer {
-                    staying.push((e, rest));
-                } else {
-                    world.despawn(e);
-                    changed = true;
+                } else if !stays {
+                    behind.push(e);
                 }
+                stays && !enters
+            });
+            for e in behind {
+                world.despawn(e);
+                changed = true;
             }
-            buffer.particles = staying;
             let mut columns_in = Vec::new();
             let mut alphas = Vec::new();
             for e in entering {
@@ -514,24 +515,24 @@ pub fn exchange_particles(world: &mut World) {
                     budget.particles_created += 1;
                 }
             }
-            let leaving: Vec<Entity> = (columns.iter())
-                .filter(|&&(e, x)| {
-                    let (inward, along) = buffer.frame.coordinates(x);
+            let leaving: Vec<Entity> = (columns.iter(world))
+                .filter(|(_, x)| {
+                    let (inward, along) = buffer.frame.coordinates(x.0);
                     let behind =
                         inward < -LINE_TOLERANCE * buffer.h0 && inward >= -buffer.frame.buffer;
-                    behind && buffer.frame.spans(along) && world.get_entity(e).is_ok()
+                    behind && buffer.frame.spans(along)
                 })
-                .map(|&(e, _)| e)
+                .map(|(e, _)| e)
                 .collect();
-            let mut places = Vec::new();
+            let mut rests = Vec::new();
             for e in leaving {
                 let (x, _, m, _, _) = take_state(world, e);
                 budget.removed += m;
                 budget.particles_removed += 1;
-                places.push(x);
+                rests.push(x - buffer.offset * buffer.frame.normal);
                 changed = true;
             }
-            spawn_buffer_particles(world, buffer, places, physics.water_density);
+            spawn_buffer_particles(world, buffer, rests, physics.water_density);
             let spawned = spawn_fluid_columns(world, columns_in);
             for (e, a) in spawned.into_iter().zip(alphas) {
                 world.entity_mut(e).insert(Alpha(a));

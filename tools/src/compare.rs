@@ -58,23 +58,7 @@ impl Measured {
                     measured.names.len()
                 );
             }
-            let values: Vec<f64> = (fields.iter().enumerate())
-                .map(|(c, f)| {
-                    (f.trim().parse::<f64>().ok().filter(|v| v.is_finite())).with_context(|| {
-                        format!("{p}:{number}: column {}: {f:?} is not a number", c + 1)
-                    })
-                })
-                .collect::<Result<_>>()?;
-            if measured.time.last().is_some_and(|&t| values[0] <= t) {
-                bail!(
-                    "{p}:{number}: time {} does not follow the row before",
-                    values[0]
-                );
-            }
-            measured.time.push(values[0]);
-            for (g, &d) in values[1..].iter().enumerate() {
-                measured.depth[g].push(d);
-            }
+            measured.push_row(&fields, &format!("{p}:{number}"))?;
         }
         measured.check_length(&p.to_string())?;
         Ok(measured)
@@ -105,27 +89,28 @@ impl Measured {
                     names.len() + 1
                 );
             }
-            let values: Vec<f64> = (fields.iter().enumerate())
-                .map(|(c, f)| {
-                    (f.parse::<f64>().ok().filter(|v| v.is_finite())).with_context(|| {
-                        format!("{p}:{}: column {}: {f:?} is not a number", i + 1, c + 1)
-                    })
-                })
-                .collect::<Result<_>>()?;
-            if measured.time.last().is_some_and(|&t| values[0] <= t) {
-                bail!(
-                    "{p}:{}: time {} does not follow the row before",
-                    i + 1,
-                    values[0]
-                );
-            }
-            measured.time.push(values[0]);
-            for (g, &v) in values[1..].iter().enumerate() {
-                measured.depth[g].push(v);
-            }
+            measured.push_row(&fields, &format!("{p}:{}", i + 1))?;
         }
         measured.check_length(&p.to_string())?;
         Ok(measured)
+    }
+
+    /// Appends a row of t and one value per gauge; `at` names the file and line.
+    fn push_row(&mut self, fields: &[&str], at: &str) -> Result<()> {
+        let values: Vec<f64> = (fields.iter().enumerate())
+            .map(|(c, f)| {
+                (f.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+                    .with_context(|| format!("{at}: column {}: {f:?} is not a number", c + 1))
+            })
+            .collect::<Result<_>>()?;
+        if self.time.last().is_some_and(|&t| values[0] <= t) {
+            bail!("{at}: time {} does not follow the row before", values[0]);
+        }
+        self.time.push(values[0]);
+        for (g, &v) in values[1..].iter().enumerate() {
+            self.depth[g].push(v);
+        }
+        Ok(())
     }
 
     fn check_length(&self, p: &str) -> Result<()> {

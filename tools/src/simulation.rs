@@ -346,8 +346,10 @@ impl Simulation {
         Some(k)
     }
 
-    /// Rebuilds the fluid and wall tables from a keyframe of a scene with open boundaries,
-    /// in the keyframe's order, with the buffers and the mass budget.
+    /// Rebuilds the fluid and wall tables of a scene with open boundaries with the
+    /// keyframe's particle counts and the walls' anchors, in the keyframe's order, and
+    /// restores the buffers and the mass budget; `restore` then sets the particles'
+    /// state.
     fn restore_open(&mut self, k: &Keyframe) -> Result<(), String> {
         let open = k
             .open
@@ -378,28 +380,13 @@ impl Simulation {
                 self.world.spawn(wall).id()
             })
             .collect();
-        let mut q = self
-            .world
-            .query_filtered::<StateRowMut, (With<WallParticle>, Without<FluidColumn>)>();
-        for (i, row) in q.iter_mut(&mut self.world).enumerate() {
-            set_state(w, i, row);
-        }
-        let f = &k.fluid;
-        let columns = (0..f.x.len()).map(|i| {
-            let law = SmoothingLaw {
-                scale: k.law_scale[i],
-                max: k.law_max[i],
-            };
-            let (x, v) = (DVec2::new(f.x[i], f.y[i]), DVec2::new(f.vx[i], f.vy[i]));
-            fluid_column(x, v, f.mass[i], f.density[i], f.h[i], law)
-        });
-        spawn_fluid_columns(&mut self.world, columns.collect::<Vec<_>>());
-        let mut q = self
-            .world
-            .query_filtered::<StateRowMut, With<FluidColumn>>();
-        for (i, row) in q.iter_mut(&mut self.world).enumerate() {
-            set_state(f, i, row);
-        }
+        // As many columns as the keyframe holds; `restore` then sets their state.
+        let law = SmoothingLaw {
+            scale: 0.0,
+            max: 0.0,
+        };
+        let blank = fluid_column(DVec2::ZERO, DVec2::ZERO, 0.0, 0.0, 0.0, law);
+        spawn_fluid_columns(&mut self.world, vec![blank; k.fluid.x.len()]);
         (self.world.resource_mut::<OpenBoundaries>()).restore(&open.buffers, &walls)?;
         *self.world.resource_mut::<MassBudget>() = MassBudget {
             created: open.mass_created,

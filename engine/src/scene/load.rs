@@ -198,14 +198,20 @@ fn check_path(path: &super::schema::Path, field: &str) -> Check {
             format!("time must be finite, got {t}"),
         )?;
         finite2(d, &format!("{field}[{i}]"))?;
-        if i > 0 {
-            let before = path.0[i - 1].0;
-            require(
-                t >= before,
-                format!("{field}[{i}]"),
-                format!("times must not go back: {t} s after {before} s"),
-            )?;
-        }
+    }
+    check_time_order(path.0.iter().map(|p| p.0), field)
+}
+
+/// Times of a series never go back; the error names the point.
+fn check_time_order(times: impl Iterator<Item = f64>, field: &str) -> Check {
+    let mut before = f64::NEG_INFINITY;
+    for (i, t) in times.enumerate() {
+        require(
+            t >= before,
+            format!("{field}[{i}]"),
+            format!("times must not go back: {t} s after {before} s"),
+        )?;
+        before = t;
     }
     Ok(())
 }
@@ -622,16 +628,8 @@ fn check_condition(condition: &BoundaryCondition, field: &str) -> Check {
             format!("{field}[{i}]"),
             format!("must be finite, got ({t}, {v})"),
         )?;
-        if i > 0 {
-            let before = points[i - 1].0;
-            require(
-                t >= before,
-                format!("{field}[{i}]"),
-                format!("times must not go back: {t} s after {before} s"),
-            )?;
-        }
     }
-    Ok(())
+    check_time_order(points.iter().map(|p| p.0), field)
 }
 
 fn check_bed_shape(shape: &BedShape, field: &str) -> Check {
