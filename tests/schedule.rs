@@ -52,9 +52,11 @@ fn walls_are_scheduled_only_where_a_scene_has_them() {
             "evaluate_forces",
             "choose_time_step",
             "predict_half_step",
+            "extrapolate_density",
             "keep_fluid_out_of_walls",
             "evaluate_forces",
             "correct_full_step",
+            "extrapolate_density",
             "keep_fluid_out_of_walls",
             "check_stability"
         ]

@@ -44,6 +44,13 @@ impl Default for Alpha {
     }
 }
 
+/// The continuity equation's drho/dt at the last force evaluation (kg/m^D/s),
+/// (1/alpha_i) sum_j m_j (v_i - v_j).gradW(r_ij, h_i) (Price 2012, J. Comput. Phys. 231,
+/// 759, eq. 34 with Omega = alpha): it carries rho across each half-step as the warm start
+/// of the next Newton solve (E2-E4), which then needs one update for most columns.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct DensityRate(pub f64);
+
 /// Acceleration dv/dt (m/s^2) (E5 plus source terms).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct Acceleration(pub DVec2);
@@ -105,6 +112,7 @@ pub type FluidBundle = (
     SmoothingLength,
     Alpha,
     Acceleration,
+    DensityRate,
     SmoothingLaw,
     StepStart,
 );
@@ -143,6 +151,7 @@ pub fn fluid_column(
         SmoothingLength(h),
         Alpha(1.0),
         Acceleration::default(),
+        DensityRate::default(),
         law,
         StepStart { position, velocity },
     )

@@ -78,13 +78,18 @@ pub struct KernelAt {
 }
 
 impl KernelAt {
+    /// q = r / h, held at the support's edge beyond it, where W and dW/dr are exactly
+    /// zero: a minimum rather than a branch, which neighbour loops mispredict for the
+    /// third of their entries that lie outside.
+    #[inline]
+    fn q(&self, r: f64) -> f64 {
+        (r * self.inv_h).min(SUPPORT)
+    }
+
     /// W(r) = a_D (1 - q/2)^4 (2q + 1).
     #[inline]
     pub fn w(&self, r: f64) -> f64 {
-        let q = r * self.inv_h;
-        if q >= SUPPORT {
-            return 0.0;
-        }
+        let q = self.q(r);
         let s = 1.0 - 0.5 * q;
         let s2 = s * s;
         self.a * s2 * s2 * (2.0 * q + 1.0)
@@ -93,21 +98,23 @@ impl KernelAt {
     /// dW/dr(r) = -5 a_D q (1 - q/2)^3 / h.
     #[inline]
     pub fn dw_dr(&self, r: f64) -> f64 {
-        let q = r * self.inv_h;
-        if q >= SUPPORT {
-            return 0.0;
-        }
+        let q = self.q(r);
         let s = 1.0 - 0.5 * q;
         -5.0 * self.a * self.inv_h * q * s * s * s
+    }
+
+    /// dW/dr(r) / r = -5 a_D (1 - q/2)^3 / h^2: the factor of a kernel gradient,
+    /// gradW = (dW/dr / r) x_ij, without a division by r (and finite at r = 0).
+    #[inline]
+    pub fn dw_dr_over_r(&self, r: f64) -> f64 {
+        let s = 1.0 - 0.5 * self.q(r);
+        -5.0 * self.a * self.inv_h * self.inv_h * s * s * s
     }
 
     /// W and dW/dr together, sharing the common factors.
     #[inline]
     pub fn w_and_dw_dr(&self, r: f64) -> (f64, f64) {
-        let q = r * self.inv_h;
-        if q >= SUPPORT {
-            return (0.0, 0.0);
-        }
+        let q = self.q(r);
         let s = 1.0 - 0.5 * q;
         let s3 = s * s * s;
         (
@@ -153,8 +160,10 @@ mod tests {
             assert!((k.dw_dr(r, h) - fd).abs() < 1e-7, "r = {r}");
             let (w, dw) = k.w_and_dw_dr(r, h);
             assert!((w - k.w(r, h)).abs() < 1e-12 && (dw - k.dw_dr(r, h)).abs() < 1e-12);
+            assert!((k.at(h).dw_dr_over_r(r) * r - dw).abs() < 1e-12);
         }
         assert_eq!(k.w(2.0 * h, h), 0.0);
         assert_eq!(k.dw_dr(3.0 * h, h), 0.0);
+        assert_eq!(k.at(h).dw_dr_over_r(2.0 * h), 0.0);
     }
 }

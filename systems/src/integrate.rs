@@ -6,7 +6,7 @@
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use swesph_engine::components::{
-    Acceleration, Density, FluidColumn, Position, SmoothingLength, StepStart, Velocity,
+    Acceleration, Density, DensityRate, FluidColumn, Position, SmoothingLength, StepStart, Velocity,
 };
 use swesph_engine::resources::{Numerics, Physics, SimClock};
 use swesph_engine::tables::one_table;
@@ -111,6 +111,22 @@ pub fn correct_full_step(mut clock: ResMut<SimClock>, mut fluid: KickQuery) {
     }
     clock.time = clock.step_end;
     clock.step += 1;
+}
+
+/// Carries rho over the half-step just taken with the continuity equation,
+/// rho += dt/2 drho/dt, as the warm start of the next solve (E2-E4); the solve then
+/// corrects it. A change is held within a factor 2, the solve's own bound, so that a
+/// column drained fast at a dry front cannot start at or below zero.
+pub fn extrapolate_density(
+    clock: Res<SimClock>,
+    mut fluid: Query<(&DensityRate, &mut Density), With<FluidColumn>>,
+) {
+    let half = 0.5 * clock.dt;
+    if let Some((rate, mut rho)) = one_table(fluid.contiguous_iter_mut().expect("dense query")) {
+        (rate, &mut *rho).into_par_iter().for_each(|(rate, rho)| {
+            rho.0 += (half * rate.0).clamp(-0.5 * rho.0, rho.0);
+        });
+    }
 }
 
 #[cfg(test)]

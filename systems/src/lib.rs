@@ -21,7 +21,8 @@ use swesph_engine::schedule::{
     EvaluateForces, ForceStage, Plugin, Step, StepStage, add_systems, install_schedules,
 };
 
-/// Neighbour lists (stage 2) and the density solve (stage 3, E2-E4).
+/// Neighbour lists (stage 2), the density solve (stage 3, E2-E4) and its warm start,
+/// carried across each half-step by the continuity equation.
 pub struct DensityPlugin;
 
 impl Plugin for DensityPlugin {
@@ -32,6 +33,14 @@ impl Plugin for DensityPlugin {
             (
                 neighbours::refresh_neighbour_lists.in_set(ForceStage::NeighbourGrid),
                 density::solve_density.in_set(ForceStage::Density),
+            ),
+        );
+        add_systems(
+            world,
+            Step,
+            (
+                integrate::extrapolate_density.in_set(StepStage::Predict),
+                integrate::extrapolate_density.in_set(StepStage::Correct),
             ),
         );
     }

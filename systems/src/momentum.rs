@@ -13,8 +13,8 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use rayon::prelude::*;
 use swesph_engine::components::{
-    Acceleration, Alpha, Density, FluidColumn, Mass, Position, SmoothingLength, Velocity,
-    WallParticle,
+    Acceleration, Alpha, Density, DensityRate, FluidColumn, Mass, Position, SmoothingLength,
+    Velocity, WallParticle,
 };
 use swesph_engine::grid::NeighbourGrid;
 use swesph_engine::kernel::KernelAt;
@@ -64,38 +64,58 @@ impl PairSide {
     }
 }
 
-/// Pi_ij of E5: positive when i and j approach, zero when they separate.
+/// Pi_ij of E5 for a pair whose (v_i - v_j).(x_i - x_j) is `approach` and whose
+/// |x_i - x_j|^2 is `r2`: positive when i and j approach, zero when they separate.
 #[inline]
-pub fn lax_friedrichs(i: &PairSide, j: &PairSide) -> f64 {
-    let x_ij = i.x - j.x;
-    let approach = (i.v - j.v).dot(x_ij);
+pub fn lax_friedrichs(i: &PairSide, j: &PairSide, approach: f64, r2: f64) -> f64 {
     if approach >= 0.0 {
         return 0.0;
     }
     let c_bar = 0.5 * (i.c + j.c);
     let rho_bar = 0.5 * (i.rho + j.rho);
     let eta = 0.05 * (i.h + j.h);
-    -c_bar * approach / (rho_bar * (x_ij.length_squared() + eta * eta).sqrt())
+    -c_bar * approach / (rho_bar * (r2 + eta * eta).sqrt())
 }
 
-/// The contribution of neighbour j to t_i (E5), for a given Pi_ij.
+/// The contributions of neighbour j to t_i (E5), with Pi_ij on fluid pairs
+/// (`stabilised`) and not against walls, and to alpha_i drho_i/dt, m_j (v_i - v_j).gradW(h_i)
+/// ([`DensityRate`]). gradW = (dW/dr / r) x_ij, so no division by r.
 #[inline]
-pub fn pair_term(i: &PairSide, j: &PairSide, pi: f64) -> DVec2 {
+pub fn pair_terms(i: &PairSide, j: &PairSide, stabilised: bool) -> (DVec2, f64) {
     let x_ij = i.x - j.x;
-    let r = x_ij.length();
-    if r == 0.0 {
-        return DVec2::ZERO;
-    }
-    let dw_j = j.kernel.dw_dr(r);
-    let dw_i = i.kernel.dw_dr(r);
-    let scale = (j.pressure + 0.5 * pi) * dw_j + (i.pressure + 0.5 * pi) * dw_i;
-    (j.m * scale / r) * x_ij
+    let r2 = x_ij.length_squared();
+    let r = r2.sqrt();
+    let approach = (i.v - j.v).dot(x_ij);
+    let pi = if stabilised {
+        lax_friedrichs(i, j, approach, r2)
+    } else {
+        0.0
+    };
+    let f_j = j.kernel.dw_dr_over_r(r);
+    let f_i = i.kernel.dw_dr_over_r(r);
+    let scale = (j.pressure + 0.5 * pi) * f_j + (i.pressure + 0.5 * pi) * f_i;
+    ((j.m * scale) * x_ij, j.m * approach * f_i)
 }
 
 /// Whether i and j are out of each other's support: then both kernel gradients vanish.
 #[inline]
 fn apart(i: &PairSide, j: &PairSide) -> bool {
     (i.x - j.x).length_squared() >= i.kernel.support_sq.max(j.kernel.support_sq)
+}
+
+/// The sums of [`pair_terms`] over one neighbour list of particle i.
+#[inline]
+fn sum_pairs(me: &PairSide, others: &[PairSide], list: &[u32], stabilised: bool) -> (DVec2, f64) {
+    let (mut t, mut compression) = (DVec2::ZERO, 0.0);
+    for &j in list {
+        let other = &others[j as usize];
+        if !apart(me, other) {
+            let (t_ij, c_ij) = pair_terms(me, other, stabilised);
+            t += t_ij;
+            compression += c_ij;
+        }
+    }
+    (t, compression)
 }
 
 pub type FluidMomentumQuery<'w, 's> = Query<
@@ -109,6 +129,7 @@ pub type FluidMomentumQuery<'w, 's> = Query<
         &'static SmoothingLength,
         &'static Alpha,
         &'static mut Acceleration,
+        &'static mut DensityRate,
     ),
     With<FluidColumn>,
 >;
@@ -134,7 +155,8 @@ pub struct Sides {
     walls: Vec<PairSide>,
 }
 
-/// Sets the acceleration of every fluid column to -t_i (E5, flat bed).
+/// Sets the acceleration of every fluid column to -t_i (E5, flat bed) and its
+/// [`DensityRate`] from the same pairs.
 pub fn compute_momentum(
     physics: Res<Physics>,
     grid: Res<NeighbourGrid>,
@@ -142,7 +164,7 @@ pub fn compute_momentum(
     walls: WallMomentumQuery,
     mut sides: Local<Sides>,
 ) {
-    let Some((x, v, m, rho, h, alpha, mut acc)) =
+    let Some((x, v, m, rho, h, alpha, mut acc, mut rate)) =
         one_table(fluid.contiguous_iter_mut().expect("dense query"))
     else {
         return;
@@ -176,24 +198,17 @@ pub fn compute_momentum(
         );
     });
     let (fluid_sides, wall_sides) = (&*fluid_sides, &*wall_sides);
-    acc.par_iter_mut().enumerate().for_each(|(i, acc_i)| {
-        let me = &fluid_sides[i];
-        let mut t = DVec2::ZERO;
-        for &j in grid.fluid_fluid.of(i) {
-            let other = &fluid_sides[j as usize];
-            if apart(me, other) {
-                continue;
-            }
-            t += pair_term(me, other, lax_friedrichs(me, other));
-        }
-        for &k in grid.fluid_wall.of(i) {
-            let wall = &wall_sides[k as usize];
-            if !apart(me, wall) {
-                t += pair_term(me, wall, 0.0);
-            }
-        }
-        acc_i.0 = -t;
-    });
+    (&mut *acc, &mut *rate)
+        .into_par_iter()
+        .enumerate()
+        .for_each(|(i, (acc_i, rate_i))| {
+            let me = &fluid_sides[i];
+            let (t_fluid, c_fluid) = sum_pairs(me, fluid_sides, grid.fluid_fluid.of(i), true);
+            let (t_walls, c_walls) = sum_pairs(me, wall_sides, grid.fluid_wall.of(i), false);
+            let (t, compression) = (t_fluid + t_walls, c_fluid + c_walls);
+            acc_i.0 = -t;
+            rate_i.0 = compression / alpha[i].0;
+        });
 }
 
 #[cfg(test)]
@@ -216,14 +231,21 @@ mod tests {
     #[test]
     fn pair_terms_are_antisymmetric_and_repulsive() {
         let (a, b) = (side(0.0, 0.1), side(0.01, -0.1));
-        let pi = lax_friedrichs(&a, &b);
-        assert!(pi > 0.0, "approaching pair: Pi = {pi}");
-        assert_eq!(lax_friedrichs(&b, &a), pi);
-        let t_ab = pair_term(&a, &b, pi);
-        let t_ba = pair_term(&b, &a, pi);
+        let (t_ab, c_ab) = pair_terms(&a, &b, true);
+        let (t_ba, c_ba) = pair_terms(&b, &a, true);
         assert_eq!(t_ab, -t_ba);
         // dv/dt = -t pushes a (left of b) to the left.
         assert!(-t_ab.x < 0.0);
-        assert_eq!(lax_friedrichs(&side(0.0, -0.1), &side(0.01, 0.1)), 0.0);
+        // An approaching pair compresses both (equal h and mass: equal rates).
+        assert!(c_ab > 0.0 && c_ab == c_ba, "{c_ab} {c_ba}");
+        // Pi_ij only for an approaching pair, the same from either side.
+        let pi = lax_friedrichs(&a, &b, (a.v - b.v).dot(a.x - b.x), 1e-4);
+        assert!(pi > 0.0 && pi == lax_friedrichs(&b, &a, (b.v - a.v).dot(b.x - a.x), 1e-4));
+        let (c, d) = (side(0.0, -0.1), side(0.01, 0.1));
+        assert_eq!(
+            lax_friedrichs(&c, &d, (c.v - d.v).dot(c.x - d.x), 1e-4),
+            0.0
+        );
+        assert!(pair_terms(&c, &d, true).1 < 0.0);
     }
 }
