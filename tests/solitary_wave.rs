@@ -120,7 +120,9 @@ fn a_breaking_solitary_wave_stays_stable_and_runs_up_near_the_lab() {
 
 /// The run-up line along the 1-D beach, run through `swesph run`: its furthest reach is
 /// the zone's run-up (the beach rises landward, so the furthest column is the highest),
-/// and its edge series, one row per gauge sample, moves up the beach and back.
+/// and its edge series, one row per gauge sample, moves up the beach and back. The two
+/// agree to within a step, not to the bit: the zone ranks columns by the bed they sampled
+/// at the half-step, the line by their positions at the step's end.
 #[test]
 fn a_run_up_line_follows_the_shoreline() {
     use swesph::run::{RunOptions, run_scene};
@@ -142,9 +144,11 @@ fn a_run_up_line_follows_the_shoreline() {
     let zone = summary.runup[0].reached.expect("water on the beach");
     let edge = summary.reach[0].reached.expect("water on the line");
     println!("zone: {zone:?}\nline: {edge:?}");
-    assert_eq!(
-        (edge.elevation, edge.x, edge.time),
-        (zone.elevation, zone.x, zone.time)
+    assert!(
+        (edge.elevation - zone.elevation).abs() < 1e-6
+            && (edge.x - zone.x).abs() < 1e-5
+            && (edge.time - zone.time).abs() < 0.01,
+        "line {edge:?} against zone {zone:?}"
     );
     assert!((edge.distance - (5.9 - edge.x)).abs() < 1e-12);
     let csv = std::fs::read_to_string(out.join("runup_lines.csv")).unwrap();

@@ -115,8 +115,9 @@ pub fn correct_full_step(mut clock: ResMut<SimClock>, mut fluid: KickQuery) {
 
 /// Carries rho over the half-step just taken with the continuity equation,
 /// rho += dt/2 drho/dt, as the warm start of the next solve (E2-E4); the solve then
-/// corrects it. A change is held within a factor 2, the solve's own bound, so that a
-/// column drained fast at a dry front cannot start at or below zero.
+/// corrects it. A change is held within 10 %: a CFL-limited half-step changes rho by far
+/// less where the rate is to be trusted, and a column struck against a wall, whose rate
+/// is not, kept a factor 2 and was thrown out of the splash at 17 m/s.
 pub fn extrapolate_density(
     clock: Res<SimClock>,
     mut fluid: Query<(&DensityRate, &mut Density), With<FluidColumn>>,
@@ -124,7 +125,7 @@ pub fn extrapolate_density(
     let half = 0.5 * clock.dt;
     if let Some((rate, mut rho)) = one_table(fluid.contiguous_iter_mut().expect("dense query")) {
         (rate, &mut *rho).into_par_iter().for_each(|(rate, rho)| {
-            rho.0 += (half * rate.0).clamp(-0.5 * rho.0, rho.0);
+            rho.0 += (half * rate.0).clamp(-0.1 * rho.0, 0.1 * rho.0);
         });
     }
 }
