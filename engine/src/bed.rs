@@ -25,6 +25,7 @@
 //! costs 2^D quadratic evaluations per column instead of a fit over some 20 bed
 //! particles and a 6 x 6 solve.
 
+use crate::parallel::MIN_PARALLEL_LEN;
 use bevy_ecs::prelude::*;
 use glam::{DMat2, DVec2};
 use rayon::prelude::*;
@@ -203,6 +204,7 @@ impl BedFit {
     pub fn new(grid: BedGrid, elevation: impl Fn(usize) -> f64 + Sync) -> Self {
         let nodes = (0..grid.len())
             .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
             .map(|k| {
                 grid.sample(grid.position(k), &elevation)
                     .expect("a bed particle is within reach of itself")

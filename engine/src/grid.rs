@@ -19,6 +19,7 @@
 //! Each list is sorted by particle index, and pairs beyond the support add exact zeros,
 //! so sums do not depend on when the lists were built.
 
+use crate::parallel::MIN_PARALLEL_LEN;
 use glam::DVec2;
 use rayon::prelude::*;
 
@@ -216,6 +217,7 @@ impl NeighbourLists {
             .resize_with(n.div_ceil(CHUNK), ListChunk::default);
         self.chunks
             .par_iter_mut()
+            .with_min_len(MIN_PARALLEL_LEN.div_ceil(CHUNK))
             .enumerate()
             .for_each(|(c, chunk)| {
                 chunk.offsets.clear();
@@ -302,6 +304,7 @@ impl NeighbourGrid {
         let moved = |now: &[Position], then: &[DVec2], h0: &[f64]| {
             (now, then, h0)
                 .into_par_iter()
+                .with_min_len(MIN_PARALLEL_LEN)
                 .map(|(x, x0, h0)| (x.0 - *x0).length() / h0)
                 .reduce(|| 0.0, f64::max)
         };
@@ -320,6 +323,7 @@ impl NeighbourGrid {
             let (limits, built) = (&mut self.fluid_h_limit, &self.fluid_h_built);
             let fluid_holds = (limits, built, fluid_h)
                 .into_par_iter()
+                .with_min_len(MIN_PARALLEL_LEN)
                 .map(|(limit, h0, h)| {
                     *limit = grow * h0;
                     h.0 <= *limit

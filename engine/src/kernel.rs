@@ -2,6 +2,7 @@
 //! with a_1 = 3/(4h) and a_2 = 7/(4 pi h^2). Support radius 2h.
 
 use std::f64::consts::PI;
+use wide::f64x4;
 
 /// Support radius in units of h.
 pub const SUPPORT: f64 = 2.0;
@@ -124,6 +125,14 @@ impl KernelAt {
     }
 }
 
+/// [`KernelAt::dw_dr_over_r`] for four pairs at once, from the lanes' 1/h and a_D(h): the
+/// same operations in the same order, so each lane rounds as the scalar form does.
+#[inline(always)]
+pub fn dw_dr_over_r_x4(inv_h: f64x4, a: f64x4, r: f64x4) -> f64x4 {
+    let s = f64x4::splat(1.0) - f64x4::splat(0.5) * (r * inv_h).min(f64x4::splat(SUPPORT));
+    f64x4::splat(-5.0) * a * inv_h * inv_h * s * s * s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -161,6 +170,14 @@ mod tests {
             let (w, dw) = k.w_and_dw_dr(r, h);
             assert!((w - k.w(r, h)).abs() < 1e-12 && (dw - k.dw_dr(r, h)).abs() < 1e-12);
             assert!((k.at(h).dw_dr_over_r(r) * r - dw).abs() < 1e-12);
+            // Four lanes round as the scalar forms do, and vanish from the support's edge.
+            let at = k.at(h);
+            let edge = f64x4::from_array([r, 0.0, 2.0 * h, f64::INFINITY]);
+            let four = dw_dr_over_r_x4(f64x4::splat(at.inv_h), f64x4::splat(at.a), edge);
+            assert_eq!(
+                four.to_array(),
+                [at.dw_dr_over_r(r), at.dw_dr_over_r(0.0), 0.0, 0.0]
+            );
         }
         assert_eq!(k.w(2.0 * h, h), 0.0);
         assert_eq!(k.dw_dr(3.0 * h, h), 0.0);

@@ -6,6 +6,7 @@ pub mod bed;
 pub mod components;
 pub mod grid;
 pub mod kernel;
+pub mod parallel;
 pub mod record;
 pub mod resources;
 pub mod scene;

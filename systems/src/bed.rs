@@ -13,6 +13,7 @@ use swesph_engine::bed::BedFit;
 use swesph_engine::components::{
     Acceleration, BedParticle, BedSample, FluidColumn, Position, Velocity,
 };
+use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Instability, Physics, SimClock};
 use swesph_engine::tables::one_table;
 
@@ -36,6 +37,7 @@ pub fn sample_bed(
     };
     let outside = (x, &mut *sample)
         .into_par_iter()
+        .with_min_len(MIN_PARALLEL_LEN)
         .enumerate()
         .filter_map(|(i, (x, sample))| match fit.at(x.0) {
             Some(point) => {
@@ -73,6 +75,7 @@ pub fn add_classical_bed_slope(physics: Res<Physics>, mut fluid: BedForceQuery) 
     if let Some((_, bed, mut a)) = one_table(fluid.contiguous_iter_mut().expect("dense query")) {
         (bed, &mut *a)
             .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
             .for_each(|(bed, a)| a.0 -= g * bed.0.gradient);
     }
 }
@@ -82,11 +85,14 @@ pub fn add_classical_bed_slope(physics: Res<Physics>, mut fluid: BedForceQuery) 
 pub fn add_bed_following_slope(physics: Res<Physics>, mut fluid: BedForceQuery) {
     let g = physics.gravity;
     if let Some((v, bed, mut a)) = one_table(fluid.contiguous_iter_mut().expect("dense query")) {
-        (v, bed, &mut *a).into_par_iter().for_each(|(v, bed, a)| {
-            let grad = bed.0.gradient;
-            let t = -a.0;
-            let centripetal = v.0.dot(bed.0.curvature * v.0);
-            a.0 -= ((g + centripetal - t.dot(grad)) / (1.0 + grad.length_squared())) * grad;
-        });
+        (v, bed, &mut *a)
+            .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
+            .for_each(|(v, bed, a)| {
+                let grad = bed.0.gradient;
+                let t = -a.0;
+                let centripetal = v.0.dot(bed.0.curvature * v.0);
+                a.0 -= ((g + centripetal - t.dot(grad)) / (1.0 + grad.length_squared())) * grad;
+            });
     }
 }

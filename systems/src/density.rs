@@ -15,6 +15,7 @@ use swesph_engine::components::{
 };
 use swesph_engine::grid::NeighbourGrid;
 use swesph_engine::kernel::KernelAt;
+use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Numerics, Physics, StepStats};
 use swesph_engine::tables::one_table;
 
@@ -183,6 +184,7 @@ pub fn solve_density(
         solved.resize(x.len(), ColumnSolve::default());
         let (iterations, total, capped, outgrown) = (&mut *solved, &*rho)
             .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
             .enumerate()
             .map(|(i, (solved, rho_i))| {
                 *solved = solve_column(
@@ -216,6 +218,7 @@ pub fn solve_density(
         if !outgrown {
             (&mut *rho, &mut *h, &mut *alpha, &*solved)
                 .into_par_iter()
+                .with_min_len(MIN_PARALLEL_LEN)
                 .for_each(|(rho_i, h_i, alpha_i, solved)| {
                     (rho_i.0, h_i.0, alpha_i.0) = (solved.rho, solved.h, solved.alpha);
                 });
@@ -224,6 +227,7 @@ pub fn solve_density(
         // The lists for the new h, then the same solve again.
         (&mut *h, &*solved)
             .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
             .for_each(|(h_i, solved)| h_i.0 = solved.h);
         stats.forced_rebuilds += 1;
         grid.rebuild(x, &h, wx, wh);

@@ -6,6 +6,7 @@ use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use swesph_engine::bed::BedGrid;
 use swesph_engine::components::{BedParticle, Density, FluidColumn, Manning, Position, Velocity};
+use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Physics, SimClock};
 use swesph_engine::tables::one_table;
 
@@ -25,12 +26,15 @@ pub fn sample_manning(grid: Res<BedGrid>, bed: BedManningQuery, mut fluid: Fluid
         return;
     };
     if let Some((x, mut n)) = one_table(fluid.contiguous_iter_mut().expect("dense query")) {
-        (x, &mut *n).into_par_iter().for_each(|(x, n)| {
-            // Off the bed the run stops at the bed sampling; keep the last n till then.
-            if let Some(value) = grid.shepard(x.0, |k| n_bed[k].0) {
-                n.0 = value;
-            }
-        });
+        (x, &mut *n)
+            .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
+            .for_each(|(x, n)| {
+                // Off the bed the run stops at the bed sampling; keep the last n till then.
+                if let Some(value) = grid.shepard(x.0, |k| n_bed[k].0) {
+                    n.0 = value;
+                }
+            });
     }
 }
 
@@ -46,10 +50,13 @@ pub fn apply_manning_friction(
     let g_dt = physics.gravity * clock.dt;
     let rho_w = physics.water_density;
     if let Some((n, rho, mut v)) = one_table(fluid.contiguous_iter_mut().expect("dense query")) {
-        (n, rho, &mut *v).into_par_iter().for_each(|(n, rho, v)| {
-            let depth = rho.0 / rho_w;
-            let k = g_dt * n.0 * n.0 * v.0.length() / depth.powf(4.0 / 3.0);
-            v.0 /= 1.0 + k;
-        });
+        (n, rho, &mut *v)
+            .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
+            .for_each(|(n, rho, v)| {
+                let depth = rho.0 / rho_w;
+                let k = g_dt * n.0 * n.0 * v.0.length() / depth.powf(4.0 / 3.0);
+                v.0 /= 1.0 + k;
+            });
     }
 }

@@ -8,6 +8,7 @@ use rayon::prelude::*;
 use swesph_engine::components::{
     Acceleration, Density, DensityRate, FluidColumn, Position, SmoothingLength, StepStart, Velocity,
 };
+use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Numerics, Physics, SimClock};
 use swesph_engine::tables::one_table;
 
@@ -48,6 +49,7 @@ pub fn choose_time_step(
     let g_over_rho_w = physics.gravity / physics.water_density;
     let limit = (v, rho, h, a)
         .into_par_iter()
+        .with_min_len(MIN_PARALLEL_LEN)
         .map(|(v, rho, h, a)| {
             let wave = h.0 / ((g_over_rho_w * rho.0).sqrt() + v.0.length());
             let force = (h.0 / a.0.length()).sqrt();
@@ -84,6 +86,7 @@ pub fn predict_half_step(mut clock: ResMut<SimClock>, mut fluid: KickQuery) {
     {
         (a, &mut *x, &mut *v, &mut *start)
             .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
             .for_each(|(a, x, v, start)| {
                 *start = StepStart {
                     position: x.0,
@@ -104,6 +107,7 @@ pub fn correct_full_step(mut clock: ResMut<SimClock>, mut fluid: KickQuery) {
     {
         (a, &mut *x, &mut *v, &*start)
             .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
             .for_each(|(a, x, v, start)| {
                 v.0 = start.velocity + dt * a.0;
                 x.0 = start.position + 0.5 * dt * (v.0 + start.velocity);
@@ -124,9 +128,12 @@ pub fn extrapolate_density(
 ) {
     let half = 0.5 * clock.dt;
     if let Some((rate, mut rho)) = one_table(fluid.contiguous_iter_mut().expect("dense query")) {
-        (rate, &mut *rho).into_par_iter().for_each(|(rate, rho)| {
-            rho.0 += (half * rate.0).clamp(-0.1 * rho.0, 0.1 * rho.0);
-        });
+        (rate, &mut *rho)
+            .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
+            .for_each(|(rate, rho)| {
+                rho.0 += (half * rate.0).clamp(-0.1 * rho.0, 0.1 * rho.0);
+            });
     }
 }
 

@@ -17,9 +17,11 @@ use swesph_engine::components::{
     Velocity, WallParticle,
 };
 use swesph_engine::grid::NeighbourGrid;
-use swesph_engine::kernel::KernelAt;
+use swesph_engine::kernel::{KernelAt, dw_dr_over_r_x4};
+use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::Physics;
 use swesph_engine::tables::one_table;
+use wide::f64x4;
 
 /// The state of one particle that E5 reads, with the factors that depend on it alone
 /// computed once per evaluation rather than once per pair.
@@ -64,58 +66,110 @@ impl PairSide {
     }
 }
 
-/// Pi_ij of E5 for a pair whose (v_i - v_j).(x_i - x_j) is `approach` and whose
-/// |x_i - x_j|^2 is `r2`: positive when i and j approach, zero when they separate.
-#[inline]
-pub fn lax_friedrichs(i: &PairSide, j: &PairSide, approach: f64, r2: f64) -> f64 {
-    if approach >= 0.0 {
-        return 0.0;
-    }
-    let c_bar = 0.5 * (i.c + j.c);
-    let rho_bar = 0.5 * (i.rho + j.rho);
-    let eta = 0.05 * (i.h + j.h);
-    -c_bar * approach / (rho_bar * (r2 + eta * eta).sqrt())
-}
-
-/// The contributions of neighbour j to t_i (E5), with Pi_ij on fluid pairs
-/// (`stabilised`) and not against walls, and to alpha_i drho_i/dt, m_j (v_i - v_j).gradW(h_i)
-/// ([`DensityRate`]). gradW = (dW/dr / r) x_ij, so no division by r.
-#[inline]
-pub fn pair_terms(i: &PairSide, j: &PairSide, stabilised: bool) -> (DVec2, f64) {
-    let x_ij = i.x - j.x;
-    let r2 = x_ij.length_squared();
-    let r = r2.sqrt();
-    let approach = (i.v - j.v).dot(x_ij);
-    let pi = if stabilised {
-        lax_friedrichs(i, j, approach, r2)
-    } else {
-        0.0
-    };
-    let f_j = j.kernel.dw_dr_over_r(r);
-    let f_i = i.kernel.dw_dr_over_r(r);
-    let scale = (j.pressure + 0.5 * pi) * f_j + (i.pressure + 0.5 * pi) * f_i;
-    ((j.m * scale) * x_ij, j.m * approach * f_i)
-}
-
 /// Whether i and j are out of each other's support: then both kernel gradients vanish.
 #[inline]
 fn apart(i: &PairSide, j: &PairSide) -> bool {
     (i.x - j.x).length_squared() >= i.kernel.support_sq.max(j.kernel.support_sq)
 }
 
-/// The sums of [`pair_terms`] over one neighbour list of particle i.
+/// List entries within the support are gathered this many at a time before their
+/// vector sums: a stack buffer, so the step allocates nothing. A multiple of 4.
+const NEAR: usize = 8;
+
+/// Four partial sums of t_i and of alpha_i drho_i/dt.
+struct PairSums {
+    tx: f64x4,
+    ty: f64x4,
+    compression: f64x4,
+}
+
+impl PairSums {
+    /// Adds the contributions of four neighbours j, one per lane, as vector operations
+    /// (AVX2 where the build has it): to t_i (E5), with Pi_ij on fluid pairs
+    /// (`stabilised`) and not against walls, and to alpha_i drho_i/dt,
+    /// m_j (v_i - v_j).gradW(r_ij, h_i) ([`DensityRate`]). gradW = (dW/dr / r) x_ij, so
+    /// there is no division by r, and i itself as a neighbour adds exact zeros.
+    #[inline(always)]
+    fn add_four(&mut self, me: &PairSide, o: &[&PairSide; 4], stabilised: bool) {
+        let splat = f64x4::splat;
+        let lanes = |f: fn(&PairSide) -> f64| f64x4::from_array(o.map(f));
+        let dx = splat(me.x.x) - lanes(|s| s.x.x);
+        let dy = splat(me.x.y) - lanes(|s| s.x.y);
+        let r2 = dx * dx + dy * dy;
+        let r = r2.sqrt();
+        let approach =
+            (splat(me.v.x) - lanes(|s| s.v.x)) * dx + (splat(me.v.y) - lanes(|s| s.v.y)) * dy;
+        // Pi_ij, positive when i and j approach; min(approach, 0) makes it zero for a
+        // separating pair without a branch.
+        let pi = if stabilised {
+            let c_bar = splat(0.5) * (splat(me.c) + lanes(|s| s.c));
+            let rho_bar = splat(0.5) * (splat(me.rho) + lanes(|s| s.rho));
+            let eta = splat(0.05) * (splat(me.h) + lanes(|s| s.h));
+            -c_bar * approach.min(splat(0.0)) / (rho_bar * (r2 + eta * eta).sqrt())
+        } else {
+            splat(0.0)
+        };
+        let f_j = dw_dr_over_r_x4(lanes(|s| s.kernel.inv_h), lanes(|s| s.kernel.a), r);
+        let f_i = dw_dr_over_r_x4(splat(me.kernel.inv_h), splat(me.kernel.a), r);
+        let m = lanes(|s| s.m);
+        let half_pi = splat(0.5) * pi;
+        let scale =
+            m * ((lanes(|s| s.pressure) + half_pi) * f_j + (splat(me.pressure) + half_pi) * f_i);
+        self.tx += scale * dx;
+        self.ty += scale * dy;
+        self.compression += m * approach * f_i;
+    }
+}
+
+/// The sums of t_i and alpha_i drho_i/dt over one neighbour list of particle i. The
+/// entries within the support are gathered in list order, then summed four at a time
+/// ([`PairSums::add_four`]) in four partial sums, added in a fixed order; the last group
+/// of four is filled up with i itself, which adds exact zeros. The entries beyond the
+/// support never enter, so the sums depend on the interacting pairs alone, not on what
+/// else the list held when it was built (resume stays bit-exact).
 #[inline]
-fn sum_pairs(me: &PairSide, others: &[PairSide], list: &[u32], stabilised: bool) -> (DVec2, f64) {
-    let (mut t, mut compression) = (DVec2::ZERO, 0.0);
+pub fn sum_pairs(
+    me: &PairSide,
+    others: &[PairSide],
+    list: &[u32],
+    stabilised: bool,
+) -> (DVec2, f64) {
+    if list.is_empty() {
+        return (DVec2::ZERO, 0.0);
+    }
+    let zero = f64x4::splat(0.0);
+    let mut sums = PairSums {
+        tx: zero,
+        ty: zero,
+        compression: zero,
+    };
+    let mut near = [me; NEAR];
+    let mut n = 0;
+    let add = |near: &[&PairSide], sums: &mut PairSums| {
+        for four in near.as_chunks::<4>().0 {
+            sums.add_four(me, four, stabilised);
+        }
+    };
     for &j in list {
         let other = &others[j as usize];
-        if !apart(me, other) {
-            let (t_ij, c_ij) = pair_terms(me, other, stabilised);
-            t += t_ij;
-            compression += c_ij;
+        near[n] = other;
+        n += !apart(me, other) as usize;
+        if n == NEAR {
+            add(&near, &mut sums);
+            n = 0;
         }
     }
-    (t, compression)
+    let filled = n.next_multiple_of(4);
+    near[n..filled].fill(me);
+    add(&near[..filled], &mut sums);
+    let sum = |v: f64x4| {
+        let a = v.to_array();
+        (a[0] + a[1]) + (a[2] + a[3])
+    };
+    (
+        DVec2::new(sum(sums.tx), sum(sums.ty)),
+        sum(sums.compression),
+    )
 }
 
 pub type FluidMomentumQuery<'w, 's> = Query<
@@ -179,6 +233,7 @@ pub fn compute_momentum(
     fluid_sides.resize(x.len(), PairSide::default());
     fluid_sides
         .par_iter_mut()
+        .with_min_len(MIN_PARALLEL_LEN)
         .enumerate()
         .for_each(|(j, side)| {
             *side = PairSide::new(
@@ -186,20 +241,25 @@ pub fn compute_momentum(
             );
         });
     wall_sides.resize(wx.len(), PairSide::default());
-    wall_sides.par_iter_mut().enumerate().for_each(|(k, side)| {
-        *side = PairSide::new(
-            physics,
-            wx[k].0,
-            wv[k].0,
-            wm[k].0,
-            wrho[k].0,
-            wh[k].0,
-            walpha[k].0,
-        );
-    });
+    wall_sides
+        .par_iter_mut()
+        .with_min_len(MIN_PARALLEL_LEN)
+        .enumerate()
+        .for_each(|(k, side)| {
+            *side = PairSide::new(
+                physics,
+                wx[k].0,
+                wv[k].0,
+                wm[k].0,
+                wrho[k].0,
+                wh[k].0,
+                walpha[k].0,
+            );
+        });
     let (fluid_sides, wall_sides) = (&*fluid_sides, &*wall_sides);
     (&mut *acc, &mut *rate)
         .into_par_iter()
+        .with_min_len(MIN_PARALLEL_LEN)
         .enumerate()
         .for_each(|(i, (acc_i, rate_i))| {
             let me = &fluid_sides[i];
@@ -228,24 +288,43 @@ mod tests {
         )
     }
 
+    /// t_i and alpha_i drho_i/dt of `me` against `others`, every one listed.
+    fn sums(me: &PairSide, others: &[PairSide], stabilised: bool) -> (DVec2, f64) {
+        let list: Vec<u32> = (0..others.len() as u32).collect();
+        sum_pairs(me, others, &list, stabilised)
+    }
+
     #[test]
     fn pair_terms_are_antisymmetric_and_repulsive() {
         let (a, b) = (side(0.0, 0.1), side(0.01, -0.1));
-        let (t_ab, c_ab) = pair_terms(&a, &b, true);
-        let (t_ba, c_ba) = pair_terms(&b, &a, true);
+        // Each particle is its own neighbour too, as in the fluid lists: that adds zeros.
+        let (t_ab, c_ab) = sums(&a, &[a, b], true);
+        let (t_ba, c_ba) = sums(&b, &[a, b], true);
         assert_eq!(t_ab, -t_ba);
+        assert_eq!(t_ab, sums(&a, &[b], true).0);
         // dv/dt = -t pushes a (left of b) to the left.
         assert!(-t_ab.x < 0.0);
         // An approaching pair compresses both (equal h and mass: equal rates).
         assert!(c_ab > 0.0 && c_ab == c_ba, "{c_ab} {c_ba}");
-        // Pi_ij only for an approaching pair, the same from either side.
-        let pi = lax_friedrichs(&a, &b, (a.v - b.v).dot(a.x - b.x), 1e-4);
-        assert!(pi > 0.0 && pi == lax_friedrichs(&b, &a, (b.v - a.v).dot(b.x - a.x), 1e-4));
+        // Pi_ij pushes an approaching pair apart harder, and leaves a separating one be.
+        assert!(t_ab.x.abs() > sums(&a, &[b], false).0.x.abs());
         let (c, d) = (side(0.0, -0.1), side(0.01, 0.1));
-        assert_eq!(
-            lax_friedrichs(&c, &d, (c.v - d.v).dot(c.x - d.x), 1e-4),
-            0.0
-        );
-        assert!(pair_terms(&c, &d, true).1 < 0.0);
+        assert_eq!(sums(&c, &[d], true), sums(&c, &[d], false));
+        assert!(sums(&c, &[d], true).1 < 0.0);
+        // Out of both supports (2h = 0.024 m): nothing.
+        assert_eq!(sums(&a, &[side(0.03, 0.0)], true), (DVec2::ZERO, 0.0));
+    }
+
+    #[test]
+    fn sums_do_not_depend_on_entries_beyond_the_support() {
+        let near: Vec<PairSide> = (0..11)
+            .map(|k| side(0.002 * k as f64, 0.01 * k as f64))
+            .collect();
+        let mut padded = near.clone();
+        for k in 0..7 {
+            padded.insert(2 * k, side(1.0 + k as f64, 0.0));
+        }
+        // 11 within reach, then 18 with 7 far ones among them: the groups of four differ.
+        assert_eq!(sums(&near[5], &near, true), sums(&near[5], &padded, true));
     }
 }

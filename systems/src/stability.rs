@@ -4,6 +4,7 @@
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use swesph_engine::components::{Density, FluidColumn, Position, Velocity};
+use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Instability, Numerics, Physics, SimClock};
 use swesph_engine::tables::one_table;
 
@@ -48,6 +49,7 @@ pub fn check_stability(
     let (x, v, rho) = one_table(fluid.contiguous_iter().expect("dense query")).unwrap_or_default();
     let found = (x, v, rho)
         .into_par_iter()
+        .with_min_len(MIN_PARALLEL_LEN)
         .enumerate()
         .find_map_first(|(i, (x, v, rho))| {
             fault(x, v, rho, physics.water_density, numerics.max_speed).map(|what| (i, what, x.0))

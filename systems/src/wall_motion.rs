@@ -7,6 +7,7 @@
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use swesph_engine::components::{Position, Velocity, WallAnchor, WallParticle};
+use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{SimClock, WallGeometry};
 use swesph_engine::scene::{Path, Scene};
 use swesph_engine::tables::one_table;
@@ -44,11 +45,14 @@ pub fn move_walls(
     }
     let geometry = &*geometry;
     if let Some((anchor, mut x)) = one_table(walls.contiguous_iter_mut().expect("dense query")) {
-        (anchor, &mut *x).into_par_iter().for_each(|(anchor, x)| {
-            if let Some(k) = anchor.piece {
-                x.0 = anchor.rest + geometry.offset(k as usize);
-            }
-        });
+        (anchor, &mut *x)
+            .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
+            .for_each(|(anchor, x)| {
+                if let Some(k) = anchor.piece {
+                    x.0 = anchor.rest + geometry.offset(k as usize);
+                }
+            });
     }
 }
 
@@ -59,10 +63,13 @@ pub type WallVelocityQuery<'w, 's> =
 /// u: the fluid's velocity mirrored about the wall's.
 pub fn mirror_about_wall_motion(geometry: Res<WallGeometry>, mut walls: WallVelocityQuery) {
     if let Some((anchor, mut v)) = one_table(walls.contiguous_iter_mut().expect("dense query")) {
-        (anchor, &mut *v).into_par_iter().for_each(|(anchor, v)| {
-            if let Some(k) = anchor.piece {
-                v.0 += 2.0 * geometry.velocity(k as usize);
-            }
-        });
+        (anchor, &mut *v)
+            .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
+            .for_each(|(anchor, v)| {
+                if let Some(k) = anchor.piece {
+                    v.0 += 2.0 * geometry.velocity(k as usize);
+                }
+            });
     }
 }

@@ -17,6 +17,7 @@ use swesph_engine::components::{
     WallParticle,
 };
 use swesph_engine::grid::NeighbourGrid;
+use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Physics, WallGeometry};
 use swesph_engine::tables::one_table;
 
@@ -65,6 +66,7 @@ pub fn extrapolate_wall_particles(
     let kernel = physics.kernel;
     (&mut *wv, &mut *wm, &mut *wrho, &mut *walpha)
         .into_par_iter()
+        .with_min_len(MIN_PARALLEL_LEN)
         .enumerate()
         .for_each(|(k, (v_k, m_k, rho_k, alpha_k))| {
             let (mut weight, mut mass, mut momentum, mut alpha_sum) = (0.0, 0.0, DVec2::ZERO, 0.0);
@@ -120,6 +122,7 @@ pub fn keep_fluid_out_of_walls(walls: Res<WallGeometry>, mut fluid: ContactQuery
     };
     (start, &mut *x, &mut *v)
         .into_par_iter()
+        .with_min_len(MIN_PARALLEL_LEN)
         .for_each(|(start, x, v)| {
             for _ in 0..4 {
                 if walls.containing(x.0).is_none() {
