@@ -80,8 +80,7 @@ pub struct KernelAt {
 
 impl KernelAt {
     /// q = r / h, held at the support's edge beyond it, where W and dW/dr are exactly
-    /// zero: a minimum rather than a branch, which neighbour loops mispredict for the
-    /// third of their entries that lie outside.
+    /// zero.
     #[inline]
     fn q(&self, r: f64) -> f64 {
         (r * self.inv_h).min(SUPPORT)
@@ -104,14 +103,6 @@ impl KernelAt {
         -5.0 * self.a * self.inv_h * q * s * s * s
     }
 
-    /// dW/dr(r) / r = -5 a_D (1 - q/2)^3 / h^2: the factor of a kernel gradient,
-    /// gradW = (dW/dr / r) x_ij, without a division by r (and finite at r = 0).
-    #[inline]
-    pub fn dw_dr_over_r(&self, r: f64) -> f64 {
-        let s = 1.0 - 0.5 * self.q(r);
-        -5.0 * self.a * self.inv_h * self.inv_h * s * s * s
-    }
-
     /// W and dW/dr together, sharing the common factors.
     #[inline]
     pub fn w_and_dw_dr(&self, r: f64) -> (f64, f64) {
@@ -125,8 +116,9 @@ impl KernelAt {
     }
 }
 
-/// [`KernelAt::dw_dr_over_r`] for four pairs at once, from the lanes' 1/h and a_D(h): the
-/// same operations in the same order, so each lane rounds as the scalar form does.
+/// dW/dr / r = -5 a_D (1 - q/2)^3 / h^2 at four distances, from the lanes' 1/h and a_D(h):
+/// the factor of a kernel gradient, gradW = (dW/dr / r) x_ij, without a division by r,
+/// finite at r = 0 and zero from the support's edge on.
 #[inline(always)]
 pub fn dw_dr_over_r_x4(inv_h: f64x4, a: f64x4, r: f64x4) -> f64x4 {
     let s = f64x4::splat(1.0) - f64x4::splat(0.5) * (r * inv_h).min(f64x4::splat(SUPPORT));
@@ -169,18 +161,16 @@ mod tests {
             assert!((k.dw_dr(r, h) - fd).abs() < 1e-7, "r = {r}");
             let (w, dw) = k.w_and_dw_dr(r, h);
             assert!((w - k.w(r, h)).abs() < 1e-12 && (dw - k.dw_dr(r, h)).abs() < 1e-12);
-            assert!((k.at(h).dw_dr_over_r(r) * r - dw).abs() < 1e-12);
-            // Four lanes round as the scalar forms do, and vanish from the support's edge.
+            // dW/dr / r in four lanes, finite at r = 0 and zero from the support's edge.
             let at = k.at(h);
             let edge = f64x4::from_array([r, 0.0, 2.0 * h, f64::INFINITY]);
             let four = dw_dr_over_r_x4(f64x4::splat(at.inv_h), f64x4::splat(at.a), edge);
-            assert_eq!(
-                four.to_array(),
-                [at.dw_dr_over_r(r), at.dw_dr_over_r(0.0), 0.0, 0.0]
-            );
+            let [f_r, f_0, f_edge, f_far] = four.to_array();
+            assert!((f_r * r - dw).abs() < 1e-12);
+            assert!((f_0 + 5.0 * at.a * at.inv_h * at.inv_h).abs() < 1e-12);
+            assert_eq!((f_edge, f_far), (0.0, 0.0));
         }
         assert_eq!(k.w(2.0 * h, h), 0.0);
         assert_eq!(k.dw_dr(3.0 * h, h), 0.0);
-        assert_eq!(k.at(h).dw_dr_over_r(2.0 * h), 0.0);
     }
 }

@@ -77,6 +77,7 @@ fn apart(i: &PairSide, j: &PairSide) -> bool {
 const NEAR: usize = 8;
 
 /// Four partial sums of t_i and of alpha_i drho_i/dt.
+#[derive(Default)]
 struct PairSums {
     tx: f64x4,
     ty: f64x4,
@@ -128,21 +129,11 @@ impl PairSums {
 /// support never enter, so the sums depend on the interacting pairs alone, not on what
 /// else the list held when it was built (resume stays bit-exact).
 #[inline]
-pub fn sum_pairs(
-    me: &PairSide,
-    others: &[PairSide],
-    list: &[u32],
-    stabilised: bool,
-) -> (DVec2, f64) {
+fn sum_pairs(me: &PairSide, others: &[PairSide], list: &[u32], stabilised: bool) -> (DVec2, f64) {
     if list.is_empty() {
         return (DVec2::ZERO, 0.0);
     }
-    let zero = f64x4::splat(0.0);
-    let mut sums = PairSums {
-        tx: zero,
-        ty: zero,
-        compression: zero,
-    };
+    let mut sums = PairSums::default();
     let mut near = [me; NEAR];
     let mut n = 0;
     let add = |near: &[&PairSide], sums: &mut PairSums| {
