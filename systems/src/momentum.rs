@@ -66,10 +66,13 @@ impl PairSide {
     }
 }
 
-/// Whether i and j are out of each other's support: then both kernel gradients vanish.
+/// Whether j adds to the sums of i: inside the support of either, and not i itself,
+/// which is on its own list. Beyond both supports both kernel gradients vanish, and at
+/// i itself so does x_ij, which every term of E5 and of the continuity rate multiplies.
 #[inline]
-fn apart(i: &PairSide, j: &PairSide) -> bool {
-    (i.x - j.x).length_squared() >= i.kernel.support_sq.max(j.kernel.support_sq)
+fn interacts(i: &PairSide, j: &PairSide) -> bool {
+    let inside = (i.x - j.x).length_squared() < i.kernel.support_sq.max(j.kernel.support_sq);
+    inside & !std::ptr::eq(i, j)
 }
 
 /// List entries within the support are gathered this many at a time before their
@@ -123,11 +126,12 @@ impl PairSums {
 }
 
 /// The sums of t_i and alpha_i drho_i/dt over one neighbour list of particle i. The
-/// entries within the support are gathered in list order, then summed four at a time
-/// ([`PairSums::add_four`]) in four partial sums, added in a fixed order; the last group
-/// of four is filled up with i itself, which adds exact zeros. The entries beyond the
-/// support never enter, so the sums depend on the interacting pairs alone, not on what
-/// else the list held when it was built (resume stays bit-exact).
+/// entries that interact with i ([`interacts`]) are gathered in list order, then summed
+/// four at a time ([`PairSums::add_four`]) in four partial sums, added in a fixed order;
+/// the last group of four is filled up with i itself, which adds exact zeros. Entries
+/// beyond the support never enter, so the sums depend on the interacting pairs alone,
+/// not on what else the list held when it was built (resume stays bit-exact); nor does
+/// i, which in 1-D, with 4 interacting neighbours, saves a second group of four.
 #[inline]
 fn sum_pairs(me: &PairSide, others: &[PairSide], list: &[u32], stabilised: bool) -> (DVec2, f64) {
     if list.is_empty() {
@@ -144,7 +148,7 @@ fn sum_pairs(me: &PairSide, others: &[PairSide], list: &[u32], stabilised: bool)
     for &j in list {
         let other = &others[j as usize];
         near[n] = other;
-        n += !apart(me, other) as usize;
+        n += interacts(me, other) as usize;
         if n == NEAR {
             add(&near, &mut sums);
             n = 0;
@@ -316,6 +320,26 @@ mod tests {
             padded.insert(2 * k, side(1.0 + k as f64, 0.0));
         }
         // 11 within reach, then 18 with 7 far ones among them: the groups of four differ.
-        assert_eq!(sums(&near[5], &near, true), sums(&near[5], &padded, true));
+        let me = near[5];
+        assert_eq!(sums(&me, &near, true), sums(&me, &padded, true));
+    }
+
+    #[test]
+    fn a_particle_on_its_own_list_does_not_take_a_lane() {
+        let near: Vec<PairSide> = (0..11)
+            .map(|k| {
+                side(
+                    0.0021 * k as f64 + 1e-4 * (k as f64).sin(),
+                    (k as f64).cos(),
+                )
+            })
+            .collect();
+        let others: Vec<u32> = (0..11).filter(|&k| k != 5).collect();
+        let with_self: Vec<u32> = (0..11).collect();
+        // Had 5 taken a lane, 6..10 would sit in other lanes and round otherwise.
+        assert_eq!(
+            sum_pairs(&near[5], &near, &others, true),
+            sum_pairs(&near[5], &near, &with_self, true)
+        );
     }
 }
