@@ -76,8 +76,10 @@ fn interacts(i: &PairSide, j: &PairSide) -> bool {
 }
 
 /// List entries within the support are gathered this many at a time before their
-/// vector sums: a stack buffer, so the step allocates nothing. A multiple of 4.
-const NEAR: usize = 8;
+/// vector sums: a stack buffer, so the step allocates nothing. A multiple of 4, and
+/// above the 18 or so of a 2-D list, whose groups then run back to back once gathered
+/// (8 interleaved gathering and summing: forces 5 % slower on the radial dam break).
+const NEAR: usize = 32;
 
 /// Four partial sums of t_i and of alpha_i drho_i/dt.
 #[derive(Default)]
