@@ -255,6 +255,49 @@ fn check_prints_particle_counts() {
     );
 }
 
+#[test]
+fn bench_times_every_stage_and_names_its_machine() {
+    let out = ok(swesph(&[
+        "bench",
+        "--particles",
+        "3000",
+        "--steps",
+        "10",
+        "--threads",
+        "1",
+    ]));
+    assert!(out.contains("  machine: "), "{out}");
+    let json = out.lines().last().expect("a JSON line");
+    let r: serde_json::Value = serde_json::from_str(json).expect("the last line is JSON");
+    let n = r["fluid_particles"].as_f64().unwrap();
+    assert!((2800.0..3200.0).contains(&n), "{n} particles");
+    assert_eq!(r["steps"], 10);
+    assert!(!r["machine"].as_str().unwrap().is_empty());
+    let wall = r["wall_seconds"].as_f64().unwrap();
+    let rate = r["particle_steps_per_second"].as_f64().unwrap();
+    assert!((rate * wall / (10.0 * n) - 1.0).abs() < 1e-9);
+    // The stages, timed between the chained sets, account for the step.
+    let stages: Vec<(String, f64)> = serde_json::from_value(r["stage_seconds"].clone()).unwrap();
+    let timed: f64 = stages.iter().map(|(_, s)| s).sum();
+    assert!(timed <= wall && timed > 0.5 * wall, "{timed} s of {wall} s");
+    for stage in [
+        "neighbour grid",
+        "density",
+        "forces",
+        "time step and integration",
+    ] {
+        let (_, s) = stages.iter().find(|(name, _)| name == stage).unwrap();
+        assert!(*s > 0.0, "{stage} untimed");
+    }
+    // A 2-D lattice at h = 1.2 dx: about pi (2.4)^2 = 18 within 2h, fewer at the rim.
+    let within = r["neighbours_per_particle"].as_f64().unwrap();
+    assert!((14.0..20.0).contains(&within), "{within} within 2h");
+    assert!(r["pairs_per_particle"].as_f64().unwrap() > within);
+    assert!(r["list_builds"].as_u64().unwrap() >= 1);
+    let newton = r["newton_iterations_mean"].as_f64().unwrap();
+    assert!((1.0..2.0).contains(&newton), "{newton} Newton iterations");
+}
+
 /// Runs `scene` at dx = 0.02 m into `dir/run`, which must fail with exit code 1; returns
 /// the error, `summary.json` and the CSV of the last recorded frame.
 fn failing_run(dir: &Path, scene: &str) -> (String, String, String) {

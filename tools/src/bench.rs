@@ -29,6 +29,8 @@ use swesph_engine::scene::{BedModel, Scene};
 
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchResult {
+    /// The processor and its logical cores ([`machine`]).
+    pub machine: String,
     pub scene: String,
     pub particle_spacing: f64,
     pub fluid_particles: usize,
@@ -83,6 +85,7 @@ pub fn bench_scene(mut scene: Scene, steps: u64, threads: Option<usize>) -> Resu
         let grid = sim.world.resource::<NeighbourGrid>();
         let (list_builds, pairs) = (grid.builds - builds_before, grid.fluid_fluid.pairs());
         Ok(BenchResult {
+            machine: machine(),
             scene: sim.scene.name.clone(),
             particle_spacing: sim.scene.numerics.particle_spacing,
             fluid_particles: n,
@@ -103,6 +106,22 @@ pub fn bench_scene(mut scene: Scene, steps: u64, threads: Option<usize>) -> Resu
             newton_iterations_mean: iterations as f64 / (2 * steps * n.max(1) as u64) as f64,
         })
     })
+}
+
+/// The processor model (from /proc/cpuinfo where there is one) and the logical cores
+/// this process may use: the hardware line of a timing.
+pub fn machine() -> String {
+    let model = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|info| {
+            (info.lines())
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, m)| m.trim().to_string())
+        })
+        .unwrap_or_else(|| format!("unknown {} processor", std::env::consts::ARCH));
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    format!("{model}, {cores} logical cores")
 }
 
 /// Fluid-fluid list entries within r < 2 max(h_i, h_j): the pairs that interact.

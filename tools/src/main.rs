@@ -640,6 +640,7 @@ fn main() -> ExitCode {
                 r.wall_seconds,
                 r.particle_steps_per_second
             );
+            println!("  machine: {}", r.machine);
             for (stage, seconds) in &r.stage_seconds {
                 println!(
                     "  {stage:<26} {:>8.3} ms/step  {:>5.1} %",
