@@ -262,7 +262,8 @@ pub struct NeighbourGrid {
     walls: PointGrid,
     fluid_radii: Vec<f64>,
     wall_radii: Vec<f64>,
-    /// Neighbours of each fluid particle among the fluid (itself included).
+    /// Neighbours of each fluid particle among the other fluid particles: a particle's
+    /// own term (E2's m_i W(0, h_i)) is added apart, and in E5 it would add zeros.
     pub fluid_fluid: NeighbourLists,
     /// Neighbours of each fluid particle among the walls.
     pub fluid_wall: NeighbourLists,
@@ -377,7 +378,11 @@ impl NeighbourGrid {
         let (fluid, walls) = (&self.fluid, &self.walls);
         let (fr, wr) = (&self.fluid_radii, &self.wall_radii);
         self.fluid_fluid.rebuild(fluid_x.len(), |i, out| {
-            fluid.for_each_within(fluid_x[i].0, fr[i], |j| out.push(j))
+            fluid.for_each_within(fluid_x[i].0, fr[i], |j| {
+                if j as usize != i {
+                    out.push(j)
+                }
+            })
         });
         self.fluid_wall.rebuild(fluid_x.len(), |i, out| {
             walls.for_each_within(fluid_x[i].0, fr[i], |j| out.push(j))
@@ -477,7 +482,8 @@ mod tests {
             for i in 0..x.len() {
                 let list = grid.fluid_fluid.of(i);
                 assert!(list.is_sorted());
-                for j in 0..x.len() {
+                assert!(!list.contains(&(i as u32)), "{i} on its own list");
+                for j in (0..x.len()).filter(|&j| j != i) {
                     if (x[i].0 - x[j].0).length() < SUPPORT * h[i].0.max(h[j].0) {
                         assert!(
                             list.contains(&(j as u32)),
@@ -502,10 +508,10 @@ mod tests {
         let h = vec![SmoothingLength(0.1); 50];
         let mut grid = NeighbourGrid::new(0.0);
         grid.rebuild(&pts, &h, &[], &[]);
-        // 2h = 0.2: neighbours at distance 0 and 0.15, not 0.3.
-        assert_eq!(grid.fluid_fluid.of(10), &[9, 10, 11]);
-        assert_eq!(grid.fluid_fluid.of(0), &[0, 1]);
+        // 2h = 0.2: neighbours at distance 0.15, not 0.3, and not the particle itself.
+        assert_eq!(grid.fluid_fluid.of(10), &[9, 11]);
+        assert_eq!(grid.fluid_fluid.of(0), &[1]);
         assert!(grid.fluid_wall.of(3).is_empty());
-        assert_eq!(grid.fluid_fluid.pairs(), 50 * 3 - 2);
+        assert_eq!(grid.fluid_fluid.pairs(), 50 * 2 - 2);
     }
 }

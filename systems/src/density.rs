@@ -195,7 +195,11 @@ pub fn solve_density(
                     numerics.newton_max_iterations,
                     |trial| {
                         let kernel = kernel.at(trial);
-                        let mut s = KernelSums::default();
+                        // The column's own term; its list holds the others.
+                        let mut s = KernelSums {
+                            density: m[i].0 * kernel.w(0.0),
+                            ..Default::default()
+                        };
                         accumulate(&kernel, x[i].0, grid_ref.fluid_fluid.of(i), x, m, &mut s);
                         accumulate(&kernel, x[i].0, grid_ref.fluid_wall.of(i), wx, wm, &mut s);
                         s

@@ -66,13 +66,10 @@ impl PairSide {
     }
 }
 
-/// Whether j adds to the sums of i: inside the support of either, and not i itself,
-/// which is on its own list. Beyond both supports both kernel gradients vanish, and at
-/// i itself so does x_ij, which every term of E5 and of the continuity rate multiplies.
+/// Whether i and j are out of each other's support: then both kernel gradients vanish.
 #[inline]
-fn interacts(i: &PairSide, j: &PairSide) -> bool {
-    let inside = (i.x - j.x).length_squared() < i.kernel.support_sq.max(j.kernel.support_sq);
-    inside & !std::ptr::eq(i, j)
+fn apart(i: &PairSide, j: &PairSide) -> bool {
+    (i.x - j.x).length_squared() >= i.kernel.support_sq.max(j.kernel.support_sq)
 }
 
 /// List entries within the support are gathered this many at a time before their
@@ -128,12 +125,11 @@ impl PairSums {
 }
 
 /// The sums of t_i and alpha_i drho_i/dt over one neighbour list of particle i. The
-/// entries that interact with i ([`interacts`]) are gathered in list order, then summed
-/// four at a time ([`PairSums::add_four`]) in four partial sums, added in a fixed order;
-/// the last group of four is filled up with i itself, which adds exact zeros. Entries
+/// entries within the support are gathered in list order, then summed four at a time
+/// ([`PairSums::add_four`]) in four partial sums, added in a fixed order; the last group
+/// of four is filled up with i itself, which adds exact zeros (x_ij = 0). The entries
 /// beyond the support never enter, so the sums depend on the interacting pairs alone,
-/// not on what else the list held when it was built (resume stays bit-exact); nor does
-/// i, which in 1-D, with 4 interacting neighbours, saves a second group of four.
+/// not on what else the list held when it was built (resume stays bit-exact).
 #[inline]
 fn sum_pairs(me: &PairSide, others: &[PairSide], list: &[u32], stabilised: bool) -> (DVec2, f64) {
     if list.is_empty() {
@@ -150,7 +146,7 @@ fn sum_pairs(me: &PairSide, others: &[PairSide], list: &[u32], stabilised: bool)
     for &j in list {
         let other = &others[j as usize];
         near[n] = other;
-        n += interacts(me, other) as usize;
+        n += !apart(me, other) as usize;
         if n == NEAR {
             add(&near, &mut sums);
             n = 0;
@@ -294,7 +290,8 @@ mod tests {
     #[test]
     fn pair_terms_are_antisymmetric_and_repulsive() {
         let (a, b) = (side(0.0, 0.1), side(0.01, -0.1));
-        // Each particle is its own neighbour too, as in the fluid lists: that adds zeros.
+        // A particle as its own neighbour adds zeros (the last group of four is filled
+        // up with it; the fluid lists leave it out).
         let (t_ab, c_ab) = sums(&a, &[a, b], true);
         let (t_ba, c_ba) = sums(&b, &[a, b], true);
         assert_eq!(t_ab, -t_ba);
@@ -324,24 +321,5 @@ mod tests {
         // 11 within reach, then 18 with 7 far ones among them: the groups of four differ.
         let me = near[5];
         assert_eq!(sums(&me, &near, true), sums(&me, &padded, true));
-    }
-
-    #[test]
-    fn a_particle_on_its_own_list_does_not_take_a_lane() {
-        let near: Vec<PairSide> = (0..11)
-            .map(|k| {
-                side(
-                    0.0021 * k as f64 + 1e-4 * (k as f64).sin(),
-                    (k as f64).cos(),
-                )
-            })
-            .collect();
-        let others: Vec<u32> = (0..11).filter(|&k| k != 5).collect();
-        let with_self: Vec<u32> = (0..11).collect();
-        // Had 5 taken a lane, 6..10 would sit in other lanes and round otherwise.
-        assert_eq!(
-            sum_pairs(&near[5], &near, &others, true),
-            sum_pairs(&near[5], &near, &with_self, true)
-        );
     }
 }

@@ -47,7 +47,7 @@ pub struct BenchResult {
     pub forced_builds: u64,
     /// Fluid-fluid list entries per fluid particle at the end.
     pub pairs_per_particle: f64,
-    /// Fluid particles within 2 h of a particle (itself included), on average at the end.
+    /// Other fluid particles within 2 h of a particle, on average at the end.
     pub neighbours_per_particle: f64,
     /// Newton iterations per column and density solve, on average.
     pub newton_iterations_mean: f64,
