@@ -319,7 +319,6 @@ mod tests {
             padded.insert(2 * k, side(1.0 + k as f64, 0.0));
         }
         // 11 within reach, then 18 with 7 far ones among them: the groups of four differ.
-        let me = near[5];
-        assert_eq!(sums(&me, &near, true), sums(&me, &padded, true));
+        assert_eq!(sums(&near[5], &near, true), sums(&near[5], &padded, true));
     }
 }

@@ -110,7 +110,7 @@ pub fn bench_scene(mut scene: Scene, steps: u64, threads: Option<usize>) -> Resu
 
 /// The processor model (from /proc/cpuinfo where there is one) and the logical cores
 /// this process may use: the hardware line of a timing.
-pub fn machine() -> String {
+fn machine() -> String {
     let model = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
         .and_then(|info| {
