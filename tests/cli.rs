@@ -250,7 +250,7 @@ fn check_prints_particle_counts() {
     );
     let out = ok(swesph(&["check", "scenes/dam_break_wet_1d.ron"]));
     assert!(
-        out.contains("2000 fluid particles, 40 wall particles"),
+        out.contains("1500 fluid particles, 40 wall particles"),
         "{out}"
     );
 }

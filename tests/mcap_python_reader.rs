@@ -114,9 +114,11 @@ fn python_mcap_reads_the_run_log() {
         seen["schemas"]["/foxglove/walls"][0],
         "foxglove.SceneUpdate"
     );
-    // The cloud is the frame in f32: the last frame's 500 columns, then the walls' particles.
-    assert_eq!(seen["cloud_fluid_points"], 500);
-    assert!(seen["cloud_points"].as_u64().unwrap() > 500);
+    // The cloud is the frame in f32: the last frame's 375 columns (250 deep, 125 at the
+    // shallow side's 2 dx), then the walls' particles.
+    assert_eq!(ours.frames.last().unwrap().x.len(), 375);
+    assert_eq!(seen["cloud_fluid_points"], 375);
+    assert!(seen["cloud_points"].as_u64().unwrap() > 375);
     // f32 rounding: x is at most 20 m here, depths under 1 m.
     assert!(seen["cloud_x_error"].as_f64().unwrap() < 20.0 * f32::EPSILON as f64);
     assert!(seen["cloud_depth_error"].as_f64().unwrap() < 1e-7);
@@ -133,7 +135,7 @@ fn python_mcap_reads_the_run_log() {
             .starts_with("// Stoker")
     );
     assert_eq!(seen["last_frame_time"], 2.0);
-    assert_eq!(seen["last_frame_particles"], 500);
+    assert_eq!(seen["last_frame_particles"], 375);
 }
 
 /// A log whose run was killed (SIGKILL) reads in the Python reader's streaming mode up
