@@ -226,10 +226,11 @@ fn bad_input_is_a_one_line_error_naming_where() {
             assert!(err.contains(path.as_str()) && err.contains(what), "{err}");
         }
     }
-    // Parse errors name line and column.
+    // Parse errors name line and column: the misspelt key's line.
+    let line = 1 + good.lines().position(|l| l.contains("end_time")).unwrap();
     let out = swesph(&["check", &cases[1].0]);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("unknown.ron:22:"), "{err}");
+    assert!(err.contains(&format!("unknown.ron:{line}:")), "{err}");
     assert!(!dir.join("never").join("run.mcap").exists());
     let nonsense = swesph(&[
         "run",

@@ -8,8 +8,8 @@ use swesph::analytic::DamBreak;
 use swesph::validation::dam_break;
 
 /// Runs the case at 20, 10 and 5 mm, prints the figures and checks mass, monotone
-/// convergence and the 0.15 % bound at 5 mm; returns the errors and the last front.
-fn convergence(scene_file: &str, label: &str) -> (Vec<f64>, f64) {
+/// convergence and the 0.1 % bound at 5 mm; returns the front (dry bed) at 5 mm.
+fn convergence(scene_file: &str, label: &str) -> f64 {
     let mut errors = Vec::new();
     let mut front = 0.0;
     for dx in [0.02, 0.01, 0.005] {
@@ -31,42 +31,24 @@ fn convergence(scene_file: &str, label: &str) -> (Vec<f64>, f64) {
         "{label} not converging: {errors:?}"
     );
     assert!(
-        errors[2] <= 0.0015,
+        errors[2] <= 0.001,
         "{label}: relative L1 {:.4} % at 5 mm",
         errors[2] * 100.0
     );
-    (errors, front)
+    front
 }
 
 #[test]
 fn ritter_dry_dam_break() {
-    let (errors, front) = convergence("dam_break_dry_1d.ron", "Ritter");
+    let front = convergence("dam_break_dry_1d.ron", "Ritter");
     let exact_front = DamBreak::new(9.81, 5.0, 0.005, 0.0).front(6.0);
     println!("Ritter: front {front:.3} m, exact {exact_front:.3} m");
-    assert!(
-        errors.windows(2).all(|w| w[1] < w[0]),
-        "not converging: {errors:?}"
-    );
-    assert!(
-        errors[2] <= 0.0015,
-        "relative L1 {:.4} % at 5 mm",
-        errors[2] * 100.0
-    );
     assert!((front - exact_front).abs() <= 0.55, "front at {front} m");
 }
 
 #[test]
 fn stoker_wet_dam_break() {
-    let (errors, _) = convergence("dam_break_wet_1d.ron", "Stoker");
-    assert!(
-        errors.windows(2).all(|w| w[1] < w[0]),
-        "not converging: {errors:?}"
-    );
-    assert!(
-        errors[2] <= 0.0015,
-        "relative L1 {:.4} % at 5 mm",
-        errors[2] * 100.0
-    );
+    convergence("dam_break_wet_1d.ron", "Stoker");
 }
 
 /// The diagnostics' energy, sum m (|v|^2/2 + g (d/2 + b)), of Stoker's frictionless dam
