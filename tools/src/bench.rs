@@ -149,16 +149,12 @@ pub struct ValidationData<'a> {
     pub beach: &'a Path,
 }
 
-/// Every validation case at 2-5 resolutions: error and wall time.
+/// Every validation case at 2-4 resolutions: error and wall time.
 pub fn validation_table(data: &ValidationData, threads: Option<usize>) -> Result<Vec<CaseResult>> {
     thread_pool(threads)?.install(|| {
         let mut rows = Vec::new();
-        // Stoker's case also at 4 mm, where it reaches PySPH's error at 2.5 mm.
-        for (scene, spacings) in [
-            (DEFAULT_SCENE, &[0.02, 0.01, 0.005, 0.0025][..]),
-            (WET_DAM_BREAK, &[0.02, 0.01, 0.005, 0.004, 0.0025]),
-        ] {
-            for &dx in spacings {
+        for scene in [DEFAULT_SCENE, WET_DAM_BREAK] {
+            for dx in [0.02, 0.01, 0.005, 0.0025] {
                 rows.push(dam_break(builtin_scene(scene)?, dx)?);
             }
         }
