@@ -106,6 +106,9 @@ impl Instability {
 pub struct WallGeometry {
     shapes: Vec<Shape>,
     bounds: Vec<(DVec2, DVec2)>,
+    /// Each piece's bounds where it is now, and empty once it is removed: the quick
+    /// rejection of [`WallGeometry::containing`].
+    placed: Vec<(DVec2, DVec2)>,
     offsets: Vec<DVec2>,
     velocities: Vec<DVec2>,
     removed: Vec<bool>,
@@ -121,8 +124,10 @@ impl WallGeometry {
     /// Every wall piece, at rest where it was spawned.
     pub fn new(shapes: Vec<Shape>, dimension: usize, clearance: f64) -> Self {
         let n = shapes.len();
+        let bounds: Vec<_> = shapes.iter().map(Shape::bounds).collect();
         Self {
-            bounds: shapes.iter().map(Shape::bounds).collect(),
+            placed: bounds.clone(),
+            bounds,
             shapes,
             offsets: vec![DVec2::ZERO; n],
             velocities: vec![DVec2::ZERO; n],
@@ -134,21 +139,20 @@ impl WallGeometry {
     }
 
     /// The first wall present that p lies inside by more than the clearance: a point on a
-    /// face (lattice sites are), or off it by round-off, is not inside.
+    /// face (lattice sites are), or off it by round-off, is not inside. Most points are
+    /// outside every piece's placed bounds, which two comparisons tell; a point inside by
+    /// the clearance is inside them by far more than their round-off.
     pub fn containing(&self, p: DVec2) -> Option<usize> {
         let one_d = self.dimension == 1;
         (0..self.shapes.len()).find(|&k| {
-            let (lo, hi) = self.bounds[k];
-            let q = p - self.offsets[k];
-            !self.removed[k]
-                && q.x >= lo.x
-                && q.x <= hi.x
-                && (one_d || (q.y >= lo.y && q.y <= hi.y))
-                && self.shapes[k].contains(q, self.dimension)
-                && {
+            let (lo, hi) = self.placed[k];
+            p.x > lo.x && p.x < hi.x && (one_d || (p.y > lo.y && p.y < hi.y)) && {
+                let q = p - self.offsets[k];
+                self.shapes[k].contains(q, self.dimension) && {
                     let (face, normal) = self.shapes[k].nearest_exit(q, self.dimension);
                     (face - q).dot(normal) > self.clearance
                 }
+            }
         })
     }
 
@@ -162,6 +166,10 @@ impl WallGeometry {
     pub fn place(&mut self, k: usize, offset: DVec2, velocity: DVec2) {
         self.offsets[k] = offset;
         self.velocities[k] = velocity;
+        if !self.removed[k] {
+            let (lo, hi) = self.bounds[k];
+            self.placed[k] = (lo + offset, hi + offset);
+        }
     }
 
     /// How far piece k is from where it was spawned.
@@ -183,6 +191,7 @@ impl WallGeometry {
     pub fn remove(&mut self, batch: &[u32]) {
         for &k in batch {
             self.removed[k as usize] = true;
+            self.placed[k as usize] = (DVec2::INFINITY, DVec2::NEG_INFINITY);
         }
         self.removals.push(batch.to_vec());
     }
@@ -190,5 +199,33 @@ impl WallGeometry {
     /// The batches of pieces removed so far, in order.
     pub fn removals(&self) -> &[Vec<u32>] {
         &self.removals
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_piece_contains_points_where_it_is_placed_and_none_once_removed() {
+        let square = Shape::Box {
+            min: DVec2::ZERO,
+            max: DVec2::ONE,
+        };
+        let mut walls = WallGeometry::new(vec![square.clone(), square], 2, 1e-3);
+        let (middle, moved) = (DVec2::splat(0.5), DVec2::new(2.5, 0.5));
+        assert_eq!(walls.containing(middle), Some(0));
+        // On a face, or inside by less than the clearance: not inside.
+        assert_eq!(walls.containing(DVec2::new(0.0, 0.5)), None);
+        assert_eq!(walls.containing(DVec2::new(0.9995, 0.5)), None);
+        walls.place(0, DVec2::new(2.0, 0.0), DVec2::X);
+        assert_eq!(walls.containing(moved), Some(0));
+        assert_eq!(walls.containing(middle), Some(1));
+        walls.remove(&[1]);
+        assert_eq!(walls.containing(middle), None);
+        // A removed piece stays gone wherever its motion would place it.
+        walls.place(1, DVec2::new(2.0, 0.0), DVec2::X);
+        walls.remove(&[0]);
+        assert_eq!(walls.containing(moved), None);
     }
 }
