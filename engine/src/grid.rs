@@ -269,8 +269,9 @@ pub struct NeighbourGrid {
     pub fluid_wall: NeighbourLists,
     /// Neighbours of each wall particle among the fluid.
     pub wall_fluid: NeighbourLists,
-    /// The largest h of each fluid particle that its lists are complete for now.
-    pub fluid_h_limit: Vec<f64>,
+    /// 1 + skin - e at the last refresh: particle i's lists are complete while its h
+    /// stays within `growth` times its h at the build ([`NeighbourGrid::h_limit`]).
+    growth: f64,
     pub skin: f64,
     /// Positions and h at the last build.
     fluid_built_at: Vec<DVec2>,
@@ -291,9 +292,15 @@ impl NeighbourGrid {
         }
     }
 
+    /// The largest h of fluid particle i that its lists are complete for now.
+    #[inline]
+    pub fn h_limit(&self, i: usize) -> f64 {
+        self.growth * self.fluid_h_built[i]
+    }
+
     /// Keeps the lists if they still hold every interacting pair of the given positions
-    /// and smoothing lengths, and updates `fluid_h_limit` for what the particles have
-    /// moved; otherwise rebuilds them. Returns whether it rebuilt.
+    /// and smoothing lengths, and updates [`NeighbourGrid::h_limit`] for what the
+    /// particles have moved; otherwise rebuilds them. Returns whether it rebuilt.
     pub fn refresh(
         &mut self,
         fluid_x: &[Position],
@@ -301,36 +308,29 @@ impl NeighbourGrid {
         wall_x: &[Position],
         wall_h: &[SmoothingLength],
     ) -> bool {
-        // The largest displacement since the build in units of the particle's h0.
-        let moved = |now: &[Position], then: &[DVec2], h0: &[f64]| {
-            (now, then, h0)
-                .into_par_iter()
-                .with_min_len(MIN_PARALLEL_LEN)
-                .map(|(x, x0, h0)| (x.0 - *x0).length() / h0)
-                .reduce(|| 0.0, f64::max)
-        };
         let same_particles = !self.stale
             && fluid_x.len() == self.fluid_built_at.len()
             && wall_x.len() == self.wall_built_at.len();
         if same_particles {
-            let e = moved(fluid_x, &self.fluid_built_at, &self.fluid_h_built).max(moved(
-                wall_x,
-                &self.wall_built_at,
-                &self.wall_h_built,
-            ));
-            let grow = 1.0 + self.skin - e;
-            // Wall h does not change: their lists hold while e <= skin.
-            let walls_hold = e <= self.skin;
-            let (limits, built) = (&mut self.fluid_h_limit, &self.fluid_h_built);
-            let fluid_holds = (limits, built, fluid_h)
+            // The largest displacement e since the build in units of the particle's h0
+            // and, in the same pass, the fluid's largest growth h / h0: the lists hold
+            // while every h_i <= (1 + skin - e) h0_i, that is while that growth does.
+            let moved = |x: &Position, x0: &DVec2, h0: &f64| (x.0 - *x0).length() / h0;
+            let (fluid_moved, growth) =
+                (fluid_x, &self.fluid_built_at, &self.fluid_h_built, fluid_h)
+                    .into_par_iter()
+                    .with_min_len(MIN_PARALLEL_LEN)
+                    .map(|(x, x0, h0, h)| (moved(x, x0, h0), h.0 / h0))
+                    .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+            let walls_moved = (wall_x, &self.wall_built_at, &self.wall_h_built)
                 .into_par_iter()
                 .with_min_len(MIN_PARALLEL_LEN)
-                .map(|(limit, h0, h)| {
-                    *limit = grow * h0;
-                    h.0 <= *limit
-                })
-                .reduce(|| true, |a, b| a && b);
-            if walls_hold && fluid_holds {
+                .map(|(x, x0, h0)| moved(x, x0, h0))
+                .reduce(|| 0.0, f64::max);
+            let e = fluid_moved.max(walls_moved);
+            self.growth = 1.0 + self.skin - e;
+            // Wall h does not change: their lists hold while e <= skin.
+            if e <= self.skin && growth <= self.growth {
                 return false;
             }
         }
@@ -360,9 +360,7 @@ impl NeighbourGrid {
             .extend(fluid_h.iter().map(|h| support * h.0));
         self.wall_radii.clear();
         self.wall_radii.extend(wall_h.iter().map(|h| support * h.0));
-        self.fluid_h_limit.clear();
-        self.fluid_h_limit
-            .extend(fluid_h.iter().map(|h| grow * h.0));
+        self.growth = grow;
         self.fluid_h_built.clear();
         self.fluid_h_built.extend(fluid_h.iter().map(|h| h.0));
         self.fluid_built_at.clear();
@@ -480,6 +478,8 @@ mod tests {
             }
             kept += !grid.refresh(&x, &h, &[], &[]) as usize;
             for i in 0..x.len() {
+                // Within the limit the density solve checks its new h against.
+                assert!(h[i].0 <= grid.h_limit(i) && grid.h_limit(i) <= 1.2 * h[i].0);
                 let list = grid.fluid_fluid.of(i);
                 assert!(list.is_sorted());
                 assert!(!list.contains(&(i as u32)), "{i} on its own list");
@@ -495,9 +495,12 @@ mod tests {
         }
         // 0.03 h a step against a skin of 0.2: kept for several evaluations, not all.
         assert!((12..20).contains(&kept), "kept {kept} times of 20");
-        // h grown past the skin: rebuilt at once.
+        // h grown past the skin: rebuilt at once; grown within it: kept.
         let grown: Vec<SmoothingLength> = h.iter().map(|h| SmoothingLength(1.25 * h.0)).collect();
         assert!(grid.refresh(&x, &grown, &[], &[]));
+        let grown: Vec<SmoothingLength> =
+            grown.iter().map(|h| SmoothingLength(1.1 * h.0)).collect();
+        assert!(!grid.refresh(&x, &grown, &[], &[]));
     }
 
     #[test]

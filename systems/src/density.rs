@@ -170,7 +170,7 @@ pub fn solve_density(
     mut stats: ResMut<StepStats>,
     mut fluid: FluidDensityQuery,
     walls: WallMassQuery,
-    mut solved: Local<Vec<ColumnSolve>>,
+    mut warm_start: Local<Vec<f64>>,
 ) {
     let Some((x, m, law, mut rho, mut h, mut alpha)) =
         one_table(fluid.contiguous_iter_mut().expect("dense query"))
@@ -179,62 +179,60 @@ pub fn solve_density(
     };
     let (wx, wm, wh) = one_table(walls.contiguous_iter().expect("dense query")).unwrap_or_default();
     let kernel = physics.kernel;
+    warm_start.resize(x.len(), 0.0);
+    let mut repeat = false;
     loop {
         let grid_ref = &*grid;
-        solved.resize(x.len(), ColumnSolve::default());
-        let (iterations, total, capped, outgrown) = (&mut *solved, &*rho)
-            .into_par_iter()
-            .with_min_len(MIN_PARALLEL_LEN)
-            .enumerate()
-            .map(|(i, (solved, rho_i))| {
-                *solved = solve_column(
-                    law[i],
-                    physics.dimension,
-                    rho_i.0,
-                    numerics.newton_tolerance,
-                    numerics.newton_max_iterations,
-                    |trial| {
-                        let kernel = kernel.at(trial);
-                        // The column's own term; its list holds the others.
-                        let mut s = KernelSums {
-                            density: m[i].0 * kernel.w(0.0),
-                            ..Default::default()
-                        };
-                        accumulate(&kernel, x[i].0, grid_ref.fluid_fluid.of(i), x, m, &mut s);
-                        accumulate(&kernel, x[i].0, grid_ref.fluid_wall.of(i), wx, wm, &mut s);
-                        s
-                    },
+        let (iterations, total, capped, outgrown) =
+            (&mut *rho, &mut *h, &mut *alpha, &mut *warm_start)
+                .into_par_iter()
+                .with_min_len(MIN_PARALLEL_LEN)
+                .enumerate()
+                .map(|(i, (rho_i, h_i, alpha_i, start))| {
+                    // rho as the evaluation found it, kept for a repeat.
+                    if !repeat {
+                        *start = rho_i.0;
+                    }
+                    let solved = solve_column(
+                        law[i],
+                        physics.dimension,
+                        *start,
+                        numerics.newton_tolerance,
+                        numerics.newton_max_iterations,
+                        |trial| {
+                            let kernel = kernel.at(trial);
+                            // The column's own term; its list holds the others.
+                            let mut s = KernelSums {
+                                density: m[i].0 * kernel.w(0.0),
+                                ..Default::default()
+                            };
+                            accumulate(&kernel, x[i].0, grid_ref.fluid_fluid.of(i), x, m, &mut s);
+                            accumulate(&kernel, x[i].0, grid_ref.fluid_wall.of(i), wx, wm, &mut s);
+                            s
+                        },
+                    );
+                    (rho_i.0, h_i.0, alpha_i.0) = (solved.rho, solved.h, solved.alpha);
+                    (
+                        solved.iterations,
+                        solved.iterations as u64,
+                        solved.capped as usize,
+                        solved.h > grid_ref.h_limit(i),
+                    )
+                })
+                .reduce(
+                    || (0, 0, 0, false),
+                    |a, b| (a.0.max(b.0), a.1 + b.1, a.2 + b.2, a.3 || b.3),
                 );
-                (
-                    solved.iterations,
-                    solved.iterations as u64,
-                    solved.capped as usize,
-                    solved.h > grid_ref.fluid_h_limit[i],
-                )
-            })
-            .reduce(
-                || (0, 0, 0, false),
-                |a, b| (a.0.max(b.0), a.1 + b.1, a.2 + b.2, a.3 || b.3),
-            );
         stats.newton_iterations_max = iterations;
         stats.newton_iterations_total += total;
         stats.capped_particles = capped;
         if !outgrown {
-            (&mut *rho, &mut *h, &mut *alpha, &*solved)
-                .into_par_iter()
-                .with_min_len(MIN_PARALLEL_LEN)
-                .for_each(|(rho_i, h_i, alpha_i, solved)| {
-                    (rho_i.0, h_i.0, alpha_i.0) = (solved.rho, solved.h, solved.alpha);
-                });
             return;
         }
         // The lists for the new h, then the same solve again.
-        (&mut *h, &*solved)
-            .into_par_iter()
-            .with_min_len(MIN_PARALLEL_LEN)
-            .for_each(|(h_i, solved)| h_i.0 = solved.h);
         stats.forced_rebuilds += 1;
         grid.rebuild(x, &h, wx, wh);
+        repeat = true;
     }
 }
 
