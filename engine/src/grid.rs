@@ -316,7 +316,7 @@ impl NeighbourGrid {
             // and, in the same pass, the fluid's largest growth h / h0: the lists hold
             // while every h_i <= (1 + skin - e) h0_i, that is while that growth does.
             let moved = |x: &Position, x0: &DVec2, h0: &f64| (x.0 - *x0).length() / h0;
-            let (fluid_moved, growth) =
+            let (fluid_moved, grown) =
                 (fluid_x, &self.fluid_built_at, &self.fluid_h_built, fluid_h)
                     .into_par_iter()
                     .with_min_len(MIN_PARALLEL_LEN)
@@ -330,7 +330,7 @@ impl NeighbourGrid {
             let e = fluid_moved.max(walls_moved);
             self.growth = 1.0 + self.skin - e;
             // Wall h does not change: their lists hold while e <= skin.
-            if e <= self.skin && growth <= self.growth {
+            if e <= self.skin && grown <= self.growth {
                 return false;
             }
         }
