@@ -56,7 +56,8 @@ struct Level {
     cell_start: Vec<u32>,
     ids: Vec<u32>,
     points: Vec<DVec2>,
-    radii: Vec<f64>,
+    /// The points' radii squared: max(R, R_j)^2 is max(R^2, R_j^2), to the bit.
+    radii_sq: Vec<f64>,
     lo: DVec2,
     hi: DVec2,
     count: usize,
@@ -115,7 +116,7 @@ impl PointGrid {
             level.cell_start[c] += 1;
             level.ids[slot] = i as u32;
             level.points[slot] = points(i);
-            level.radii[slot] = radii[i];
+            level.radii_sq[slot] = radii[i] * radii[i];
         }
         for level in self.levels.iter_mut().filter(|l| l.count > 0) {
             level.cell_start.rotate_right(1);
@@ -136,14 +137,17 @@ impl PointGrid {
             }
             let (ix0, iy0) = level.clamped_cell(lo);
             let (ix1, iy1) = level.clamped_cell(hi);
+            let radius_sq = radius * radius;
             for iy in iy0..=iy1 {
                 let row = iy * level.nx;
-                let start = level.cell_start[row + ix0] as usize;
-                let end = level.cell_start[row + ix1 + 1] as usize;
-                for k in start..end {
-                    let r = radius.max(level.radii[k]);
-                    if (level.points[k] - x).length_squared() < r * r {
-                        f(level.ids[k]);
+                let cells =
+                    level.cell_start[row + ix0] as usize..level.cell_start[row + ix1 + 1] as usize;
+                let candidates = (level.points[cells.clone()].iter())
+                    .zip(&level.radii_sq[cells.clone()])
+                    .zip(&level.ids[cells]);
+                for ((&p, &r_sq), &id) in candidates {
+                    if (p - x).length_squared() < radius_sq.max(r_sq) {
+                        f(id);
                     }
                 }
             }
@@ -175,7 +179,7 @@ impl Level {
         self.cell_start.resize(self.nx * self.ny + 1, 0);
         self.ids.resize(self.count, 0);
         self.points.resize(self.count, DVec2::ZERO);
-        self.radii.resize(self.count, 0.0);
+        self.radii_sq.resize(self.count, 0.0);
     }
 
     #[inline]
