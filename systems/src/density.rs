@@ -131,9 +131,7 @@ fn accumulate(
         }
         let r = r2.sqrt();
         let (w, dw) = kernel.w_and_dw_dr(r);
-        if w > 0.0 && r > 0.0 {
-            sums.others += 1;
-        }
+        sums.others += usize::from(w > 0.0 && r > 0.0);
         sums.density += m[j].0 * w;
         sums.radial += m[j].0 * r * dw;
     }
