@@ -95,7 +95,8 @@ impl PairSums {
     #[inline(always)]
     fn add_four(&mut self, me: &PairSide, o: &[&PairSide; 4], stabilised: bool) {
         let splat = f64x4::splat;
-        let lanes = |f: fn(&PairSide) -> f64| f64x4::from_array(o.map(f));
+        let lanes =
+            |f: fn(&PairSide) -> f64| f64x4::from_array([f(o[0]), f(o[1]), f(o[2]), f(o[3])]);
         let dx = splat(me.x.x) - lanes(|s| s.x.x);
         let dy = splat(me.x.y) - lanes(|s| s.x.y);
         let r2 = dx * dx + dy * dy;
