@@ -203,6 +203,28 @@ pub struct Sides {
     walls: Vec<PairSide>,
 }
 
+/// The columns of one particle table that E5 reads.
+type SideColumns<'a> = (
+    &'a [Position],
+    &'a [Velocity],
+    &'a [Mass],
+    &'a [Density],
+    &'a [SmoothingLength],
+    &'a [Alpha],
+);
+
+/// Makes the per-particle factors of one particle table.
+fn fill_sides(sides: &mut Vec<PairSide>, physics: &Physics, columns: SideColumns) {
+    let (x, v, m, rho, h, alpha) = columns;
+    sides.resize(x.len(), PairSide::default());
+    (&mut **sides, x, v, m, rho, h, alpha)
+        .into_par_iter()
+        .with_min_len(MIN_PARALLEL_LEN)
+        .for_each(|(side, x, v, m, rho, h, alpha)| {
+            *side = PairSide::new(physics, x.0, v.0, m.0, rho.0, h.0, alpha.0);
+        });
+}
+
 /// Sets the acceleration of every fluid column to -t_i (E5, flat bed) and its
 /// [`DensityRate`] from the same pairs.
 pub fn compute_momentum(
@@ -224,44 +246,19 @@ pub fn compute_momentum(
         fluid: fluid_sides,
         walls: wall_sides,
     } = &mut *sides;
-    fluid_sides.resize(x.len(), PairSide::default());
-    fluid_sides
-        .par_iter_mut()
-        .with_min_len(MIN_PARALLEL_LEN)
-        .enumerate()
-        .for_each(|(j, side)| {
-            *side = PairSide::new(
-                physics, x[j].0, v[j].0, m[j].0, rho[j].0, h[j].0, alpha[j].0,
-            );
-        });
-    wall_sides.resize(wx.len(), PairSide::default());
-    wall_sides
-        .par_iter_mut()
-        .with_min_len(MIN_PARALLEL_LEN)
-        .enumerate()
-        .for_each(|(k, side)| {
-            *side = PairSide::new(
-                physics,
-                wx[k].0,
-                wv[k].0,
-                wm[k].0,
-                wrho[k].0,
-                wh[k].0,
-                walpha[k].0,
-            );
-        });
+    fill_sides(fluid_sides, physics, (x, v, m, rho, h, alpha));
+    fill_sides(wall_sides, physics, (wx, wv, wm, wrho, wh, walpha));
     let (fluid_sides, wall_sides) = (&*fluid_sides, &*wall_sides);
-    (&mut *acc, &mut *rate)
+    (&mut *acc, &mut *rate, fluid_sides, alpha)
         .into_par_iter()
         .with_min_len(MIN_PARALLEL_LEN)
         .enumerate()
-        .for_each(|(i, (acc_i, rate_i))| {
-            let me = &fluid_sides[i];
+        .for_each(|(i, (acc_i, rate_i, me, alpha_i))| {
             let (t_fluid, c_fluid) = sum_pairs(me, fluid_sides, grid.fluid_fluid.of(i), true);
             let (t_walls, c_walls) = sum_pairs(me, wall_sides, grid.fluid_wall.of(i), false);
             let (t, compression) = (t_fluid + t_walls, c_fluid + c_walls);
             acc_i.0 = -t;
-            rate_i.0 = compression / alpha[i].0;
+            rate_i.0 = compression / alpha_i.0;
         });
 }
 
