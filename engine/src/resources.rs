@@ -144,16 +144,23 @@ impl WallGeometry {
     /// the clearance is inside them by far more than their round-off.
     pub fn containing(&self, p: DVec2) -> Option<usize> {
         let one_d = self.dimension == 1;
-        (0..self.shapes.len()).find(|&k| {
-            let (lo, hi) = self.placed[k];
-            p.x > lo.x && p.x < hi.x && (one_d || (p.y > lo.y && p.y < hi.y)) && {
-                let q = p - self.offsets[k];
-                self.shapes[k].contains(q, self.dimension) && {
-                    let (face, normal) = self.shapes[k].nearest_exit(q, self.dimension);
-                    (face - q).dot(normal) > self.clearance
-                }
-            }
-        })
+        let near = |&(lo, hi): &(DVec2, DVec2)| {
+            p.x > lo.x && p.x < hi.x && (one_d || (p.y > lo.y && p.y < hi.y))
+        };
+        (self.placed.iter().enumerate())
+            .filter(|(_, bounds)| near(bounds))
+            .map(|(k, _)| k)
+            .find(|&k| self.inside(k, p))
+    }
+
+    /// Whether p lies inside piece k by more than the clearance.
+    #[inline(never)]
+    fn inside(&self, k: usize, p: DVec2) -> bool {
+        let q = p - self.offsets[k];
+        self.shapes[k].contains(q, self.dimension) && {
+            let (face, normal) = self.shapes[k].nearest_exit(q, self.dimension);
+            (face - q).dot(normal) > self.clearance
+        }
     }
 
     /// For p inside wall k: the nearest point of its boundary and the outward normal.
