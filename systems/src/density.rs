@@ -31,7 +31,7 @@ pub struct KernelSums {
 }
 
 /// The solved state of one column.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ColumnSolve {
     pub rho: f64,
     pub h: f64,
