@@ -35,9 +35,7 @@ static GLOBAL: Counting = Counting;
 /// every parallel loop would queue its jobs through rayon's injector, which allocates.
 #[test]
 fn warm_steps_allocate_only_to_grow() {
-    swesph::thread_pool(Some(2))
-        .unwrap()
-        .install(count_warm_allocations);
+    swesph::in_worker_pool(Some(2), count_warm_allocations).unwrap();
 }
 
 fn count_warm_allocations() {

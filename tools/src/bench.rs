@@ -23,7 +23,8 @@ use crate::validation::{
 };
 use crate::{
     BENCH_SCENE, DEFAULT_SCENE, LAKE_EMERGED, LAKE_IMMERSED, NORMAL_FLOW, PISTON, SOLITARY_BEACH,
-    SOLITARY_BEACH_BREAKING, THACKER_1D, THACKER_1D_MILD, THACKER_2D, WET_DAM_BREAK, thread_pool,
+    SOLITARY_BEACH_BREAKING, THACKER_1D, THACKER_1D_MILD, THACKER_2D, WET_DAM_BREAK,
+    in_worker_pool,
 };
 use swesph_engine::scene::{BedModel, Scene};
 
@@ -66,7 +67,7 @@ pub fn radial_scene(particles: usize) -> Result<Scene> {
 pub fn bench_scene(mut scene: Scene, steps: u64, threads: Option<usize>) -> Result<BenchResult> {
     scene.outputs.gauges.clear();
     scene.outputs.lines.clear();
-    thread_pool(threads)?.install(|| {
+    in_worker_pool(threads, || {
         let mut sim = Simulation::new(scene);
         install_stage_timers(&mut sim.world);
         let builds_before = sim.world.resource::<NeighbourGrid>().builds;
@@ -105,7 +106,7 @@ pub fn bench_scene(mut scene: Scene, steps: u64, threads: Option<usize>) -> Resu
             // At least two solves a step; forced rebuilds repeat one.
             newton_iterations_mean: iterations as f64 / (2 * steps * n.max(1) as u64) as f64,
         })
-    })
+    })?
 }
 
 /// The processor model (from /proc/cpuinfo where there is one) and the logical cores
@@ -151,7 +152,7 @@ pub struct ValidationData<'a> {
 
 /// Every validation case at 2-4 resolutions: error and wall time.
 pub fn validation_table(data: &ValidationData, threads: Option<usize>) -> Result<Vec<CaseResult>> {
-    thread_pool(threads)?.install(|| {
+    in_worker_pool(threads, || {
         let mut rows = Vec::new();
         for scene in [DEFAULT_SCENE, WET_DAM_BREAK] {
             for dx in [0.02, 0.01, 0.005, 0.0025] {
@@ -219,7 +220,7 @@ pub fn validation_table(data: &ValidationData, threads: Option<usize>) -> Result
             )?);
         }
         Ok(rows)
-    })
+    })?
 }
 
 /// Four significant figures, in scientific notation below 0.01.

@@ -15,6 +15,9 @@ pub mod run;
 pub mod simulation;
 pub mod validation;
 
+use anyhow::Context;
+use swesph_engine::parallel::BusyWorkers;
+
 /// A scene of `scenes/`, built into the program.
 macro_rules! builtin {
     ($file:literal) => {
@@ -51,10 +54,23 @@ pub const SOLITARY_BEACH_BREAKING: (&str, &str) = builtin!("solitary_wave_beach_
 
 /// A worker pool of `threads` threads (default one per core): every parallel loop of a
 /// run executes inside it.
-pub fn thread_pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
+fn thread_pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(n) = threads {
         builder = builder.num_threads(n);
     }
     Ok(builder.build()?)
+}
+
+/// Runs `f` in a worker pool of `threads` threads (default one per core), with the other
+/// workers kept polling for work while it runs ([`BusyWorkers`]).
+pub fn in_worker_pool<R: Send>(
+    threads: Option<usize>,
+    f: impl FnOnce() -> R + Send,
+) -> anyhow::Result<R> {
+    let pool = thread_pool(threads).context("cannot start the worker threads")?;
+    Ok(pool.install(|| {
+        let _busy = BusyWorkers::start();
+        f()
+    }))
 }

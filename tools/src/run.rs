@@ -223,9 +223,9 @@ fn prepare_out_dir(out: &Path) -> Result<()> {
 pub fn run_scene(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<Summary> {
     let scene = apply_overrides(scene, options.dx, options.until)?;
     refuse_existing_run(&options.out, options.force)?;
-    let pool = crate::thread_pool(options.threads).context("cannot start the worker threads")?;
-    let threads = pool.current_num_threads();
-    pool.install(|| run_in_pool(scene, scene_text, options, threads))
+    crate::in_worker_pool(options.threads, || {
+        run_in_pool(scene, scene_text, options, rayon::current_num_threads())
+    })?
 }
 
 /// A frame of the run: the particles on their own channel and, for Foxglove, as a point
