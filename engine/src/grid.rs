@@ -54,6 +54,9 @@ struct Level {
     ny: usize,
     /// Points of cell c are entries cell_start[c]..cell_start[c + 1] below.
     cell_start: Vec<u32>,
+    /// Summed-area table of the points per cell: entry (iy, ix) of the (ny + 1) x (nx + 1)
+    /// table counts the points in cells [0, ix) x [0, iy).
+    counted: Vec<u32>,
     ids: Vec<u32>,
     points: Vec<DVec2>,
     /// The points' radii squared: max(R, R_j)^2 is max(R^2, R_j^2), to the bit.
@@ -103,6 +106,7 @@ impl PointGrid {
             level.cell_start[c + 1] += 1;
         }
         for level in self.levels.iter_mut().filter(|l| l.count > 0) {
+            level.count_areas();
             for c in 1..level.cell_start.len() {
                 level.cell_start[c] += level.cell_start[c - 1];
             }
@@ -137,6 +141,11 @@ impl PointGrid {
             }
             let (ix0, iy0) = level.clamped_cell(lo);
             let (ix1, iy1) = level.clamped_cell(hi);
+            // A level of few points (the large radii at a front) often has none in reach;
+            // one look at its table then spares a visit to each row.
+            if iy1 > iy0 && level.none_in(ix0, iy0, ix1, iy1) {
+                continue;
+            }
             let radius_sq = radius * radius;
             for iy in iy0..=iy1 {
                 let row = iy * level.nx;
@@ -180,6 +189,29 @@ impl Level {
         self.ids.resize(self.count, 0);
         self.points.resize(self.count, DVec2::ZERO);
         self.radii_sq.resize(self.count, 0.0);
+    }
+
+    /// Fills the summed-area table from the per-cell counts that `cell_start[c + 1]` holds
+    /// before its prefix sum.
+    fn count_areas(&mut self) {
+        let w = self.nx + 1;
+        self.counted.clear();
+        self.counted.resize(w * (self.ny + 1), 0);
+        for iy in 0..self.ny {
+            let mut row = 0;
+            for ix in 0..self.nx {
+                row += self.cell_start[iy * self.nx + ix + 1];
+                self.counted[(iy + 1) * w + ix + 1] = self.counted[iy * w + ix + 1] + row;
+            }
+        }
+    }
+
+    /// Whether cells [ix0, ix1] x [iy0, iy1] hold no point.
+    #[inline]
+    fn none_in(&self, ix0: usize, iy0: usize, ix1: usize, iy1: usize) -> bool {
+        let w = self.nx + 1;
+        let at = |ix: usize, iy: usize| self.counted[iy * w + ix];
+        at(ix1 + 1, iy1 + 1) + at(ix0, iy0) == at(ix0, iy1 + 1) + at(ix1 + 1, iy0)
     }
 
     #[inline]
