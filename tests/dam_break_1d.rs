@@ -7,9 +7,15 @@ mod common;
 use swesph::analytic::DamBreak;
 use swesph::validation::dam_break;
 
+/// The speed issue's error targets, PySPH's errors at 2.5 mm (README, Speed): Stoker
+/// reaches 0.07 % at 5 mm (`stoker_wet_dam_break`), Ritter 0.05 % at dx = 5/1800 m, a
+/// spacing that divides the 5 m reservoir.
+const RITTER_TARGET: f64 = 0.0005;
+const STOKER_TARGET: f64 = 0.0007;
+
 /// Runs the case at 20, 10 and 5 mm, prints the figures and checks mass, monotone
-/// convergence and the 0.1 % bound at 5 mm; returns the front (dry bed) at 5 mm.
-fn convergence(scene_file: &str, label: &str) -> f64 {
+/// convergence and `bound` at 5 mm; returns the front (dry bed) at 5 mm.
+fn convergence(scene_file: &str, label: &str, bound: f64) -> f64 {
     let mut errors = Vec::new();
     let mut front = 0.0;
     for dx in [0.02, 0.01, 0.005] {
@@ -31,7 +37,7 @@ fn convergence(scene_file: &str, label: &str) -> f64 {
         "{label} not converging: {errors:?}"
     );
     assert!(
-        errors[2] <= 0.001,
+        errors[2] <= bound,
         "{label}: relative L1 {:.4} % at 5 mm",
         errors[2] * 100.0
     );
@@ -40,7 +46,7 @@ fn convergence(scene_file: &str, label: &str) -> f64 {
 
 #[test]
 fn ritter_dry_dam_break() {
-    let front = convergence("dam_break_dry_1d.ron", "Ritter");
+    let front = convergence("dam_break_dry_1d.ron", "Ritter", 0.001);
     let exact_front = DamBreak::new(9.81, 5.0, 0.005, 0.0).front(6.0);
     println!("Ritter: front {front:.3} m, exact {exact_front:.3} m");
     assert!((front - exact_front).abs() <= 0.55, "front at {front} m");
@@ -48,7 +54,19 @@ fn ritter_dry_dam_break() {
 
 #[test]
 fn stoker_wet_dam_break() {
-    convergence("dam_break_wet_1d.ron", "Stoker");
+    convergence("dam_break_wet_1d.ron", "Stoker", STOKER_TARGET);
+}
+
+#[test]
+fn ritter_reaches_the_target_error_at_5_1800_m() {
+    let r = dam_break(common::scene("dam_break_dry_1d.ron"), 5.0 / 1800.0).unwrap();
+    println!(
+        "Ritter: dx = 2.78 mm  relative L1 = {:.4} %  {} particles, {} steps",
+        r.error * 100.0,
+        r.fluid_particles,
+        r.steps
+    );
+    assert!(r.error < RITTER_TARGET, "{:.4} %", r.error * 100.0);
 }
 
 /// The diagnostics' energy, sum m (|v|^2/2 + g (d/2 + b)), of Stoker's frictionless dam
