@@ -256,8 +256,19 @@ fn check_prints_particle_counts() {
     );
 }
 
+/// The benchmark's temporary logs present in the temporary folder.
+fn bench_logs() -> usize {
+    (std::fs::read_dir(std::env::temp_dir()).unwrap())
+        .filter(|e| {
+            let name = e.as_ref().unwrap().file_name();
+            name.to_string_lossy().starts_with("swesph-bench-")
+        })
+        .count()
+}
+
 #[test]
 fn bench_times_every_stage_and_names_its_machine() {
+    let logs_before = bench_logs();
     let out = ok(swesph(&[
         "bench",
         "--particles",
@@ -286,10 +297,13 @@ fn bench_times_every_stage_and_names_its_machine() {
         "density",
         "forces",
         "time step and integration",
+        "recording",
     ] {
         let (_, s) = stages.iter().find(|(name, _)| name == stage).unwrap();
         assert!(*s > 0.0, "{stage} untimed");
     }
+    // The outputs were written to a log of its own, and it is gone.
+    assert_eq!(bench_logs(), logs_before);
     // A 2-D lattice at h = 1.2 dx: about pi (2.4)^2 = 18 within 2h, fewer at the rim.
     let within = r["neighbours_per_particle"].as_f64().unwrap();
     assert!((14.0..20.0).contains(&within), "{within} within 2h");

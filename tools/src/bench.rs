@@ -16,6 +16,7 @@ use swesph_engine::scene::parse_scene;
 use swesph_engine::timing::{STAGES, StageTimes, install_stage_timers};
 
 use crate::plot::{Panel, Series, log_log_panels};
+use crate::run::{create_recorder, write_due_outputs};
 use crate::simulation::Simulation;
 use crate::validation::{
     CaseResult, beach_profiles, builtin_scene, dam_break, lake_at_rest, normal_flow, piston,
@@ -62,22 +63,30 @@ pub fn radial_scene(particles: usize) -> Result<Scene> {
     Ok(scene)
 }
 
-/// Runs `steps` steps of `scene` after its set-up, writing nothing, and times them,
-/// stage by stage.
-pub fn bench_scene(mut scene: Scene, steps: u64, threads: Option<usize>) -> Result<BenchResult> {
-    scene.outputs.gauges.clear();
-    scene.outputs.lines.clear();
+/// Runs `steps` steps of `scene` after its set-up, writing its outputs as `swesph run`
+/// does to a log in the temporary folder (removed after), and times them, stage by stage,
+/// the writing as the stage "recording".
+pub fn bench_scene(scene: Scene, steps: u64, threads: Option<usize>) -> Result<BenchResult> {
     in_worker_pool(threads, || {
         let mut sim = Simulation::new(scene);
         install_stage_timers(&mut sim.world);
+        let log = TemporaryLog::new();
+        let text = ron::ser::to_string_pretty(&sim.scene, ron::ser::PrettyConfig::default())?;
+        let mut recorder = create_recorder(&log.0, &sim, &text, Path::new("."), "swesph bench")?;
         let builds_before = sim.world.resource::<NeighbourGrid>().builds;
         let stats_before = *sim.world.resource::<StepStats>();
+        let mut recording = 0.0;
         let started = Instant::now();
         for _ in 0..steps {
-            // Outputs are not written, but their schedule still shapes the steps.
-            sim.due_outputs();
+            let due = sim.due_outputs();
+            let writing = Instant::now();
+            write_due_outputs(&mut recorder, &mut sim, due)?;
+            recording += writing.elapsed().as_secs_f64();
             sim.step().map_err(anyhow::Error::msg)?;
         }
+        let closing = Instant::now();
+        recorder.finish()?;
+        recording += closing.elapsed().as_secs_f64();
         let wall_seconds = started.elapsed().as_secs_f64();
         let n = sim.spawned.fluid_particles;
         let stats = *sim.world.resource::<StepStats>();
@@ -94,10 +103,10 @@ pub fn bench_scene(mut scene: Scene, steps: u64, threads: Option<usize>) -> Resu
             threads: rayon::current_num_threads(),
             wall_seconds,
             particle_steps_per_second: n as f64 * steps as f64 / wall_seconds,
-            stage_seconds: STAGES
-                .iter()
+            stage_seconds: (STAGES.iter())
                 .zip(sim.world.resource::<StageTimes>().seconds)
                 .map(|(name, s)| (name.to_string(), s))
+                .chain([("recording".to_string(), recording)])
                 .collect(),
             list_builds,
             forced_builds: stats.forced_rebuilds - stats_before.forced_rebuilds,
@@ -107,6 +116,25 @@ pub fn bench_scene(mut scene: Scene, steps: u64, threads: Option<usize>) -> Resu
             newton_iterations_mean: iterations as f64 / (2 * steps * n.max(1) as u64) as f64,
         })
     })?
+}
+
+/// A log file of its own in the temporary folder, removed when dropped.
+struct TemporaryLog(std::path::PathBuf);
+
+impl TemporaryLog {
+    fn new() -> Self {
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos());
+        let name = format!("swesph-bench-{}-{nanos}.mcap", std::process::id());
+        Self(std::env::temp_dir().join(name))
+    }
+}
+
+impl Drop for TemporaryLog {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
 }
 
 /// The processor model (from /proc/cpuinfo where there is one) and the logical cores
@@ -289,7 +317,7 @@ pub fn validation_plot(rows: &[CaseResult], threads: usize) -> Result<Vec<u8>> {
 /// The table as Markdown.
 pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
     let mut md = format!(
-        "| case | dx (m) | fluid particles | steps | error | measure | other figures | wall time ({threads} threads) |\n|---|---|---|---|---|---|---|---|\n"
+        "| case | dx (m) | fluid particles | steps | error | measure | other figures | wall time ({threads} threads) | particle-steps/s |\n|---|---|---|---|---|---|---|---|---|\n"
     );
     for r in rows {
         let extra: Vec<String> = r
@@ -307,7 +335,7 @@ pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
             number(r.error)
         };
         md.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {:.2} s |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {:.2} s | {:.2e} |\n",
             r.case,
             r.particle_spacing,
             r.fluid_particles,
@@ -315,7 +343,8 @@ pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
             error,
             r.error_measure.name.replace('|', "\\|"),
             extra.join("; ").replace('|', "\\|"),
-            r.wall_seconds
+            r.wall_seconds,
+            r.particle_steps_per_second
         ));
     }
     md
@@ -333,6 +362,7 @@ mod tests {
             fluid_particles: 100,
             steps: 10,
             wall_seconds,
+            particle_steps_per_second: 1000.0 / wall_seconds,
             error,
             error_measure: Measure {
                 name: "test",
@@ -341,6 +371,18 @@ mod tests {
             mass_change: 0.0,
             figures: Vec::new(),
         }
+    }
+
+    #[test]
+    fn the_validation_table_gives_each_case_its_particle_steps_per_second() {
+        let md = validation_markdown(&[row("a", true, 0.5, 0.01)], 2);
+        let lines: Vec<&str> = md.lines().collect();
+        assert!(lines[0].ends_with("| wall time (2 threads) | particle-steps/s |"));
+        // 100 particles x 10 steps in 0.5 s.
+        assert_eq!(
+            lines[2],
+            "| a | 0.01 | 100 | 10 | 1.000 % | test |  | 0.50 s | 2.00e3 |"
+        );
     }
 
     #[test]

@@ -13,7 +13,7 @@ use swesph_engine::resources::MassBudget;
 use swesph_engine::scene::{Scene, SpawnReport};
 
 use crate::inundation::Inundation;
-use crate::simulation::Simulation;
+use crate::simulation::{Due, Simulation};
 
 /// How a run is made.
 #[derive(Debug, Clone, Default)]
@@ -228,6 +228,53 @@ pub fn run_scene(scene: Scene, scene_text: &str, options: &RunOptions) -> Result
     })?
 }
 
+/// A run log for `sim` at `path`, which must not exist yet: the scene as written
+/// (`scene_text`) and as run, where its rasters are read from, and the command line.
+pub fn create_recorder(
+    path: &Path,
+    sim: &Simulation,
+    scene_text: &str,
+    scene_folder: &Path,
+    command_line: &str,
+) -> Result<Recorder> {
+    let scene_as_run = ron::ser::to_string_pretty(&sim.scene, ron::ser::PrettyConfig::default())
+        .context("the scene serialises")?;
+    let outputs = &sim.scene.outputs;
+    let gauge_names: Vec<String> = outputs.gauges.iter().map(|g| g.name.clone()).collect();
+    let line_names: Vec<String> = outputs.lines.iter().map(|l| l.name.clone()).collect();
+    Ok(Recorder::create(
+        path,
+        &RunInfo {
+            scene_text,
+            scene_as_run: &scene_as_run,
+            scene_folder: &scene_folder.display().to_string(),
+            program_version: concat!("swesph ", env!("CARGO_PKG_VERSION")),
+            command_line,
+            gauge_names: &gauge_names,
+            line_names: &line_names,
+        },
+    )?)
+}
+
+/// Writes the outputs that are due: a frame with its diagnostics, the point and line
+/// gauges, a keyframe.
+pub fn write_due_outputs(recorder: &mut Recorder, sim: &mut Simulation, due: Due) -> Result<()> {
+    if due.frame {
+        write_frame(recorder, sim)?;
+        recorder.write_diagnostics(&sim.diagnostics())?;
+    }
+    if due.gauges {
+        recorder.write_gauges(&sim.gauge_sample())?;
+        for line in sim.line_samples() {
+            recorder.write_line(&line)?;
+        }
+    }
+    if due.keyframe {
+        recorder.write_keyframe(&sim.keyframe())?;
+    }
+    Ok(())
+}
+
 /// A frame of the run: the particles on their own channel and, for Foxglove, as a point
 /// cloud with the walls where they are.
 fn write_frame(recorder: &mut Recorder, sim: &mut Simulation) -> Result<()> {
@@ -247,8 +294,6 @@ fn run_in_pool(
     threads: usize,
 ) -> Result<Summary> {
     let started = Instant::now();
-    let scene_as_run = ron::ser::to_string_pretty(&scene, ron::ser::PrettyConfig::default())
-        .context("the scene serialises")?;
     let mut sim = Simulation::new(scene);
     require_fluid(&sim.spawned, &sim.scene.name)?;
     if let Some(k) = &options.start {
@@ -257,28 +302,13 @@ fn run_in_pool(
     }
     // Only now, with a scene that runs, may an old run be replaced.
     prepare_out_dir(&options.out)?;
-    let gauge_names: Vec<String> = sim
-        .scene
-        .outputs
-        .gauges
-        .iter()
-        .map(|g| g.name.clone())
-        .collect();
-    let line_names: Vec<String> = (sim.scene.outputs.lines.iter())
-        .map(|l| l.name.clone())
-        .collect();
     let mcap_path = options.out.join("run.mcap");
-    let mut recorder = Recorder::create(
+    let mut recorder = create_recorder(
         &mcap_path,
-        &RunInfo {
-            scene_text,
-            scene_as_run: &scene_as_run,
-            scene_folder: &options.scene_folder.display().to_string(),
-            program_version: concat!("swesph ", env!("CARGO_PKG_VERSION")),
-            command_line: &options.command_line,
-            gauge_names: &gauge_names,
-            line_names: &line_names,
-        },
+        &sim,
+        scene_text,
+        &options.scene_folder,
+        &options.command_line,
     )?;
     if let Some(bed) = sim.bed_cloud() {
         recorder.write_bed(sim.clock().time, &bed)?;
@@ -291,19 +321,9 @@ fn run_in_pool(
     let mut ending = Ending::Completed;
     loop {
         let due = sim.due_outputs();
-        if due.frame {
-            write_frame(&mut recorder, &mut sim)?;
-            recorder.write_diagnostics(&sim.diagnostics())?;
-        }
+        write_due_outputs(&mut recorder, &mut sim, due)?;
         if due.gauges {
-            recorder.write_gauges(&sim.gauge_sample())?;
-            for line in sim.line_samples() {
-                recorder.write_line(&line)?;
-            }
             sim.observe_reach(&mut inundation.reach, true);
-        }
-        if due.keyframe {
-            recorder.write_keyframe(&sim.keyframe())?;
         }
         if sim.finished() {
             break;

@@ -90,7 +90,7 @@ fn set_state(s: &ParticleState, i: usize, row: StateRowItem) {
 }
 
 /// What a step produced for the writers.
-#[derive(Default)]
+#[derive(Clone, Copy, Debug, Default)]
 pub struct Due {
     pub frame: bool,
     pub gauges: bool,

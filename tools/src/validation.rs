@@ -25,6 +25,8 @@ pub struct CaseResult {
     pub fluid_particles: usize,
     pub steps: u64,
     pub wall_seconds: f64,
+    /// Fluid particles at the start times steps, per second of wall time.
+    pub particle_steps_per_second: f64,
     /// The case's error figure, as `error_measure` says.
     pub error: f64,
     pub error_measure: Measure,
@@ -109,12 +111,14 @@ impl TimedRun {
     fn result(&mut self, error: f64, error_measure: Measure, figures: Vec<Figure>) -> CaseResult {
         let (mass, _) = self.sim.totals();
         let initial = self.sim.spawned.fluid_mass;
+        let (particles, steps) = (self.sim.spawned.fluid_particles, self.sim.clock().step);
         CaseResult {
             case: self.sim.scene.name.clone(),
             particle_spacing: self.sim.scene.numerics.particle_spacing,
-            fluid_particles: self.sim.spawned.fluid_particles,
-            steps: self.sim.clock().step,
+            fluid_particles: particles,
+            steps,
             wall_seconds: self.wall_seconds,
+            particle_steps_per_second: (particles as f64 * steps as f64) / self.wall_seconds,
             error,
             error_measure,
             mass_change: (mass - initial).abs() / initial,
