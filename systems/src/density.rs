@@ -39,6 +39,9 @@ pub struct ColumnSolve {
     pub iterations: u32,
     /// h sits at the law's cap.
     pub capped: bool,
+    /// The largest h the solve took kernel sums at, or its result if larger: the solve
+    /// is exact only where the neighbour lists hold every pair up to it.
+    pub h_reached: f64,
 }
 
 /// Solves E2-E4 for one column from the warm start `rho_start`; `sums(h)` evaluates the
@@ -67,6 +70,7 @@ pub fn solve_column(
     };
     let mut rho = rho_start;
     let mut alpha = 1.0;
+    let mut h_reached: f64 = 0.0;
     for iteration in 1..=max_iterations {
         let h = h_of(rho);
         if h >= law.max {
@@ -76,8 +80,10 @@ pub fn solve_column(
                 alpha: 1.0,
                 iterations: iteration,
                 capped: true,
+                h_reached: law.max,
             };
         }
+        h_reached = h_reached.max(h);
         let s = sums(h);
         alpha = if s.others == 0 {
             1.0
@@ -95,21 +101,25 @@ pub fn solve_column(
         let converged = (next - rho).abs() <= tolerance * rho;
         rho = next;
         if converged {
+            let h = h_of(rho).min(law.max);
             return ColumnSolve {
                 rho,
-                h: h_of(rho).min(law.max),
+                h,
                 alpha,
                 iterations: iteration,
                 capped: false,
+                h_reached: h_reached.max(h),
             };
         }
     }
+    let h = h_of(rho).min(law.max);
     ColumnSolve {
         rho,
-        h: h_of(rho).min(law.max),
+        h,
         alpha,
         iterations: max_iterations,
         capped: false,
+        h_reached: h_reached.max(h),
     }
 }
 
@@ -158,9 +168,21 @@ pub type WallMassQuery<'w, 's> = Query<
     (With<WallParticle>, Without<FluidColumn>),
 >;
 
-/// Solves E2-E4 for every fluid column. Where h outgrows what the neighbour lists hold,
-/// the lists are rebuilt for the new h and the solve is repeated from the same warm
-/// start, so that the result does not depend on when lists were built.
+/// What a column's solve keeps for a repeat after a rebuild it forced.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Kept {
+    /// rho as the evaluation found it: the warm start.
+    start: f64,
+    iterations: u32,
+    capped: bool,
+    /// The solve took sums at an h beyond what the column's lists hold.
+    outgrown: bool,
+}
+
+/// Solves E2-E4 for every fluid column. Where a solve took its sums at an h beyond what
+/// the column's neighbour lists hold, the lists are rebuilt and those columns are solved
+/// again from the same warm start, so that the result does not depend on when lists
+/// were built. The other columns' sums covered every neighbour, so their results stand.
 pub fn solve_density(
     physics: Res<Physics>,
     numerics: Res<Numerics>,
@@ -168,7 +190,7 @@ pub fn solve_density(
     mut stats: ResMut<StepStats>,
     mut fluid: FluidDensityQuery,
     walls: WallMassQuery,
-    mut warm_start: Local<Vec<f64>>,
+    mut kept: Local<Vec<Kept>>,
 ) {
     let Some((x, m, law, mut rho, mut h, mut alpha)) =
         one_table(fluid.contiguous_iter_mut().expect("dense query"))
@@ -177,57 +199,63 @@ pub fn solve_density(
     };
     let (wx, wm, wh) = one_table(walls.contiguous_iter().expect("dense query")).unwrap_or_default();
     let kernel = physics.kernel;
-    warm_start.resize(x.len(), 0.0);
+    kept.resize(x.len(), Kept::default());
     let mut repeat = false;
     loop {
         let grid_ref = &*grid;
-        let (iterations, total, capped, outgrown) =
-            (&mut *rho, &mut *h, &mut *alpha, &mut *warm_start)
-                .into_par_iter()
-                .with_min_len(MIN_PARALLEL_LEN)
-                .enumerate()
-                .map(|(i, (rho_i, h_i, alpha_i, start))| {
-                    // rho as the evaluation found it, kept for a repeat.
-                    if !repeat {
-                        *start = rho_i.0;
-                    }
-                    let solved = solve_column(
-                        law[i],
-                        physics.dimension,
-                        *start,
-                        numerics.newton_tolerance,
-                        numerics.newton_max_iterations,
-                        |trial| {
-                            let kernel = kernel.at(trial);
-                            // The column's own term; its list holds the others.
-                            let mut s = KernelSums {
-                                density: m[i].0 * kernel.w(0.0),
-                                ..Default::default()
-                            };
-                            accumulate(&kernel, x[i].0, grid_ref.fluid_fluid.of(i), x, m, &mut s);
-                            accumulate(&kernel, x[i].0, grid_ref.fluid_wall.of(i), wx, wm, &mut s);
-                            s
-                        },
-                    );
-                    (rho_i.0, h_i.0, alpha_i.0) = (solved.rho, solved.h, solved.alpha);
-                    (
-                        solved.iterations,
-                        solved.iterations as u64,
-                        solved.capped as usize,
-                        solved.h > grid_ref.h_limit(i),
-                    )
-                })
-                .reduce(
-                    || (0, 0, 0, false),
-                    |a, b| (a.0.max(b.0), a.1 + b.1, a.2 + b.2, a.3 || b.3),
+        let (iterations, total, capped, outgrown) = (&mut *rho, &mut *h, &mut *alpha, &mut *kept)
+            .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
+            .enumerate()
+            .map(|(i, (rho_i, h_i, alpha_i, kept))| {
+                if !repeat {
+                    kept.start = rho_i.0;
+                } else if !kept.outgrown {
+                    return (kept.iterations, 0, kept.capped as usize, false);
+                }
+                let solved = solve_column(
+                    law[i],
+                    physics.dimension,
+                    kept.start,
+                    numerics.newton_tolerance,
+                    numerics.newton_max_iterations,
+                    |trial| {
+                        let kernel = kernel.at(trial);
+                        // The column's own term; its list holds the others.
+                        let mut s = KernelSums {
+                            density: m[i].0 * kernel.w(0.0),
+                            ..Default::default()
+                        };
+                        accumulate(&kernel, x[i].0, grid_ref.fluid_fluid.of(i), x, m, &mut s);
+                        accumulate(&kernel, x[i].0, grid_ref.fluid_wall.of(i), wx, wm, &mut s);
+                        s
+                    },
                 );
+                (rho_i.0, h_i.0, alpha_i.0) = (solved.rho, solved.h, solved.alpha);
+                *kept = Kept {
+                    iterations: solved.iterations,
+                    capped: solved.capped,
+                    outgrown: solved.h_reached > grid_ref.h_limit(i),
+                    ..*kept
+                };
+                (
+                    solved.iterations,
+                    solved.iterations as u64,
+                    solved.capped as usize,
+                    kept.outgrown,
+                )
+            })
+            .reduce(
+                || (0, 0, 0, false),
+                |a, b| (a.0.max(b.0), a.1 + b.1, a.2 + b.2, a.3 || b.3),
+            );
         stats.newton_iterations_max = iterations;
         stats.newton_iterations_total += total;
         stats.capped_particles = capped;
         if !outgrown {
             return;
         }
-        // The lists for the new h, then the same solve again.
+        // The lists for the new h, then the outgrown columns' solves again.
         stats.forced_rebuilds += 1;
         grid.rebuild(x, &h, wx, wh);
         repeat = true;
@@ -274,6 +302,10 @@ mod tests {
         assert!((solved.rho / (rho0 / 0.8) - 1.0).abs() < 1e-9, "{solved:?}");
         assert!((solved.h / (0.8 * h0) - 1.0).abs() < 1e-9);
         assert!(solved.iterations <= 6, "{solved:?}");
+        // The first sums were taken at the warm start's h0, larger than the result: the
+        // lists must hold the pairs up to it.
+        assert_eq!(solved.h_reached, law.scale / rho0);
+        assert!(solved.h_reached > 1.2 * solved.h, "{solved:?}");
         // alpha is the lattice form of -(1/D rho) integral of m r W' = 1: 0.93 at h/dx = 1.2.
         assert!((solved.alpha - 1.0).abs() < 0.1, "{solved:?}");
     }
