@@ -9,6 +9,8 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
+use std::sync::mpsc::{SyncSender, sync_channel};
+use std::thread::JoinHandle;
 
 use mcap::records::{MessageHeader, Metadata};
 use serde::{Deserialize, Serialize};
@@ -299,10 +301,30 @@ pub struct RunInfo<'a> {
     pub line_names: &'a [String],
 }
 
-/// Writes a run log.
+/// Messages waiting for the writer thread at most: a few frames.
+const QUEUED_MESSAGES: usize = 8;
+
+/// A message body, encoded as JSON by the writer thread.
+trait Body: Send {
+    fn json(&self) -> Vec<u8>;
+}
+
+impl<T: Serialize + Send> Body for T {
+    fn json(&self) -> Vec<u8> {
+        serde_json::to_vec(self).expect("plain data serialises")
+    }
+}
+
+/// Writes a run log. Messages are handed, as they are, to a thread of the recorder's
+/// own, which encodes them as JSON, writes them and compresses the log's chunks, so the
+/// step goes on meanwhile. The log's bytes do not depend on it: one thread writes the
+/// messages in the order they were made.
 pub struct Recorder {
     path: String,
-    writer: mcap::Writer<BufWriter<File>>,
+    queue: Option<SyncSender<(MessageHeader, Box<dyn Body>)>>,
+    /// Writes every message it is handed, then closes the log with its summary and index
+    /// once the queue is dropped; stops at the first error and returns it.
+    writing: Option<JoinHandle<Result<(), mcap::McapError>>>,
     particles: u16,
     gauges: u16,
     lines: u16,
@@ -435,9 +457,24 @@ impl Recorder {
                 })
                 .map_err(mcap_err)?;
         }
+        let (queue, messages) = sync_channel::<(MessageHeader, Box<dyn Body>)>(QUEUED_MESSAGES);
+        let writing = std::thread::Builder::new()
+            .name("swesph-recorder".into())
+            .spawn(move || {
+                let mut writer = writer;
+                for (header, body) in messages {
+                    writer.write_to_known_channel(&header, &body.json())?;
+                }
+                writer.finish().map(|_summary| ())
+            })
+            .map_err(|source| RecordError::Io {
+                path: p.clone(),
+                source,
+            })?;
         Ok(Self {
             path: p,
-            writer,
+            queue: Some(queue),
+            writing: Some(writing),
             particles,
             gauges,
             lines,
@@ -454,9 +491,8 @@ impl Recorder {
         &mut self,
         channel_id: u16,
         time: f64,
-        body: &impl Serialize,
+        body: impl Serialize + Send + 'static,
     ) -> Result<(), RecordError> {
-        let data = serde_json::to_vec(body).expect("plain data serialises");
         self.sequence += 1;
         let header = MessageHeader {
             channel_id,
@@ -464,31 +500,52 @@ impl Recorder {
             log_time: nanos(time),
             publish_time: nanos(time),
         };
-        self.writer
-            .write_to_known_channel(&header, &data)
-            .map_err(|source| RecordError::Mcap {
-                path: self.path.clone(),
-                source,
-            })
+        let queue = self
+            .queue
+            .as_ref()
+            .expect("a recorder writes until finished");
+        if queue.send((header, Box::new(body))).is_err() {
+            // The writer thread stopped at an error: report it.
+            return Err(self.close().unwrap_err());
+        }
+        Ok(())
     }
 
-    pub fn write_frame(&mut self, frame: &ParticleFrame) -> Result<(), RecordError> {
+    /// Drops the queue, so that the writer thread writes what is left and closes the log,
+    /// and waits for it; its error if it had one.
+    fn close(&mut self) -> Result<(), RecordError> {
+        self.queue = None;
+        let mcap_err = |source| RecordError::Mcap {
+            path: self.path.clone(),
+            source,
+        };
+        match self.writing.take().map(JoinHandle::join) {
+            Some(Ok(result)) => result.map_err(mcap_err),
+            Some(Err(_)) => Err(RecordError::Format {
+                path: self.path.clone(),
+                message: "the writer thread panicked".into(),
+            }),
+            None => Ok(()),
+        }
+    }
+
+    pub fn write_frame(&mut self, frame: ParticleFrame) -> Result<(), RecordError> {
         self.write(self.particles, frame.time, frame)
     }
 
-    pub fn write_gauges(&mut self, sample: &GaugeSample) -> Result<(), RecordError> {
+    pub fn write_gauges(&mut self, sample: GaugeSample) -> Result<(), RecordError> {
         self.write(self.gauges, sample.time, sample)
     }
 
-    pub fn write_line(&mut self, sample: &LineSample) -> Result<(), RecordError> {
+    pub fn write_line(&mut self, sample: LineSample) -> Result<(), RecordError> {
         self.write(self.lines, sample.time, sample)
     }
 
-    pub fn write_keyframe(&mut self, k: &Keyframe) -> Result<(), RecordError> {
+    pub fn write_keyframe(&mut self, k: Keyframe) -> Result<(), RecordError> {
         self.write(self.keyframes, k.time, k)
     }
 
-    pub fn write_diagnostics(&mut self, d: &Diagnostics) -> Result<(), RecordError> {
+    pub fn write_diagnostics(&mut self, d: Diagnostics) -> Result<(), RecordError> {
         self.write(self.diagnostics, d.time, d)
     }
 
@@ -496,35 +553,35 @@ impl Recorder {
     pub fn write_cloud(
         &mut self,
         time: f64,
-        cloud: &foxglove::PointCloud,
+        cloud: foxglove::PointCloud,
     ) -> Result<(), RecordError> {
         self.write(self.cloud, time, cloud)
     }
 
     /// The bed particles, once.
-    pub fn write_bed(
-        &mut self,
-        time: f64,
-        cloud: &foxglove::PointCloud,
-    ) -> Result<(), RecordError> {
+    pub fn write_bed(&mut self, time: f64, cloud: foxglove::PointCloud) -> Result<(), RecordError> {
         self.write(self.bed, time, cloud)
     }
 
     pub fn write_walls(
         &mut self,
         time: f64,
-        update: &foxglove::SceneUpdate,
+        update: foxglove::SceneUpdate,
     ) -> Result<(), RecordError> {
         self.write(self.walls, time, update)
     }
 
     /// Writes the summary and index; a log is complete only after this.
     pub fn finish(mut self) -> Result<(), RecordError> {
-        self.writer.finish().map_err(|source| RecordError::Mcap {
-            path: self.path.clone(),
-            source,
-        })?;
-        Ok(())
+        self.close()
+    }
+}
+
+impl Drop for Recorder {
+    /// A run that stops at an error still closes its log, as mcap's writer does when it
+    /// is dropped.
+    fn drop(&mut self) {
+        let _ = self.close();
     }
 }
 

@@ -261,16 +261,16 @@ pub fn create_recorder(
 pub fn write_due_outputs(recorder: &mut Recorder, sim: &mut Simulation, due: Due) -> Result<()> {
     if due.frame {
         write_frame(recorder, sim)?;
-        recorder.write_diagnostics(&sim.diagnostics())?;
+        recorder.write_diagnostics(sim.diagnostics())?;
     }
     if due.gauges {
-        recorder.write_gauges(&sim.gauge_sample())?;
+        recorder.write_gauges(sim.gauge_sample())?;
         for line in sim.line_samples() {
-            recorder.write_line(&line)?;
+            recorder.write_line(line)?;
         }
     }
     if due.keyframe {
-        recorder.write_keyframe(&sim.keyframe())?;
+        recorder.write_keyframe(sim.keyframe())?;
     }
     Ok(())
 }
@@ -279,10 +279,10 @@ pub fn write_due_outputs(recorder: &mut Recorder, sim: &mut Simulation, due: Due
 /// cloud with the walls where they are.
 fn write_frame(recorder: &mut Recorder, sim: &mut Simulation) -> Result<()> {
     let time = sim.clock().time;
-    recorder.write_frame(&sim.frame())?;
-    recorder.write_cloud(time, &sim.point_cloud())?;
+    recorder.write_frame(sim.frame())?;
+    recorder.write_cloud(time, sim.point_cloud())?;
     if let Some(walls) = sim.wall_update() {
-        recorder.write_walls(time, &walls)?;
+        recorder.write_walls(time, walls)?;
     }
     Ok(())
 }
@@ -311,7 +311,7 @@ fn run_in_pool(
         &options.command_line,
     )?;
     if let Some(bed) = sim.bed_cloud() {
-        recorder.write_bed(sim.clock().time, &bed)?;
+        recorder.write_bed(sim.clock().time, bed)?;
     }
     let (mass_initial, _) = sim.totals();
     let budget_start = sim.world.get_resource::<MassBudget>().copied();
@@ -340,8 +340,8 @@ fn run_in_pool(
             .is_some_and(|f| f.load(Ordering::SeqCst))
         {
             write_frame(&mut recorder, &mut sim)?;
-            recorder.write_diagnostics(&sim.diagnostics())?;
-            recorder.write_keyframe(&sim.keyframe())?;
+            recorder.write_diagnostics(sim.diagnostics())?;
+            recorder.write_keyframe(sim.keyframe())?;
             let clock = sim.clock();
             ending = Ending::Interrupted(format!(
                 "interrupted at t = {} s (step {})",
