@@ -776,3 +776,65 @@ impl RunLog {
             .expect("a log holds at least one frame")
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(time: f64, n: usize) -> ParticleFrame {
+        let column = |k: f64| (0..n).map(|i| k * i as f64).collect::<Vec<_>>();
+        ParticleFrame {
+            time,
+            step: (time * 100.0) as u64,
+            x: column(time),
+            y: column(0.0),
+            depth: column(1.0),
+            vx: column(2.0),
+            vy: column(0.0),
+            h: column(0.5),
+            mass: column(3.0),
+            bed: column(0.0),
+        }
+    }
+
+    /// Writes 30 frames of 2,000 particles (more than the queue holds) to a fresh log
+    /// and ends the recorder with `end`.
+    fn record(name: &str, end: impl FnOnce(Recorder)) -> (Vec<ParticleFrame>, RunLog) {
+        let dir = std::env::temp_dir().join(format!("swesph-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("run.mcap");
+        let info = RunInfo {
+            scene_text: "Scene()",
+            scene_as_run: "Scene()",
+            scene_folder: ".",
+            program_version: "test",
+            command_line: "test",
+            gauge_names: &[],
+            line_names: &[],
+        };
+        let mut recorder = Recorder::create(&path, &info).unwrap();
+        let frames: Vec<ParticleFrame> = (0..30).map(|k| frame(k as f64 * 0.1, 2000)).collect();
+        for f in &frames {
+            recorder.write_frame(f.clone()).unwrap();
+        }
+        end(recorder);
+        let log = RunLog::read(&path).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        (frames, log)
+    }
+
+    #[test]
+    fn the_writer_thread_writes_every_frame_in_order() {
+        let (frames, log) = record("finished", |r| r.finish().unwrap());
+        assert!(log.truncated.is_none(), "{:?}", log.truncated);
+        assert_eq!(log.frames, frames);
+    }
+
+    #[test]
+    fn a_recorder_dropped_unfinished_still_closes_its_log() {
+        let (frames, log) = record("dropped", drop);
+        assert!(log.truncated.is_none(), "{:?}", log.truncated);
+        assert_eq!(log.frames, frames);
+    }
+}
