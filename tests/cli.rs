@@ -313,6 +313,44 @@ fn bench_times_every_stage_and_names_its_machine() {
     assert!((1.0..2.0).contains(&newton), "{newton} Newton iterations");
 }
 
+/// Asked for more steps than the scene takes, the benchmark stops at its end and counts
+/// only the steps it ran: the steps of `swesph run` on the same scene.
+#[test]
+fn bench_stops_where_the_scene_ends() {
+    let dir = scratch("bench-end");
+    let scene = "scenes/dam_break_wet_1d.ron";
+    let out = dir.join("run");
+    ok(swesph(&[
+        "run",
+        scene,
+        "--dx",
+        "0.02",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let bench = ok(swesph(&[
+        "bench",
+        "--scene",
+        scene,
+        "--dx",
+        "0.02",
+        "--steps",
+        "100000",
+        "--threads",
+        "1",
+    ]));
+    let r: serde_json::Value = serde_json::from_str(bench.lines().last().unwrap()).unwrap();
+    assert_eq!(r["steps"], summary["steps"], "{bench}");
+    let rate = r["particle_steps_per_second"].as_f64().unwrap();
+    let (n, wall) = (
+        r["fluid_particles"].as_f64().unwrap(),
+        r["wall_seconds"].as_f64().unwrap(),
+    );
+    assert!((rate * wall / (n * r["steps"].as_f64().unwrap()) - 1.0).abs() < 1e-9);
+}
+
 /// Runs `scene` at dx = 0.02 m into `dir/run`, which must fail with exit code 1; returns
 /// the error, `summary.json` and the CSV of the last recorded frame.
 fn failing_run(dir: &Path, scene: &str) -> (String, String, String) {

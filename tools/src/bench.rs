@@ -63,9 +63,9 @@ pub fn radial_scene(particles: usize) -> Result<Scene> {
     Ok(scene)
 }
 
-/// Runs `steps` steps of `scene` after its set-up, writing its outputs as `swesph run`
-/// does to a log in the temporary folder (removed after), and times them, stage by stage,
-/// the writing as the stage "recording".
+/// Runs `steps` steps of `scene` after its set-up, or fewer where the scene ends first,
+/// writing its outputs as `swesph run` does to a log in the temporary folder (removed
+/// after), and times them, stage by stage, the writing as the stage "recording".
 pub fn bench_scene(scene: Scene, steps: u64, threads: Option<usize>) -> Result<BenchResult> {
     in_worker_pool(threads, || {
         let mut sim = Simulation::new(scene);
@@ -77,13 +77,19 @@ pub fn bench_scene(scene: Scene, steps: u64, threads: Option<usize>) -> Result<B
         let stats_before = *sim.world.resource::<StepStats>();
         let mut recording = 0.0;
         let started = Instant::now();
-        for _ in 0..steps {
+        let mut taken = 0;
+        loop {
             let due = sim.due_outputs();
             let writing = Instant::now();
             write_due_outputs(&mut recorder, &mut sim, due)?;
             recording += writing.elapsed().as_secs_f64();
+            if taken == steps || sim.finished() {
+                break;
+            }
             sim.step().map_err(anyhow::Error::msg)?;
+            taken += 1;
         }
+        let steps = taken;
         let closing = Instant::now();
         recorder.finish()?;
         recording += closing.elapsed().as_secs_f64();
