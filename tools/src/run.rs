@@ -223,9 +223,7 @@ fn prepare_out_dir(out: &Path) -> Result<()> {
 pub fn run_scene(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<Summary> {
     let scene = apply_overrides(scene, options.dx, options.until)?;
     refuse_existing_run(&options.out, options.force)?;
-    crate::in_worker_pool(options.threads, || {
-        run_in_pool(scene, scene_text, options, rayon::current_num_threads())
-    })?
+    crate::in_worker_pool(options.threads, || run_in_pool(scene, scene_text, options))?
 }
 
 /// A run log for `sim` at `path`, which must not exist yet: the scene as written
@@ -287,12 +285,8 @@ fn write_frame(recorder: &mut Recorder, sim: &mut Simulation) -> Result<()> {
     Ok(())
 }
 
-fn run_in_pool(
-    scene: Scene,
-    scene_text: &str,
-    options: &RunOptions,
-    threads: usize,
-) -> Result<Summary> {
+/// The run itself, inside its worker pool.
+fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<Summary> {
     let started = Instant::now();
     let mut sim = Simulation::new(scene);
     require_fluid(&sim.spawned, &sim.scene.name)?;
@@ -381,7 +375,7 @@ fn run_in_pool(
         mass_initial,
         mass_final,
         momentum_final: [momentum.x, momentum.y],
-        threads,
+        threads: rayon::current_num_threads(),
         status: match &ending {
             Ending::Completed => "completed".into(),
             Ending::Unstable(why) | Ending::Interrupted(why) => why.clone(),
