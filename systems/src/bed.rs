@@ -35,7 +35,7 @@ pub fn sample_bed(
     let Some((x, mut sample)) = one_table(fluid.contiguous_iter_mut().expect("dense query")) else {
         return;
     };
-    let outside = (x, &mut *sample)
+    let outside = (x, sample.bypass_change_detection())
         .into_par_iter()
         .with_min_len(MIN_PARALLEL_LEN)
         .enumerate()
@@ -73,7 +73,7 @@ pub type BedForceQuery<'w, 's> = Query<
 pub fn add_classical_bed_slope(physics: Res<Physics>, mut fluid: BedForceQuery) {
     let g = physics.gravity;
     if let Some((_, bed, mut a)) = one_table(fluid.contiguous_iter_mut().expect("dense query")) {
-        (bed, &mut *a)
+        (bed, a.bypass_change_detection())
             .into_par_iter()
             .with_min_len(MIN_PARALLEL_LEN)
             .for_each(|(bed, a)| a.0 -= g * bed.0.gradient);
@@ -85,7 +85,7 @@ pub fn add_classical_bed_slope(physics: Res<Physics>, mut fluid: BedForceQuery) 
 pub fn add_bed_following_slope(physics: Res<Physics>, mut fluid: BedForceQuery) {
     let g = physics.gravity;
     if let Some((v, bed, mut a)) = one_table(fluid.contiguous_iter_mut().expect("dense query")) {
-        (v, bed, &mut *a)
+        (v, bed, a.bypass_change_detection())
             .into_par_iter()
             .with_min_len(MIN_PARALLEL_LEN)
             .for_each(|(v, bed, a)| {

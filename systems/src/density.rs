@@ -203,7 +203,12 @@ pub fn solve_density(
     let mut repeat = false;
     loop {
         let grid_ref = &*grid;
-        let (iterations, total, capped, outgrown) = (&mut *rho, &mut *h, &mut *alpha, &mut *kept)
+        let (iterations, total, capped, outgrown) = (
+            rho.bypass_change_detection(),
+            h.bypass_change_detection(),
+            alpha.bypass_change_detection(),
+            &mut *kept,
+        )
             .into_par_iter()
             .with_min_len(MIN_PARALLEL_LEN)
             .enumerate()

@@ -26,7 +26,7 @@ pub fn sample_manning(grid: Res<BedGrid>, bed: BedManningQuery, mut fluid: Fluid
         return;
     };
     if let Some((x, mut n)) = one_table(fluid.contiguous_iter_mut().expect("dense query")) {
-        (x, &mut *n)
+        (x, n.bypass_change_detection())
             .into_par_iter()
             .with_min_len(MIN_PARALLEL_LEN)
             .for_each(|(x, n)| {
@@ -50,7 +50,7 @@ pub fn apply_manning_friction(
     let g_dt = physics.gravity * clock.dt;
     let rho_w = physics.water_density;
     if let Some((n, rho, mut v)) = one_table(fluid.contiguous_iter_mut().expect("dense query")) {
-        (n, rho, &mut *v)
+        (n, rho, v.bypass_change_detection())
             .into_par_iter()
             .with_min_len(MIN_PARALLEL_LEN)
             .for_each(|(n, rho, v)| {

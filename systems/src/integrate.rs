@@ -84,7 +84,12 @@ pub fn predict_half_step(mut clock: ResMut<SimClock>, mut fluid: KickQuery) {
     if let Some((a, mut x, mut v, mut start)) =
         one_table(fluid.contiguous_iter_mut().expect("dense query"))
     {
-        (a, &mut *x, &mut *v, &mut *start)
+        (
+            a,
+            x.bypass_change_detection(),
+            v.bypass_change_detection(),
+            start.bypass_change_detection(),
+        )
             .into_par_iter()
             .with_min_len(MIN_PARALLEL_LEN)
             .for_each(|(a, x, v, start)| {
@@ -105,7 +110,12 @@ pub fn correct_full_step(mut clock: ResMut<SimClock>, mut fluid: KickQuery) {
     if let Some((a, mut x, mut v, start)) =
         one_table(fluid.contiguous_iter_mut().expect("dense query"))
     {
-        (a, &mut *x, &mut *v, &*start)
+        (
+            a,
+            x.bypass_change_detection(),
+            v.bypass_change_detection(),
+            &*start,
+        )
             .into_par_iter()
             .with_min_len(MIN_PARALLEL_LEN)
             .for_each(|(a, x, v, start)| {
@@ -128,7 +138,7 @@ pub fn extrapolate_density(
 ) {
     let half = 0.5 * clock.dt;
     if let Some((rate, mut rho)) = one_table(fluid.contiguous_iter_mut().expect("dense query")) {
-        (rate, &mut *rho)
+        (rate, rho.bypass_change_detection())
             .into_par_iter()
             .with_min_len(MIN_PARALLEL_LEN)
             .for_each(|(rate, rho)| {

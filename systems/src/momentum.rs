@@ -250,7 +250,12 @@ pub fn compute_momentum(
     fill_sides(fluid_sides, physics, (x, v, m, rho, h, alpha));
     fill_sides(wall_sides, physics, (wx, wv, wm, wrho, wh, walpha));
     let (fluid_sides, wall_sides) = (&*fluid_sides, &*wall_sides);
-    (&mut *acc, &mut *rate, fluid_sides, alpha)
+    (
+        acc.bypass_change_detection(),
+        rate.bypass_change_detection(),
+        fluid_sides,
+        alpha,
+    )
         .into_par_iter()
         .with_min_len(MIN_PARALLEL_LEN)
         .enumerate()

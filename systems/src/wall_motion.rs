@@ -45,7 +45,7 @@ pub fn move_walls(
     }
     let geometry = &*geometry;
     if let Some((anchor, mut x)) = one_table(walls.contiguous_iter_mut().expect("dense query")) {
-        (anchor, &mut *x)
+        (anchor, x.bypass_change_detection())
             .into_par_iter()
             .with_min_len(MIN_PARALLEL_LEN)
             .for_each(|(anchor, x)| {
@@ -63,7 +63,7 @@ pub type WallVelocityQuery<'w, 's> =
 /// u: the fluid's velocity mirrored about the wall's.
 pub fn mirror_about_wall_motion(geometry: Res<WallGeometry>, mut walls: WallVelocityQuery) {
     if let Some((anchor, mut v)) = one_table(walls.contiguous_iter_mut().expect("dense query")) {
-        (anchor, &mut *v)
+        (anchor, v.bypass_change_detection())
             .into_par_iter()
             .with_min_len(MIN_PARALLEL_LEN)
             .for_each(|(anchor, v)| {

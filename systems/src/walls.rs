@@ -64,7 +64,12 @@ pub fn extrapolate_wall_particles(
     let (x, v, m, rho, h, alpha) =
         one_table(fluid.contiguous_iter().expect("dense query")).unwrap_or_default();
     let kernel = physics.kernel;
-    (&mut *wv, &mut *wm, &mut *wrho, &mut *walpha)
+    (
+        wv.bypass_change_detection(),
+        wm.bypass_change_detection(),
+        wrho.bypass_change_detection(),
+        walpha.bypass_change_detection(),
+    )
         .into_par_iter()
         .with_min_len(MIN_PARALLEL_LEN)
         .enumerate()
@@ -120,7 +125,11 @@ pub fn keep_fluid_out_of_walls(walls: Res<WallGeometry>, mut fluid: ContactQuery
     else {
         return;
     };
-    (start, &mut *x, &mut *v)
+    (
+        start,
+        x.bypass_change_detection(),
+        v.bypass_change_detection(),
+    )
         .into_par_iter()
         .with_min_len(MIN_PARALLEL_LEN)
         .for_each(|(start, x, v)| {
