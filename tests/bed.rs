@@ -18,9 +18,10 @@ fn lake(file: &str, label: &str) {
         r.figure("worst surface at x").unwrap(),
         r.mass_change
     );
-    assert!(speed <= 1e-3, "{label}: max |v| = {speed} m/s");
+    assert!(speed <= 1e-4, "{label}: max |v| = {speed} m/s");
+    // At h/dx 1.2 both lakes held only 7.5e-4 m at this spacing.
     assert!(
-        r.error <= 1e-3,
+        r.error <= 5e-4,
         "{label}: surface off level by {} m",
         r.error
     );

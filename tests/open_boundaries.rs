@@ -61,6 +61,24 @@ fn an_imposed_level_fills_the_channel_to_still_water_at_that_level() {
     );
 }
 
+/// At h/dx 1.0 the channel settles only where the columns that enter weigh what those
+/// already there do: the interface between columns of different mass is what keeps it
+/// moving (with the scene's spacing throughout, |d - 0.12| reaches 3.0e-4 m and |v|
+/// 2.6e-3 m/s over t = 15-20 s). Spaced 12 mm, the 0.10 m of water at the start weighs
+/// per column what 0.12 m at the buffer's 10 mm does.
+#[test]
+fn at_h_over_dx_one_an_imposed_level_settles_where_the_columns_weigh_the_same() {
+    let mut scene = common::scene("open_channel_level_1d.ron");
+    scene.numerics.h_over_dx = 1.0;
+    scene.fluid[0].spacing = Some(0.012);
+    let (_, late) = run_sampling(scene, 15.0, 0.5);
+    let (depth, speed) = departure(&late, 0.12);
+    println!(
+        "h/dx 1.0, equal column masses, t = 15-20 s: |d - 0.12| <= {depth:.2e} m, |v| <= {speed:.2e} m/s"
+    );
+    assert!(depth < 1e-5 && speed < 5e-4, "{depth} {speed}");
+}
+
 #[test]
 fn still_water_at_the_imposed_level_stays_still() {
     let mut scene = common::scene("open_channel_level_1d.ron");
