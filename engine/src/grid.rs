@@ -11,11 +11,18 @@
 //! Lists are built with a skin, radius R = 2 h0 (1 + skin) at the h0 of the build, and
 //! kept while they still hold every interacting pair (Verlet lists). Displacements are
 //! measured against each particle's own h0, since a step moves a particle a fraction of
-//! its own h (E9) and h spans decades at a front: with e the largest of |x - x0| / h0
-//! since the build, a pair left out had r0 >= 2 (1 + skin) max(h0_i, h0_j) and is now at
-//! r >= r0 - e (h0_i + h0_j) >= 2 (1 + skin - e) max(h0_i, h0_j). The lists therefore stay
-//! complete while every particle has h <= (1 + skin - e) h0. The grid stage rebuilds when
-//! that fails; the density solve, which changes h, checks it again and rebuilds when not.
+//! its own h (E9) and h spans decades at a front. With u_k = |x_k - x0_k| / h0_k since
+//! the build and g_k = h_k / h0_k, a pair left out had r0 >= 2 (1 + skin) M0, M0 =
+//! max(h0_i, h0_j), and is now at r >= r0 - (u_i + u_j) M0, while it interacts only at
+//! r < 2 max(g_i, g_j) M0. So the lists stay complete while every particle has
+//! g_k <= 1 + skin - (u_k + U) / 2, U the largest u (for the pair, take k the one of
+//! larger g, and u_j <= U). Each particle's own u enters its bound beside U: the fastest
+//! particle (in units of its h, often at a front) takes from the others' bounds half what
+//! it takes from its own, and the one that moves most need not be the one that grows
+//! most (radial dam break: 41 -> 39 builds in 100 steps, against the bound with U alone).
+//! The grid stage rebuilds when the bound fails; the density solve, which changes h,
+//! checks it again and rebuilds when not. Wall particles keep their h (g = 1).
+//!
 //! Each list is sorted by particle index, and pairs beyond the support add exact zeros,
 //! so sums do not depend on when the lists were built.
 
@@ -41,6 +48,8 @@ const CHUNK: usize = 256;
 pub struct PointGrid {
     levels: Vec<Level>,
     level_of: Vec<u8>,
+    /// Each point's cell in its level.
+    cell_of: Vec<u32>,
 }
 
 #[derive(Default, Debug)]
@@ -69,18 +78,26 @@ struct Level {
 impl PointGrid {
     /// Bins `points` (with support radii `radii`) into the levels. Allocates only when the
     /// grid grows.
-    pub fn rebuild(&mut self, points: impl Fn(usize) -> DVec2, radii: &[f64]) {
+    pub fn rebuild(&mut self, points: impl Fn(usize) -> DVec2 + Sync, radii: &[f64]) {
         for level in &mut self.levels {
             level.empty_out();
         }
         if radii.is_empty() {
             return;
         }
-        let base = radii.iter().copied().fold(f64::INFINITY, f64::min);
-        self.level_of.clear();
-        for (i, &r) in radii.iter().enumerate() {
-            let p = points(i);
-            let l = (((r / base).ln() / LEVEL_RATIO.ln()).floor().max(0.0) as usize).min(255);
+        // Each point's level, then (after the levels' extents) its cell, in parallel: the
+        // logarithms and the cell indices are most of a serial binning's cost.
+        let base = radii.par_iter().copied().reduce(|| f64::INFINITY, f64::min);
+        self.level_of.resize(radii.len(), 0);
+        (&mut self.level_of, radii)
+            .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
+            .for_each(|(l, &r)| {
+                let level = ((r / base).ln() / LEVEL_RATIO.ln()).floor().max(0.0) as usize;
+                *l = level.min(255) as u8;
+            });
+        for (i, &l) in self.level_of.iter().enumerate() {
+            let l = l as usize;
             if l >= self.levels.len() {
                 // A new level starts as an emptied one, its bounds unset (not at the
                 // origin, which would tie the cells to the history of the grid).
@@ -90,20 +107,20 @@ impl PointGrid {
                     level
                 });
             }
-            let level = &mut self.levels[l];
-            level.count += 1;
-            level.radius = level.radius.max(r);
-            level.lo = level.lo.min(p);
-            level.hi = level.hi.max(p);
-            self.level_of.push(l as u8);
+            self.levels[l].add(points(i), radii[i]);
         }
         for level in &mut self.levels {
             level.prepare();
         }
-        for (i, &l) in self.level_of.iter().enumerate() {
-            let level = &mut self.levels[l as usize];
-            let c = level.cell_of(points(i));
-            level.cell_start[c + 1] += 1;
+        self.cell_of.resize(radii.len(), 0);
+        let levels = &self.levels;
+        (&mut self.cell_of, &self.level_of)
+            .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
+            .enumerate()
+            .for_each(|(i, (c, &l))| *c = levels[l as usize].cell_of(points(i)) as u32);
+        for (&c, &l) in self.cell_of.iter().zip(&self.level_of) {
+            self.levels[l as usize].cell_start[c as usize + 1] += 1;
         }
         for level in self.levels.iter_mut().filter(|l| l.count > 0) {
             level.count_areas();
@@ -113,11 +130,10 @@ impl PointGrid {
         }
         // Counting sort, stable in particle order; cell_start[c] serves as the fill cursor
         // of cell c and ends as the start of cell c + 1, so shift it back afterwards.
-        for (i, &l) in self.level_of.iter().enumerate() {
+        for (i, (&c, &l)) in self.cell_of.iter().zip(&self.level_of).enumerate() {
             let level = &mut self.levels[l as usize];
-            let c = level.cell_of(points(i));
-            let slot = level.cell_start[c] as usize;
-            level.cell_start[c] += 1;
+            let slot = level.cell_start[c as usize] as usize;
+            level.cell_start[c as usize] += 1;
             level.ids[slot] = i as u32;
             level.points[slot] = points(i);
             level.radii_sq[slot] = radii[i] * radii[i];
@@ -171,6 +187,14 @@ impl Level {
         self.radius = 0.0;
         self.lo = DVec2::splat(f64::INFINITY);
         self.hi = DVec2::splat(f64::NEG_INFINITY);
+    }
+
+    /// Counts a point of radius r at p in the level.
+    fn add(&mut self, p: DVec2, r: f64) {
+        self.count += 1;
+        self.radius = self.radius.max(r);
+        self.lo = self.lo.min(p);
+        self.hi = self.hi.max(p);
     }
 
     fn prepare(&mut self) {
@@ -244,6 +268,21 @@ struct ListChunk {
     items: Vec<u32>,
 }
 
+/// Insertion sort: a list comes out of the grid in runs sorted by index (each cell's
+/// points), so an entry moves a few places (a list build 3 % faster than with
+/// `sort_unstable`).
+fn sort_nearly_sorted(items: &mut [u32]) {
+    for k in 1..items.len() {
+        let item = items[k];
+        let mut at = k;
+        while at > 0 && items[at - 1] > item {
+            items[at] = items[at - 1];
+            at -= 1;
+        }
+        items[at] = item;
+    }
+}
+
 impl NeighbourLists {
     /// Rebuilds the lists of particles 0..n; `fill(i, list)` pushes the neighbours of i,
     /// which are then sorted by index.
@@ -262,7 +301,7 @@ impl NeighbourLists {
                 for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     let start = chunk.items.len();
                     fill(i, &mut chunk.items);
-                    chunk.items[start..].sort_unstable();
+                    sort_nearly_sorted(&mut chunk.items[start..]);
                     chunk.offsets.push(chunk.items.len() as u32);
                 }
             });
@@ -305,9 +344,10 @@ pub struct NeighbourGrid {
     pub fluid_wall: NeighbourLists,
     /// Neighbours of each wall particle among the fluid.
     pub wall_fluid: NeighbourLists,
-    /// 1 + skin - e at the last refresh: particle i's lists are complete while its h
-    /// stays within `growth` times its h at the build ([`NeighbourGrid::h_limit`]).
-    growth: f64,
+    /// u_i = |x_i - x0_i| / h0_i of each fluid particle at the last refresh, and the
+    /// largest u of all particles: they bound each h ([`NeighbourGrid::h_limit`]).
+    fluid_moved: Vec<f64>,
+    moved_max: f64,
     pub skin: f64,
     /// Positions and h at the last build.
     fluid_built_at: Vec<DVec2>,
@@ -331,7 +371,7 @@ impl NeighbourGrid {
     /// The largest h of fluid particle i that its lists are complete for now.
     #[inline]
     pub fn h_limit(&self, i: usize) -> f64 {
-        self.growth * self.fluid_h_built[i]
+        (1.0 + self.skin - 0.5 * (self.fluid_moved[i] + self.moved_max)) * self.fluid_h_built[i]
     }
 
     /// Keeps the lists if they still hold every interacting pair of the given positions
@@ -348,25 +388,35 @@ impl NeighbourGrid {
             && fluid_x.len() == self.fluid_built_at.len()
             && wall_x.len() == self.wall_built_at.len();
         if same_particles {
-            // The largest displacement e since the build in units of the particle's h0
-            // and, in the same pass, the fluid's largest growth h / h0: the lists hold
-            // while every h_i <= (1 + skin - e) h0_i, that is while that growth does.
+            // Each u_k and, in the same pass, the largest u and the largest 2 g + u: the
+            // lists hold while that plus U stays within 2 (1 + skin).
             let moved = |x: &Position, x0: &DVec2, h0: &f64| (x.0 - *x0).length() / h0;
-            let (fluid_moved, grown) =
-                (fluid_x, &self.fluid_built_at, &self.fluid_h_built, fluid_h)
-                    .into_par_iter()
-                    .with_min_len(MIN_PARALLEL_LEN)
-                    .map(|(x, x0, h0, h)| (moved(x, x0, h0), h.0 / h0))
-                    .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+            let (fluid_moved, fluid_worst) = (
+                &mut self.fluid_moved,
+                fluid_x,
+                &self.fluid_built_at,
+                &self.fluid_h_built,
+                fluid_h,
+            )
+                .into_par_iter()
+                .with_min_len(MIN_PARALLEL_LEN)
+                .map(|(u, x, x0, h0, h)| {
+                    *u = moved(x, x0, h0);
+                    (*u, 2.0 * h.0 / h0 + *u)
+                })
+                .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
             let walls_moved = (wall_x, &self.wall_built_at, &self.wall_h_built)
                 .into_par_iter()
                 .with_min_len(MIN_PARALLEL_LEN)
                 .map(|(x, x0, h0)| moved(x, x0, h0))
                 .reduce(|| 0.0, f64::max);
-            let e = fluid_moved.max(walls_moved);
-            self.growth = 1.0 + self.skin - e;
-            // Wall h does not change: their lists hold while e <= skin.
-            if e <= self.skin && grown <= self.growth {
+            self.moved_max = fluid_moved.max(walls_moved);
+            let walls_worst = if wall_x.is_empty() {
+                0.0
+            } else {
+                2.0 + walls_moved
+            };
+            if fluid_worst.max(walls_worst) + self.moved_max <= 2.0 * (1.0 + self.skin) {
                 return false;
             }
         }
@@ -396,7 +446,9 @@ impl NeighbourGrid {
             .extend(fluid_h.iter().map(|h| support * h.0));
         self.wall_radii.clear();
         self.wall_radii.extend(wall_h.iter().map(|h| support * h.0));
-        self.growth = grow;
+        self.fluid_moved.clear();
+        self.fluid_moved.resize(fluid_x.len(), 0.0);
+        self.moved_max = 0.0;
         self.fluid_h_built.clear();
         self.fluid_h_built.extend(fluid_h.iter().map(|h| h.0));
         self.fluid_built_at.clear();
@@ -508,19 +560,22 @@ mod tests {
         grid.rebuild(&x, &h, &[], &[]);
         let mut kept = 0;
         for step in 0..20 {
-            // Every particle moves 3 % of its h a step, each in its own direction.
+            // A particle moves 0, 3 or 6 % of its h a step, each in its own direction: a
+            // fast one may approach a slow one, whose own motion leaves it most room.
             for (i, p) in x.iter_mut().enumerate() {
-                p.0 += 0.03 * h[i].0 * DVec2::from_angle(2.4 * i as f64);
+                p.0 += 0.03 * (i % 3) as f64 * h[i].0 * DVec2::from_angle(2.4 * i as f64);
             }
             kept += !grid.refresh(&x, &h, &[], &[]) as usize;
+            // Every particle grown to its own limit, as far as a density solve may take
+            // it: the lists must still hold every pair that then interacts.
+            let limit: Vec<f64> = (0..x.len()).map(|i| grid.h_limit(i)).collect();
             for i in 0..x.len() {
-                // Within the limit the density solve checks its new h against.
-                assert!(h[i].0 <= grid.h_limit(i) && grid.h_limit(i) <= 1.2 * h[i].0);
+                assert!(h[i].0 <= limit[i] && limit[i] <= 1.2 * h[i].0);
                 let list = grid.fluid_fluid.of(i);
                 assert!(list.is_sorted());
                 assert!(!list.contains(&(i as u32)), "{i} on its own list");
                 for j in (0..x.len()).filter(|&j| j != i) {
-                    if (x[i].0 - x[j].0).length() < SUPPORT * h[i].0.max(h[j].0) {
+                    if (x[i].0 - x[j].0).length() < SUPPORT * limit[i].max(limit[j]) {
                         assert!(
                             list.contains(&(j as u32)),
                             "step {step}: {j} missing from {i}"
