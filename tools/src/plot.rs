@@ -192,15 +192,20 @@ pub fn log_log_panels(panels: &[Panel], (x_desc, y_desc): (&str, &str)) -> Resul
             .zip(root.split_evenly((1, panels.len().max(1))).iter())
         {
             let points = || panel.series.iter().flat_map(|s| s.points.iter().copied());
-            // Room above the points for the legend: `headroom` times the largest value.
-            let span = |f: fn((f64, f64)) -> f64, headroom: f64| {
+            // The points' span, and room above them for the legend: a share of the axis
+            // as large as the legend's share of the plot's height (each entry about 19
+            // px, the plot about 515 px), at most four fifths.
+            let span = |f: fn((f64, f64)) -> f64, legend_entries: usize| {
                 let (lo, hi) = points()
                     .map(f)
                     .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
                         (lo.min(v), hi.max(v))
                     });
                 if lo.is_finite() && hi > 0.0 {
-                    (lo / 1.5)..(hi * headroom)
+                    let lo = lo / 1.5;
+                    let share = ((19 * legend_entries + 20) as f64 / 515.0).min(0.8);
+                    let decades = (hi * 1.5 / lo).log10();
+                    lo..(hi * 1.5 * 10f64.powf(decades * share / (1.0 - share)))
                 } else {
                     1e-3..1.0
                 }
@@ -211,8 +216,8 @@ pub fn log_log_panels(panels: &[Panel], (x_desc, y_desc): (&str, &str)) -> Resul
                 .x_label_area_size(40)
                 .y_label_area_size(70)
                 .build_cartesian_2d(
-                    span(|p| p.0, 1.5).log_scale(),
-                    span(|p| p.1, 10f64.powf(0.4 * panel.series.len() as f64)).log_scale(),
+                    span(|p| p.0, 0).log_scale(),
+                    span(|p| p.1, panel.series.len()).log_scale(),
                 )?;
             chart
                 .configure_mesh()
