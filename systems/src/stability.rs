@@ -40,7 +40,7 @@ pub type StateQuery<'w, 's> =
 
 /// Records an [`Instability`] for the first faulty particle (lowest index). A search for
 /// whether any is faulty comes first: rayon's search for the first one costs 3-4x as
-/// much (0.27 ms per step on 40,000 particles on 2 threads, against 0.07), and it only
+/// much (0.27 ms per step on 40,000 particles on 2 threads, against 0.09), and it only
 /// runs when there is one.
 pub fn check_stability(
     mut instability: ResMut<Instability>,
