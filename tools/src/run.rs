@@ -333,9 +333,13 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
             .as_ref()
             .is_some_and(|f| f.load(Ordering::SeqCst))
         {
-            write_frame(&mut recorder, &mut sim)?;
-            recorder.write_diagnostics(sim.diagnostics())?;
-            recorder.write_keyframe(sim.keyframe())?;
+            // A frame and a keyframe, so that the run can be resumed from here.
+            let last = Due {
+                frame: true,
+                gauges: false,
+                keyframe: true,
+            };
+            write_due_outputs(&mut recorder, &mut sim, last)?;
             let clock = sim.clock();
             ending = Ending::Interrupted(format!(
                 "interrupted at t = {} s (step {})",
