@@ -8,20 +8,27 @@
 //! largest radius. A query visits, in each level, the cells within max(own radius, level
 //! radius): 5^D or 6^D cells in the usual case, whose points are contiguous row by row.
 //!
-//! Lists are built with a skin, radius R = 2 h0 (1 + skin) at the h0 of the build, and
-//! kept while they still hold every interacting pair (Verlet lists). Displacements are
-//! measured against each particle's own h0, since a step moves a particle a fraction of
-//! its own h (E9) and h spans decades at a front. With u_k = |x_k - x0_k| / h0_k since
-//! the build and g_k = h_k / h0_k, a pair left out had r0 >= 2 (1 + skin) M0, M0 =
-//! max(h0_i, h0_j), and is now at r >= r0 - (u_i + u_j) M0, while it interacts only at
-//! r < 2 max(g_i, g_j) M0. So the lists stay complete while every particle has
-//! g_k <= 1 + skin - (u_k + U) / 2, U the largest u (for the pair, take k the one of
-//! larger g, and u_j <= U). Each particle's own u enters its bound beside U: the fastest
-//! particle (in units of its h, often at a front) takes from the others' bounds half what
-//! it takes from its own, and the one that moves most need not be the one that grows
-//! most (radial dam break: 41 -> 39 builds in 100 steps, against the bound with U alone).
-//! The grid stage rebuilds when the bound fails; the density solve, which changes h,
-//! checks it again and rebuilds when not. Wall particles keep their h (g = 1).
+//! Lists are built with a skin, particle k's radius R_k = 2 h0_k (1 + s_k) at the h0 of
+//! the build, and kept while they still hold every interacting pair (Verlet lists).
+//! Displacements are measured against each particle's own h0, since a step moves a
+//! particle a fraction of its own h (E9) and h spans decades at a front. With
+//! u_k = |x_k - x0_k| / h0_k since the build and g_k = h_k / h0_k, a pair left out had
+//! r0 >= max(R_i, R_j) >= 2 (1 + s_m) M0, m the one of larger h0 and M0 = h0_m, and is
+//! now at r >= r0 - (u_i + u_j) M0, while it interacts only at r < 2 max(g_i, g_j) M0.
+//! So the lists stay complete while every particle has g_k <= 1 + s_k - (u_k + U) / 2,
+//! U the largest u: for the pair take k the one of larger g, then u_j <= U, and
+//! s_k <= s_m because the skin never falls as h0 grows ([`skin_at`]). Each particle's own
+//! u enters its bound beside U: the fastest particle (in units of its h, often at a
+//! front) takes from the others' bounds half what it takes from its own, and the one
+//! that moves most need not be the one that grows most (radial dam break: 41 -> 39
+//! builds in 100 steps, against the bound with U alone). The grid stage rebuilds when
+//! the bound fails; the density solve, which changes h, checks it again and rebuilds
+//! when not. Wall particles keep their h (g = 1).
+//!
+//! The skin grows with h0 because the columns that spoil the lists first are at fronts,
+//! where the water thins (h grows) and moves fastest: there a wider skin keeps the lists
+//! for more steps at the cost of a few more entries, where in the bulk it would cost
+//! entries everywhere.
 //!
 //! Each list is sorted by particle index, and pairs beyond the support add exact zeros,
 //! so sums do not depend on when the lists were built.
@@ -42,6 +49,22 @@ const CELLS_PER_RADIUS: f64 = 2.0;
 
 /// Particles per chunk of a neighbour list: the unit of parallel work.
 const CHUNK: usize = 256;
+
+/// The skin at h0 = h_ref x sqrt(SKIN_GROWTH), and above, is SKIN_GROWTH times the skin
+/// at the median h0 and below. On the radial dam break at 40k particles (`swesph bench`,
+/// 2 threads): 39 -> 22 builds in 200 force evaluations, 30.6 -> 35.1 entries per
+/// particle, 2.72e6 -> 2.81e6 particle-steps per second (medians of three).
+const SKIN_GROWTH: f64 = 2.0;
+
+/// At most this many h0 sampled (at a fixed stride) for their median.
+const MEDIAN_SAMPLE: usize = 4096;
+
+/// Skin of a particle of smoothing length h at the build: `skin` up to `h_ref`, growing
+/// as (h / h_ref)^2 to SKIN_GROWTH x skin. Never falling as h grows, as the bound of
+/// the module doc needs.
+fn skin_at(skin: f64, h_ref: f64, h: f64) -> f64 {
+    skin * (h / h_ref).powi(2).clamp(1.0, SKIN_GROWTH)
+}
 
 /// A cell-linked grid over points with individual search radii.
 #[derive(Default, Debug)]
@@ -348,7 +371,12 @@ pub struct NeighbourGrid {
     /// largest u of all particles: they bound each h ([`NeighbourGrid::h_limit`]).
     fluid_moved: Vec<f64>,
     moved_max: f64,
+    /// The skin at and below the median h (see [`skin_at`]) and each particle's skin.
     pub skin: f64,
+    fluid_skin: Vec<f64>,
+    wall_skin: Vec<f64>,
+    /// Scratch for the median of h.
+    h_sample: Vec<f64>,
     /// Positions and h at the last build.
     fluid_built_at: Vec<DVec2>,
     wall_built_at: Vec<DVec2>,
@@ -371,7 +399,8 @@ impl NeighbourGrid {
     /// The largest h of fluid particle i that its lists are complete for now.
     #[inline]
     pub fn h_limit(&self, i: usize) -> f64 {
-        (1.0 + self.skin - 0.5 * (self.fluid_moved[i] + self.moved_max)) * self.fluid_h_built[i]
+        (1.0 + self.fluid_skin[i] - 0.5 * (self.fluid_moved[i] + self.moved_max))
+            * self.fluid_h_built[i]
     }
 
     /// Keeps the lists if they still hold every interacting pair of the given positions
@@ -388,35 +417,40 @@ impl NeighbourGrid {
             && fluid_x.len() == self.fluid_built_at.len()
             && wall_x.len() == self.wall_built_at.len();
         if same_particles {
-            // Each u_k and, in the same pass, the largest u and the largest 2 g + u: the
-            // lists hold while that plus U stays within 2 (1 + skin).
+            // Each u_k and, in the same pass, the largest u and the largest 2 (g - s) + u:
+            // the lists hold while that plus U stays within 2.
             let moved = |x: &Position, x0: &DVec2, h0: &f64| (x.0 - *x0).length() / h0;
+            let none = || (0.0, f64::NEG_INFINITY);
+            let most = |a: (f64, f64), b: (f64, f64)| (a.0.max(b.0), a.1.max(b.1));
             let (fluid_moved, fluid_worst) = (
                 &mut self.fluid_moved,
                 fluid_x,
                 &self.fluid_built_at,
-                &self.fluid_h_built,
-                fluid_h,
+                (&self.fluid_h_built, fluid_h),
+                &self.fluid_skin,
             )
                 .into_par_iter()
                 .with_min_len(MIN_PARALLEL_LEN)
-                .map(|(u, x, x0, h0, h)| {
+                .map(|(u, x, x0, (h0, h), s)| {
                     *u = moved(x, x0, h0);
-                    (*u, 2.0 * h.0 / h0 + *u)
+                    (*u, 2.0 * (h.0 / h0 - s) + *u)
                 })
-                .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
-            let walls_moved = (wall_x, &self.wall_built_at, &self.wall_h_built)
+                .reduce(none, most);
+            let (walls_moved, walls_worst) = (
+                wall_x,
+                &self.wall_built_at,
+                &self.wall_h_built,
+                &self.wall_skin,
+            )
                 .into_par_iter()
                 .with_min_len(MIN_PARALLEL_LEN)
-                .map(|(x, x0, h0)| moved(x, x0, h0))
-                .reduce(|| 0.0, f64::max);
+                .map(|(x, x0, h0, s)| {
+                    let u = moved(x, x0, h0);
+                    (u, 2.0 * (1.0 - s) + u)
+                })
+                .reduce(none, most);
             self.moved_max = fluid_moved.max(walls_moved);
-            let walls_worst = if wall_x.is_empty() {
-                0.0
-            } else {
-                2.0 + walls_moved
-            };
-            if fluid_worst.max(walls_worst) + self.moved_max <= 2.0 * (1.0 + self.skin) {
+            if fluid_worst.max(walls_worst) + self.moved_max <= 2.0 {
                 return false;
             }
         }
@@ -430,6 +464,18 @@ impl NeighbourGrid {
         self.stale = true;
     }
 
+    /// The median of (at most [`MEDIAN_SAMPLE`] of) the given h, sampled at a fixed stride.
+    fn median_h(&mut self, h: &[SmoothingLength]) -> f64 {
+        let stride = h.len().div_ceil(MEDIAN_SAMPLE).max(1);
+        self.h_sample.clear();
+        self.h_sample.extend(h.iter().step_by(stride).map(|h| h.0));
+        if self.h_sample.is_empty() {
+            return 1.0;
+        }
+        let mid = self.h_sample.len() / 2;
+        *self.h_sample.select_nth_unstable_by(mid, f64::total_cmp).1
+    }
+
     /// Rebuilds all lists for the given positions and smoothing lengths.
     pub fn rebuild(
         &mut self,
@@ -439,13 +485,19 @@ impl NeighbourGrid {
         wall_h: &[SmoothingLength],
     ) {
         self.stale = false;
-        let grow = 1.0 + self.skin;
-        let support = crate::kernel::SUPPORT * grow;
+        let h_ref = self.median_h(if fluid_h.is_empty() { wall_h } else { fluid_h });
+        let skin = |h: &SmoothingLength| skin_at(self.skin, h_ref, h.0);
+        self.fluid_skin.clear();
+        self.fluid_skin.extend(fluid_h.iter().map(skin));
+        self.wall_skin.clear();
+        self.wall_skin.extend(wall_h.iter().map(skin));
+        let radius = |(h, s): (&SmoothingLength, &f64)| crate::kernel::SUPPORT * (1.0 + s) * h.0;
         self.fluid_radii.clear();
         self.fluid_radii
-            .extend(fluid_h.iter().map(|h| support * h.0));
+            .extend(fluid_h.iter().zip(&self.fluid_skin).map(radius));
         self.wall_radii.clear();
-        self.wall_radii.extend(wall_h.iter().map(|h| support * h.0));
+        self.wall_radii
+            .extend(wall_h.iter().zip(&self.wall_skin).map(radius));
         self.fluid_moved.clear();
         self.fluid_moved.resize(fluid_x.len(), 0.0);
         self.moved_max = 0.0;
@@ -570,7 +622,7 @@ mod tests {
             // it: the lists must still hold every pair that then interacts.
             let limit: Vec<f64> = (0..x.len()).map(|i| grid.h_limit(i)).collect();
             for i in 0..x.len() {
-                assert!(h[i].0 <= limit[i] && limit[i] <= 1.2 * h[i].0);
+                assert!(h[i].0 <= limit[i] && limit[i] <= (1.0 + 0.2 * SKIN_GROWTH) * h[i].0);
                 let list = grid.fluid_fluid.of(i);
                 assert!(list.is_sorted());
                 assert!(!list.contains(&(i as u32)), "{i} on its own list");
@@ -592,6 +644,53 @@ mod tests {
         let grown: Vec<SmoothingLength> =
             grown.iter().map(|h| SmoothingLength(1.1 * h.0)).collect();
         assert!(!grid.refresh(&x, &grown, &[], &[]));
+    }
+
+    /// Every pair within 2 max(h_i, h_j) at each particle's h limit is on both lists.
+    fn assert_complete(grid: &NeighbourGrid, x: &[Position]) {
+        let limit: Vec<f64> = (0..x.len()).map(|i| grid.h_limit(i)).collect();
+        for i in 0..x.len() {
+            for j in (0..x.len()).filter(|&j| j != i) {
+                if (x[i].0 - x[j].0).length() < SUPPORT * limit[i].max(limit[j]) {
+                    assert!(
+                        grid.fluid_fluid.of(i).contains(&(j as u32)),
+                        "{j} not on {i}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn columns_of_large_h_keep_their_lists_further_than_the_bulk() {
+        // A lattice of h = dx, the right-hand tenth of it thinned to h = 1.5 dx, as at a
+        // front.
+        let dx = 0.01;
+        let mut x = Vec::new();
+        let mut h = Vec::new();
+        for iy in 0..10 {
+            for ix in 0..30 {
+                x.push(Position(DVec2::new(ix as f64, iy as f64) * dx));
+                h.push(SmoothingLength(if ix >= 27 { 1.5 * dx } else { dx }));
+            }
+        }
+        let front = |i: usize| i % 30 >= 27;
+        let mut grid = NeighbourGrid::new(0.3);
+        grid.rebuild(&x, &h, &[], &[]);
+        // The front moves 0.35 of its h: beyond the bulk's skin (0.3, where g <= 1.3 -
+        // 0.35 fails), within its own (0.6).
+        let mut moved = x.clone();
+        for (i, p) in moved.iter_mut().enumerate().filter(|(i, _)| front(*i)) {
+            p.0.x += 0.35 * h[i].0;
+        }
+        assert!(!grid.refresh(&moved, &h, &[], &[]));
+        assert_complete(&grid, &moved);
+        // The same move of one bulk column spoils the lists.
+        let mut bulk_moved = x.clone();
+        bulk_moved[45].0.x += 0.35 * dx;
+        grid.rebuild(&x, &h, &[], &[]);
+        assert!(grid.refresh(&bulk_moved, &h, &[], &[]));
+        assert_complete(&grid, &bulk_moved);
     }
 
     #[test]

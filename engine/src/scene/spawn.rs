@@ -16,11 +16,13 @@ use crate::components::{
 use crate::grid::NeighbourGrid;
 use crate::resources::{Instability, Numerics, Physics, SimClock, StepStats, WallGeometry};
 
-/// Relative skin of the neighbour lists: they are built at radius 2 h (1 + skin) and kept
-/// while h growth plus displacement (in units of h) stay within it. On the radial dam
-/// break at 40k particles (`swesph bench`, 2 threads), 0.2 built the lists 61 times in
-/// 200 force evaluations (29.8 entries per particle), 0.3 42 times (31.6) and 0.4 32 times
-/// (37.4): 1.44e6, 1.56e6 and 1.57e6 particle-steps per second.
+/// Relative skin of the neighbour lists at and below the median h: they are built at
+/// radius 2 h (1 + skin) and kept while h growth plus displacement (in units of h) stay
+/// within it; columns of larger h get up to twice this skin (`grid::skin_at`). On the
+/// radial dam break at 40k particles (`swesph bench`, 2 threads), with one skin for all,
+/// 0.2 built the lists 61 times in 200 force evaluations (29.8 entries per particle), 0.3
+/// 42 times (31.6) and 0.4 32 times (37.4): 1.44e6, 1.56e6 and 1.57e6 particle-steps per
+/// second.
 const LIST_SKIN: f64 = 0.3;
 
 /// The wall contact's tolerance, in particle spacings: a column less deep in a wall than
