@@ -50,10 +50,10 @@ const CELLS_PER_RADIUS: f64 = 2.0;
 /// Particles per chunk of a neighbour list: the unit of parallel work.
 const CHUNK: usize = 256;
 
-/// The skin at h0 = h_ref x sqrt(SKIN_GROWTH), and above, is SKIN_GROWTH times the skin
-/// at the median h0 and below. On the radial dam break at 40k particles (`swesph bench`,
+/// The skin at sqrt(SKIN_GROWTH) times the median h0, and above, is SKIN_GROWTH times the
+/// skin at the median and below. On the radial dam break at 40k particles (`swesph bench`,
 /// 2 threads): 39 -> 22 builds in 200 force evaluations, 30.6 -> 35.1 entries per
-/// particle, 2.72e6 -> 2.81e6 particle-steps per second (medians of three).
+/// particle, 2.70e6 -> 2.86e6 particle-steps per second (medians of six).
 const SKIN_GROWTH: f64 = 2.0;
 
 /// At most this many h0 sampled (at a fixed stride) for their median.
@@ -388,7 +388,7 @@ impl NeighbourLists {
     /// pair at R_i <= r < R_j, or across levels, is found by j alone and added to i's list
     /// after. A query then covers its own radius, not the largest of each level it
     /// visits, and a point of the bulk visits one level, not each one a front spreads
-    /// over (radial dam break: 92 candidates a particle on 2-10 levels, against 59 on one).
+    /// over (radial dam break on 2-10 levels: 92 -> 66 candidates a particle; 59 on one).
     pub fn rebuild_within(
         &mut self,
         grid: &PointGrid,
