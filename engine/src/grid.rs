@@ -7,6 +7,9 @@
 //! and each level has its own cell-linked grid with cells half as wide as the level's
 //! largest radius. A query visits, in each level, the cells within max(own radius, level
 //! radius): 5^D or 6^D cells in the usual case, whose points are contiguous row by row.
+//! Among the fluid particles themselves, each pair is found from one side: a query covers
+//! only its own radius and the levels up to its own, and the pairs only the other side
+//! found are added after ([`NeighbourLists::rebuild_within`]).
 //!
 //! Lists are built with a skin, particle k's radius R_k = 2 h0_k (1 + s_k) at the h0 of
 //! the build, and kept while they still hold every interacting pair (Verlet lists).
@@ -17,7 +20,7 @@
 //! now at r >= r0 - (u_i + u_j) M0, while it interacts only at r < 2 max(g_i, g_j) M0.
 //! So the lists stay complete while every particle has g_k <= 1 + s_k - (u_k + U) / 2,
 //! U the largest u: for the pair take k the one of larger g, then u_j <= U, and
-//! s_k <= s_m because the skin never falls as h0 grows ([`skin_at`]). Each particle's own
+//! s_k <= s_m because the skin never falls as h0 grows (`skin_at`). Each particle's own
 //! u enters its bound beside U: the fastest particle (in units of its h, often at a
 //! front) takes from the others' bounds half what it takes from its own, and the one
 //! that moves most need not be the one that grows most (radial dam break: 41 -> 39
@@ -494,7 +497,7 @@ pub struct NeighbourGrid {
     fluid_moved: Vec<f64>,
     moved_max: f64,
     /// The skin at and below the median h (see [`skin_at`]) and each particle's skin.
-    pub skin: f64,
+    skin: f64,
     fluid_skin: Vec<f64>,
     wall_skin: Vec<f64>,
     /// Scratch for the median of h.
