@@ -15,7 +15,7 @@ use swesph_engine::resources::StepStats;
 use swesph_engine::scene::parse_scene;
 use swesph_engine::timing::{STAGES, StageTimes, install_stage_timers};
 
-use crate::plot::{Panel, Series, log_log_panels};
+use crate::plot::{Panel, Series, distinct_colour, log_log_panels};
 use crate::run::{create_recorder, write_due_outputs};
 use crate::simulation::Simulation;
 use crate::validation::{
@@ -278,7 +278,6 @@ fn with_model(mut scene: Scene, model: BedModel) -> Scene {
 /// Error against wall time, a line per case through its resolutions: relative errors on
 /// one panel, absolute ones (lakes at rest: speeds and surface deviations) on another.
 pub fn validation_plot(rows: &[CaseResult], threads: usize) -> Result<Vec<u8>> {
-    use plotters::style::{Color as _, Palette, Palette99};
     let mut cases: Vec<(&str, bool)> = Vec::new();
     for r in rows {
         if !cases.contains(&(r.case.as_str(), r.error_measure.relative)) {
@@ -287,14 +286,10 @@ pub fn validation_plot(rows: &[CaseResult], threads: usize) -> Result<Vec<u8>> {
     }
     let panel = |relative: bool, title: String| Panel {
         title,
-        series: (cases.iter().enumerate())
-            .filter(|(_, c)| c.1 == relative)
+        series: (cases.iter().filter(|c| c.1 == relative).enumerate())
             .map(|(k, &(case, _))| Series {
                 label: case.to_string(),
-                colour: {
-                    let (r, g, b) = Palette99::pick(k).to_rgba().rgb();
-                    plotters::style::RGBColor(r, g, b)
-                },
+                colour: distinct_colour(k),
                 points: (rows.iter())
                     .filter(|r| r.case == case && r.error != 0.0)
                     .map(|r| {

@@ -126,23 +126,16 @@ pub fn panels(
                 .y_desc(y_desc)
                 .label_style((FONT, 15))
                 .draw()?;
-            draw_series(
-                &mut chart,
-                &panel.series,
-                false,
-                SeriesLabelPosition::MiddleRight,
-            )?;
+            draw_series(&mut chart, &panel.series, SeriesLabelPosition::MiddleRight)?;
         }
         Ok(())
     })
 }
 
-/// Each series as a line (with a dot at each point if `dots`), and the legend at
-/// `legend`.
+/// Each series as a line, and the legend at `legend`.
 fn draw_series<'a, CT>(
     chart: &mut ChartContext<'a, BitMapBackend<'a>, CT>,
     series: &[Series],
-    dots: bool,
     legend: SeriesLabelPosition,
 ) -> Result<()>
 where
@@ -157,10 +150,6 @@ where
             ))?
             .label(series.label.as_str())
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
-        if dots {
-            chart
-                .draw_series((series.points.iter()).map(|&p| Circle::new(p, 4, colour.filled())))?;
-        }
     }
     chart
         .configure_series_labels()
@@ -182,43 +171,63 @@ pub fn panels_png(
     self::panels(panels, x, y, axes)?.png()
 }
 
+/// Colours that stay apart from one another and from the grid's greys, for the k-th
+/// series of a panel (a cycle of twelve).
+pub fn distinct_colour(k: usize) -> RGBColor {
+    const COLOURS: [(u8, u8, u8); 12] = [
+        (31, 119, 180),
+        (255, 127, 14),
+        (44, 160, 44),
+        (214, 39, 40),
+        (148, 103, 189),
+        (140, 86, 75),
+        (227, 119, 194),
+        (188, 189, 34),
+        (23, 190, 207),
+        (0, 0, 160),
+        (0, 128, 96),
+        (230, 170, 0),
+    ];
+    let (r, g, b) = COLOURS[k % COLOURS.len()];
+    RGBColor(r, g, b)
+}
+
+/// Width of the legend column right of each log-log panel, in pixels.
+const LEGEND_WIDTH: u32 = 270;
+
 /// Panels side by side on log-log axes, each spanning its own points, every series drawn
-/// as a line with a dot at each point: figures such as error against wall time.
+/// as a line with a dot at each point and named in a column right of the axes (so that
+/// no entry hides a point and the axes need no room for it): figures such as error
+/// against wall time.
 pub fn log_log_panels(panels: &[Panel], (x_desc, y_desc): (&str, &str)) -> Result<Image> {
-    let width = 760 * panels.len().max(1) as u32;
+    let width = (760 + LEGEND_WIDTH) * panels.len().max(1) as u32;
     render(width, 620, |root| {
         for (panel, area) in panels
             .iter()
             .zip(root.split_evenly((1, panels.len().max(1))).iter())
         {
+            let (plot_area, legend_area) =
+                area.split_horizontally(area.dim_in_pixel().0 - LEGEND_WIDTH);
             let points = || panel.series.iter().flat_map(|s| s.points.iter().copied());
-            // The points' span, and room above them for the legend: a share of the axis
-            // as large as the legend's share of the plot's height (each entry about 19
-            // px, the plot about 515 px), at most four fifths.
-            let span = |f: fn((f64, f64)) -> f64, legend_entries: usize| {
+            // The points' span with a margin of a factor 1.5 each side.
+            let span = |f: fn((f64, f64)) -> f64| {
                 let (lo, hi) = points()
                     .map(f)
                     .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
                         (lo.min(v), hi.max(v))
                     });
                 if lo.is_finite() && hi > 0.0 {
-                    let lo = lo / 1.5;
-                    let share = ((19 * legend_entries + 20) as f64 / 515.0).min(0.8);
-                    let decades = (hi * 1.5 / lo).log10();
-                    lo..(hi * 1.5 * 10f64.powf(decades * share / (1.0 - share)))
+                    lo / 1.5..hi * 1.5
                 } else {
                     1e-3..1.0
                 }
             };
-            let mut chart = ChartBuilder::on(area)
+            let mut chart = ChartBuilder::on(&plot_area)
                 .caption(&panel.title, (FONT, 22))
                 .margin(12)
                 .x_label_area_size(40)
                 .y_label_area_size(70)
-                .build_cartesian_2d(
-                    span(|p| p.0, 0).log_scale(),
-                    span(|p| p.1, panel.series.len()).log_scale(),
-                )?;
+                .build_cartesian_2d(span(|p| p.0).log_scale(), span(|p| p.1).log_scale())?;
             chart
                 .configure_mesh()
                 .x_desc(x_desc)
@@ -226,12 +235,25 @@ pub fn log_log_panels(panels: &[Panel], (x_desc, y_desc): (&str, &str)) -> Resul
                 .label_style((FONT, 15))
                 .y_label_formatter(&|v| format!("{v:.0e}"))
                 .draw()?;
-            draw_series(
-                &mut chart,
-                &panel.series,
-                true,
-                SeriesLabelPosition::UpperRight,
-            )?;
+            for series in &panel.series {
+                let colour = series.colour;
+                chart.draw_series(LineSeries::new(
+                    series.points.iter().copied(),
+                    colour.stroke_width(2),
+                ))?;
+                chart.draw_series(
+                    (series.points.iter()).map(|&p| Circle::new(p, 4, colour.filled())),
+                )?;
+            }
+            // The legend: a swatch (line and dot) and the name of each series, from the
+            // top of the axes down.
+            for (k, series) in panel.series.iter().enumerate() {
+                let y = 60 + 22 * k as i32;
+                let colour = series.colour;
+                legend_area.draw(&PathElement::new([(4, y), (28, y)], colour.stroke_width(2)))?;
+                legend_area.draw(&Circle::new((16, y), 4, colour.filled()))?;
+                legend_area.draw(&Text::new(series.label.as_str(), (36, y - 8), (FONT, 15)))?;
+            }
         }
         Ok(())
     })
