@@ -496,10 +496,10 @@ pub struct NeighbourGrid {
     /// largest u of all particles: they bound each h ([`NeighbourGrid::h_limit`]).
     fluid_moved: Vec<f64>,
     moved_max: f64,
-    /// The skin at and below the median h (see [`skin_at`]) and each particle's skin.
+    /// The skin at and below the median h at the last build, `h_ref`: a particle's skin
+    /// follows from its h there (`skin_at`).
     skin: f64,
-    fluid_skin: Vec<f64>,
-    wall_skin: Vec<f64>,
+    h_ref: f64,
     /// Scratch for the median of h.
     h_sample: Vec<f64>,
     /// Positions and h at the last build.
@@ -524,8 +524,9 @@ impl NeighbourGrid {
     /// The largest h of fluid particle i that its lists are complete for now.
     #[inline]
     pub fn h_limit(&self, i: usize) -> f64 {
-        (1.0 + self.fluid_skin[i] - 0.5 * (self.fluid_moved[i] + self.moved_max))
-            * self.fluid_h_built[i]
+        let h0 = self.fluid_h_built[i];
+        (1.0 + skin_at(self.skin, self.h_ref, h0) - 0.5 * (self.fluid_moved[i] + self.moved_max))
+            * h0
     }
 
     /// Keeps the lists if they still hold every interacting pair of the given positions
@@ -547,31 +548,26 @@ impl NeighbourGrid {
             let moved = |x: &Position, x0: &DVec2, h0: &f64| (x.0 - *x0).length() / h0;
             let none = || (0.0, f64::NEG_INFINITY);
             let most = |a: (f64, f64), b: (f64, f64)| (a.0.max(b.0), a.1.max(b.1));
+            let (skin, h_ref) = (self.skin, self.h_ref);
             let (fluid_moved, fluid_worst) = (
                 &mut self.fluid_moved,
                 fluid_x,
                 &self.fluid_built_at,
                 (&self.fluid_h_built, fluid_h),
-                &self.fluid_skin,
             )
                 .into_par_iter()
                 .with_min_len(MIN_PARALLEL_LEN)
-                .map(|(u, x, x0, (h0, h), s)| {
+                .map(|(u, x, x0, (h0, h))| {
                     *u = moved(x, x0, h0);
-                    (*u, 2.0 * (h.0 / h0 - s) + *u)
+                    (*u, 2.0 * (h.0 / h0 - skin_at(skin, h_ref, *h0)) + *u)
                 })
                 .reduce(none, most);
-            let (walls_moved, walls_worst) = (
-                wall_x,
-                &self.wall_built_at,
-                &self.wall_h_built,
-                &self.wall_skin,
-            )
+            let (walls_moved, walls_worst) = (wall_x, &self.wall_built_at, &self.wall_h_built)
                 .into_par_iter()
                 .with_min_len(MIN_PARALLEL_LEN)
-                .map(|(x, x0, h0, s)| {
+                .map(|(x, x0, h0)| {
                     let u = moved(x, x0, h0);
-                    (u, 2.0 * (1.0 - s) + u)
+                    (u, 2.0 * (1.0 - skin_at(skin, h_ref, *h0)) + u)
                 })
                 .reduce(none, most);
             self.moved_max = fluid_moved.max(walls_moved);
@@ -610,19 +606,14 @@ impl NeighbourGrid {
         wall_h: &[SmoothingLength],
     ) {
         self.stale = false;
-        let h_ref = self.median_h(if fluid_h.is_empty() { wall_h } else { fluid_h });
-        let skin = |h: &SmoothingLength| skin_at(self.skin, h_ref, h.0);
-        self.fluid_skin.clear();
-        self.fluid_skin.extend(fluid_h.iter().map(skin));
-        self.wall_skin.clear();
-        self.wall_skin.extend(wall_h.iter().map(skin));
-        let radius = |(h, s): (&SmoothingLength, &f64)| crate::kernel::SUPPORT * (1.0 + s) * h.0;
+        self.h_ref = self.median_h(if fluid_h.is_empty() { wall_h } else { fluid_h });
+        let (skin, h_ref) = (self.skin, self.h_ref);
+        let radius =
+            |h: &SmoothingLength| crate::kernel::SUPPORT * (1.0 + skin_at(skin, h_ref, h.0)) * h.0;
         self.fluid_radii.clear();
-        self.fluid_radii
-            .extend(fluid_h.iter().zip(&self.fluid_skin).map(radius));
+        self.fluid_radii.extend(fluid_h.iter().map(radius));
         self.wall_radii.clear();
-        self.wall_radii
-            .extend(wall_h.iter().zip(&self.wall_skin).map(radius));
+        self.wall_radii.extend(wall_h.iter().map(radius));
         self.fluid_moved.clear();
         self.fluid_moved.resize(fluid_x.len(), 0.0);
         self.moved_max = 0.0;
