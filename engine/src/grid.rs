@@ -34,7 +34,10 @@
 //! entries everywhere.
 //!
 //! Each list is sorted by particle index, and pairs beyond the support add exact zeros,
-//! so sums do not depend on when the lists were built.
+//! so what the sums hold does not depend on when the lists were built. How they round
+//! does, where entries are summed four at a time in list order (the density sum), so
+//! a keyframe keeps what the lists were built from and a resumed run rebuilds the same
+//! ones ([`NeighbourGrid::built_from`]).
 
 use crate::parallel::MIN_PARALLEL_LEN;
 use glam::DVec2;
@@ -477,6 +480,18 @@ impl NeighbourLists {
     }
 }
 
+/// The positions and smoothing lengths that neighbour lists were built from, as a
+/// keyframe keeps them.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ListsBuiltFrom {
+    pub fluid_x: Vec<f64>,
+    pub fluid_y: Vec<f64>,
+    pub fluid_h: Vec<f64>,
+    pub wall_x: Vec<f64>,
+    pub wall_y: Vec<f64>,
+    pub wall_h: Vec<f64>,
+}
+
 /// The neighbour structure of the particle system: fluid-fluid and fluid-wall lists for
 /// E2-E5, wall-fluid lists for E8. Walls never neighbour walls.
 #[derive(bevy_ecs::resource::Resource, Default, Debug)]
@@ -583,6 +598,54 @@ impl NeighbourGrid {
     /// longer name the particles the lists were built for.
     pub fn invalidate(&mut self) {
         self.stale = true;
+    }
+
+    /// What the lists in use were built from, none where the next refresh rebuilds
+    /// anyway: a resumed run rebuilds the same lists from it ([`NeighbourGrid::restore`]),
+    /// since the sums' rounding follows the lists' layout.
+    pub fn built_from(&self) -> Option<ListsBuiltFrom> {
+        if self.stale || self.builds == 0 {
+            return None;
+        }
+        let xy = |p: &[DVec2]| {
+            (
+                p.iter().map(|p| p.x).collect(),
+                p.iter().map(|p| p.y).collect(),
+            )
+        };
+        let (fluid_x, fluid_y) = xy(&self.fluid_built_at);
+        let (wall_x, wall_y) = xy(&self.wall_built_at);
+        Some(ListsBuiltFrom {
+            fluid_x,
+            fluid_y,
+            fluid_h: self.fluid_h_built.clone(),
+            wall_x,
+            wall_y,
+            wall_h: self.wall_h_built.clone(),
+        })
+    }
+
+    /// Rebuilds the lists that [`NeighbourGrid::built_from`] described.
+    pub fn restore(&mut self, from: &ListsBuiltFrom) -> Result<(), String> {
+        let places = |x: &[f64], y: &[f64], h: &[f64]| {
+            if x.len() != y.len() || x.len() != h.len() {
+                return Err(format!(
+                    "the lists were built from {} x, {} y and {} h",
+                    x.len(),
+                    y.len(),
+                    h.len()
+                ));
+            }
+            let p = x.iter().zip(y).map(|(&x, &y)| Position(DVec2::new(x, y)));
+            Ok((
+                p.collect::<Vec<_>>(),
+                h.iter().map(|&h| SmoothingLength(h)).collect::<Vec<_>>(),
+            ))
+        };
+        let (fx, fh) = places(&from.fluid_x, &from.fluid_y, &from.fluid_h)?;
+        let (wx, wh) = places(&from.wall_x, &from.wall_y, &from.wall_h)?;
+        self.rebuild(&fx, &fh, &wx, &wh);
+        Ok(())
     }
 
     /// The median of (at most [`MEDIAN_SAMPLE`] of) the given h, sampled at a fixed stride.
@@ -774,6 +837,48 @@ mod tests {
         let grown: Vec<SmoothingLength> =
             grown.iter().map(|h| SmoothingLength(1.1 * h.0)).collect();
         assert!(!grid.refresh(&x, &grown, &[], &[]));
+    }
+
+    #[test]
+    fn lists_rebuilt_from_what_a_keyframe_keeps_are_the_same_lists() {
+        let (pts, radii) = cloud(400);
+        let h: Vec<SmoothingLength> = radii.iter().map(|r| SmoothingLength(0.3 * r)).collect();
+        let x0: Vec<Position> = pts.iter().map(|&p| Position(p)).collect();
+        let (wx, wh) = (x0[..40].to_vec(), h[..40].to_vec());
+        let mut grid = NeighbourGrid::new(0.3);
+        assert_eq!(grid.built_from(), None);
+        grid.rebuild(&x0, &h, &wx, &wh);
+        // Moved since the build, the lists kept: the keyframe holds the build's places.
+        let x: Vec<Position> = (x0.iter().enumerate())
+            .map(|(i, p)| Position(p.0 + 0.02 * h[i].0 * DVec2::from_angle(i as f64)))
+            .collect();
+        assert!(!grid.refresh(&x, &h, &wx, &wh));
+        let from = grid.built_from().expect("lists in use");
+        let mut resumed = NeighbourGrid::new(0.3);
+        resumed.restore(&from).unwrap();
+        assert!(!resumed.refresh(&x, &h, &wx, &wh));
+        for i in 0..x.len() {
+            assert_eq!(
+                resumed.fluid_fluid.of(i),
+                grid.fluid_fluid.of(i),
+                "fluid {i}"
+            );
+            assert_eq!(resumed.fluid_wall.of(i), grid.fluid_wall.of(i), "fluid {i}");
+            assert_eq!(resumed.h_limit(i), grid.h_limit(i), "fluid {i}");
+        }
+        for k in 0..wx.len() {
+            assert_eq!(resumed.wall_fluid.of(k), grid.wall_fluid.of(k), "wall {k}");
+        }
+        // A fresh build differs in what lies beyond the support.
+        let mut fresh = NeighbourGrid::new(0.3);
+        fresh.rebuild(&x, &h, &wx, &wh);
+        assert!((0..x.len()).any(|i| fresh.fluid_fluid.of(i) != grid.fluid_fluid.of(i)));
+        // Lists that the next refresh rebuilds anyway are not kept.
+        grid.invalidate();
+        assert_eq!(grid.built_from(), None);
+        let mut short = from;
+        short.fluid_h.pop();
+        assert!(resumed.restore(&short).is_err());
     }
 
     /// Every pair within 2 max(h_i, h_j) at each particle's h limit is on both lists.

@@ -116,6 +116,22 @@ impl KernelAt {
     }
 }
 
+impl KernelAt {
+    /// W and r dW/dr = -5 a_D q^2 (1 - q/2)^3 at four distances, exactly zero from the
+    /// support's edge on: the terms of E2 and E4.
+    #[inline(always)]
+    pub fn w_and_r_dw_dr_x4(&self, r: f64x4) -> (f64x4, f64x4) {
+        let splat = f64x4::splat;
+        let q = (r * splat(self.inv_h)).min(splat(SUPPORT));
+        let s = splat(1.0) - splat(0.5) * q;
+        let s3 = s * s * s;
+        (
+            splat(self.a) * s3 * s * (splat(2.0) * q + splat(1.0)),
+            splat(-5.0 * self.a) * q * q * s3,
+        )
+    }
+}
+
 /// dW/dr / r = -5 a_D (1 - q/2)^3 / h^2 at four distances, from the lanes' 1/h and a_D(h):
 /// the factor of a kernel gradient, gradW = (dW/dr / r) x_ij, without a division by r,
 /// finite at r = 0 and zero from the support's edge on.
@@ -169,6 +185,12 @@ mod tests {
             assert!((f_r * r - dw).abs() < 1e-12);
             assert!((f_0 + 5.0 * at.a * at.inv_h * at.inv_h).abs() < 1e-12);
             assert_eq!((f_edge, f_far), (0.0, 0.0));
+            let (w4, r_dw4) = at.w_and_r_dw_dr_x4(edge);
+            let ([w_r, w_0, w_edge, w_far], [rdw_r, rdw_0, rdw_edge, rdw_far]) =
+                (w4.to_array(), r_dw4.to_array());
+            assert!((w_r - w).abs() < 1e-12 && (rdw_r - r * dw).abs() < 1e-12);
+            assert_eq!((w_0, rdw_0), (at.w(0.0), 0.0));
+            assert_eq!((w_edge, w_far, rdw_edge, rdw_far), (0.0, 0.0, 0.0, 0.0));
         }
         assert_eq!(k.w(2.0 * h, h), 0.0);
         assert_eq!(k.dw_dr(3.0 * h, h), 0.0);

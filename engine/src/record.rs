@@ -15,6 +15,8 @@ use std::thread::JoinHandle;
 use mcap::records::{MessageHeader, Metadata};
 use serde::{Deserialize, Serialize};
 
+use crate::grid::ListsBuiltFrom;
+
 pub const PARTICLES_TOPIC: &str = "/particles";
 pub const GAUGES_TOPIC: &str = "/gauges";
 pub const LINES_TOPIC: &str = "/lines";
@@ -64,8 +66,9 @@ pub struct LineSample {
 
 /// The whole state of a run between two steps, enough to continue it bit for bit: every
 /// component of every fluid and wall particle that a step reads before it writes, in
-/// table order, the clock, the output schedule and the wall pieces removed. (Neighbour
-/// lists, bed samples and accelerations are rebuilt by the next evaluation.)
+/// table order, the clock, the output schedule, the wall pieces removed and what the
+/// neighbour lists were built from. (Bed samples and accelerations are made again by the
+/// next evaluation.)
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Keyframe {
     pub time: f64,
@@ -85,6 +88,10 @@ pub struct Keyframe {
     /// Open boundaries only: what their particles' coming and going changes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub open: Option<OpenKeyframe>,
+    /// What the neighbour lists in use were built from, so that the resumed run sums in
+    /// the same lanes; none where the next step rebuilds them anyway.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lists_built_from: Option<ListsBuiltFrom>,
 }
 
 /// What a keyframe adds for a scene with open boundaries, where fluid and wall particles
@@ -227,6 +234,14 @@ fn keyframe_schema() -> String {
         "required": ["wall_rest_x", "wall_rest_y", "wall_piece", "wall_volume", "buffers",
                      "mass_created", "mass_removed", "particles_created", "particles_removed"],
     });
+    let lists = serde_json::json!({
+        "type": "object",
+        "properties": {
+            "fluid_x": numbers, "fluid_y": numbers, "fluid_h": numbers,
+            "wall_x": numbers, "wall_y": numbers, "wall_h": numbers,
+        },
+        "required": ["fluid_x", "fluid_y", "fluid_h", "wall_x", "wall_y", "wall_h"],
+    });
     serde_json::json!({
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": "swesph.Keyframe",
@@ -238,6 +253,7 @@ fn keyframe_schema() -> String {
             "removed_pieces": {"type": "array", "items": {"type": "array", "items": integer}},
             "fluid": state, "walls": state,
             "law_scale": numbers, "law_max": numbers, "open": open,
+            "lists_built_from": lists,
         },
         "required": ["time", "step", "dt", "next_frame", "next_gauge", "next_keyframe",
                      "forced_rebuilds",

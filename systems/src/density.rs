@@ -18,16 +18,15 @@ use swesph_engine::kernel::KernelAt;
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Numerics, Physics, StepStats};
 use swesph_engine::tables::one_table;
+use wide::f64x4;
 
 /// Kernel sums of one column at a trial h.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct KernelSums {
     /// S = sum_j m_j W(r_ij, h).
     pub density: f64,
-    /// sum_j m_j r_ij dW/dr(r_ij, h).
+    /// sum_j m_j r_ij dW/dr(r_ij, h): zero where no other column is inside the support.
     pub radial: f64,
-    /// Neighbours other than the column itself inside the support.
-    pub others: usize,
 }
 
 /// The solved state of one column.
@@ -47,7 +46,7 @@ pub struct ColumnSolve {
 /// Solves E2-E4 for one column from the warm start `rho_start`; `sums(h)` evaluates the
 /// kernel sums at a trial h. Each iteration costs one neighbour loop and ends with a
 /// Newton update, so a warm start within tolerance needs one loop. A capped or isolated
-/// column takes alpha = 1 (alpha = 0 there would make E5 singular). One solve moves rho
+/// column (no other inside its support: a zero radial sum) takes alpha = 1 (alpha = 0 there would make E5 singular). One solve moves rho
 /// at most a factor 2 from its warm start: within a CFL-limited half step the true
 /// density changes far less, and a column squeezed hard against a wall otherwise ran
 /// away over several iterations (each allowed to double rho) to a spurious dense root
@@ -85,7 +84,7 @@ pub fn solve_column(
         }
         h_reached = h_reached.max(h);
         let s = sums(h);
-        alpha = if s.others == 0 {
+        alpha = if s.radial == 0.0 {
             1.0
         } else {
             -s.radial / (d * rho)
@@ -123,8 +122,14 @@ pub fn solve_column(
     }
 }
 
-/// Kernel sums over one neighbour list, at the trial h of `kernel`.
-#[inline]
+/// Kernel sums over one neighbour list, at the trial h of `kernel`, four entries at a
+/// time in list order (the last group filled up with massless copies of i), in four
+/// partial sums added in a fixed order. Entries beyond the support add exact zeros.
+/// Summing the whole list so, without first picking the entries within the support,
+/// took the radial dam break's density stage from 5.2 to 4.3 ms per step; the rounding
+/// then follows the list's layout, which is why keyframes keep what the lists were
+/// built from.
+#[inline(always)]
 fn accumulate(
     kernel: &KernelAt,
     xi: DVec2,
@@ -133,18 +138,50 @@ fn accumulate(
     m: &[Mass],
     sums: &mut KernelSums,
 ) {
-    for &j in list {
-        let j = j as usize;
-        let r2 = (xi - x[j].0).length_squared();
-        if r2 >= kernel.support_sq {
-            continue;
-        }
-        let r = r2.sqrt();
-        let (w, dw) = kernel.w_and_dw_dr(r);
-        sums.others += usize::from(w > 0.0 && r > 0.0);
-        sums.density += m[j].0 * w;
-        sums.radial += m[j].0 * r * dw;
+    let splat = f64x4::splat;
+    let (mut density, mut radial) = (f64x4::ZERO, f64x4::ZERO);
+    let mut add = |px: [f64; 4], py: [f64; 4], pm: [f64; 4]| {
+        let (dx, dy) = (splat(xi.x) - f64x4::from(px), splat(xi.y) - f64x4::from(py));
+        let r2 = dx * dx + dy * dy;
+        let (w, r_dw) = kernel.w_and_r_dw_dr_x4(r2.sqrt());
+        let mass = r2.simd_lt(splat(kernel.support_sq)) & f64x4::from(pm);
+        density += mass * w;
+        radial += mass * r_dw;
+    };
+    let (fours, rest) = list.as_chunks::<4>();
+    for f in fours {
+        // Plain loads a lane: through `map` the forces ran 9-12 % slower.
+        let p = [
+            x[f[0] as usize].0,
+            x[f[1] as usize].0,
+            x[f[2] as usize].0,
+            x[f[3] as usize].0,
+        ];
+        let pm = [
+            m[f[0] as usize].0,
+            m[f[1] as usize].0,
+            m[f[2] as usize].0,
+            m[f[3] as usize].0,
+        ];
+        add(
+            [p[0].x, p[1].x, p[2].x, p[3].x],
+            [p[0].y, p[1].y, p[2].y, p[3].y],
+            pm,
+        );
     }
+    if !rest.is_empty() {
+        let (mut px, mut py, mut pm) = ([xi.x; 4], [xi.y; 4], [0.0; 4]);
+        for (k, &j) in rest.iter().enumerate() {
+            (px[k], py[k], pm[k]) = (x[j as usize].0.x, x[j as usize].0.y, m[j as usize].0);
+        }
+        add(px, py, pm);
+    }
+    let sum = |v: f64x4| {
+        let a = v.to_array();
+        (a[0] + a[1]) + (a[2] + a[3])
+    };
+    sums.density += sum(density);
+    sums.radial += sum(radial);
 }
 
 pub type FluidDensityQuery<'w, 's> = Query<
@@ -281,7 +318,6 @@ mod tests {
                 let (w, dw) = kernel.w_and_dw_dr(r, h);
                 s.density += m * w;
                 s.radial += m * r * dw;
-                s.others += (w > 0.0 && k != 0) as usize;
             }
             s
         }
@@ -297,6 +333,40 @@ mod tests {
             max: 100.0 * h0,
         };
         (kernel, dx, h0, rho0, m, law)
+    }
+
+    #[test]
+    fn list_sums_four_at_a_time_are_the_pair_sums_within_the_support() {
+        let at = Wendland::new(2).at(0.01);
+        let xi = DVec2::new(0.3, 0.2);
+        // Distances 0 to 2.53 h, the last three beyond the support.
+        let x: Vec<Position> = (0..12)
+            .map(|k| Position(xi + 0.0023 * k as f64 * DVec2::from_angle(0.9 * k as f64)))
+            .collect();
+        let m: Vec<Mass> = (0..12).map(|k| Mass(1.0 + 0.1 * k as f64)).collect();
+        for n in 0..=x.len() {
+            // The n furthest, the furthest first.
+            let list: Vec<u32> = (x.len() - n..x.len()).rev().map(|j| j as u32).collect();
+            let mut sums = KernelSums::default();
+            accumulate(&at, xi, &list, &x, &m, &mut sums);
+            let (mut density, mut radial) = (0.0, 0.0);
+            for &j in &list {
+                let r2 = (xi - x[j as usize].0).length_squared();
+                if r2 < at.support_sq {
+                    let (w, dw) = at.w_and_dw_dr(r2.sqrt());
+                    density += m[j as usize].0 * w;
+                    radial += m[j as usize].0 * r2.sqrt() * dw;
+                }
+            }
+            // Equal to rounding, over lists of whole groups of four and of 1-3 left over.
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-14 * b.abs();
+            assert!(
+                close(sums.density, density),
+                "{n}: {sums:?} against {density}"
+            );
+            assert!(close(sums.radial, radial), "{n}: {sums:?} against {radial}");
+            assert_eq!(sums.density == 0.0, n <= 3, "{n}: {sums:?}");
+        }
     }
 
     #[test]
@@ -339,7 +409,6 @@ mod tests {
         let lone = |h: f64| KernelSums {
             density: 1e-3 * kernel.w(0.0, h),
             radial: 0.0,
-            others: 0,
         };
         let mut rho = 10.0;
         for _ in 0..40 {

@@ -321,6 +321,7 @@ impl Simulation {
             law_scale,
             law_max,
             open: self.open_keyframe(),
+            lists_built_from: self.world.resource::<NeighbourGrid>().built_from(),
         }
     }
 
@@ -441,6 +442,9 @@ impl Simulation {
         self.world.resource_mut::<StepStats>().forced_rebuilds = k.forced_rebuilds;
         (self.next_frame, self.next_gauge, self.next_keyframe) =
             (k.next_frame, k.next_gauge, k.next_keyframe);
+        if let Some(lists) = &k.lists_built_from {
+            self.world.resource_mut::<NeighbourGrid>().restore(lists)?;
+        }
         Ok(())
     }
 
