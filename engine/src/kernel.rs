@@ -114,9 +114,7 @@ impl KernelAt {
             -5.0 * self.a * self.inv_h * q * s3,
         )
     }
-}
 
-impl KernelAt {
     /// W and r dW/dr = -5 a_D q^2 (1 - q/2)^3 at four distances, exactly zero from the
     /// support's edge on: the terms of E2 and E4.
     #[inline(always)]
@@ -130,6 +128,14 @@ impl KernelAt {
             splat(-5.0 * self.a) * q * q * s3,
         )
     }
+}
+
+/// The four lanes of a partial sum of kernel terms added in a fixed order,
+/// (0 + 1) + (2 + 3), so that a sum rounds the same on every run.
+#[inline(always)]
+pub fn sum_lanes(v: f64x4) -> f64 {
+    let a = v.to_array();
+    (a[0] + a[1]) + (a[2] + a[3])
 }
 
 /// dW/dr / r = -5 a_D (1 - q/2)^3 / h^2 at four distances, from the lanes' 1/h and a_D(h):

@@ -14,7 +14,7 @@ use swesph_engine::components::{
     Alpha, Density, FluidColumn, Mass, Position, SmoothingLaw, SmoothingLength, WallParticle,
 };
 use swesph_engine::grid::NeighbourGrid;
-use swesph_engine::kernel::KernelAt;
+use swesph_engine::kernel::{KernelAt, sum_lanes};
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Numerics, Physics, StepStats};
 use swesph_engine::tables::one_table;
@@ -46,11 +46,12 @@ pub struct ColumnSolve {
 /// Solves E2-E4 for one column from the warm start `rho_start`; `sums(h)` evaluates the
 /// kernel sums at a trial h. Each iteration costs one neighbour loop and ends with a
 /// Newton update, so a warm start within tolerance needs one loop. A capped or isolated
-/// column (no other inside its support: a zero radial sum) takes alpha = 1 (alpha = 0 there would make E5 singular). One solve moves rho
-/// at most a factor 2 from its warm start: within a CFL-limited half step the true
-/// density changes far less, and a column squeezed hard against a wall otherwise ran
-/// away over several iterations (each allowed to double rho) to a spurious dense root
-/// with h near zero, which threw it out at 250 m/s.
+/// column (none other inside its support: a zero radial sum) takes alpha = 1 (alpha = 0
+/// there would make E5 singular). One solve moves rho at most a factor 2 from its warm
+/// start: within a CFL-limited half step the true density changes far less, and a
+/// column squeezed hard against a wall otherwise ran away over several iterations (each
+/// allowed to double rho) to a spurious dense root with h near zero, which threw it out
+/// at 250 m/s.
 pub fn solve_column(
     law: SmoothingLaw,
     dimension: usize,
@@ -176,12 +177,8 @@ fn accumulate(
         }
         add(px, py, pm);
     }
-    let sum = |v: f64x4| {
-        let a = v.to_array();
-        (a[0] + a[1]) + (a[2] + a[3])
-    };
-    sums.density += sum(density);
-    sums.radial += sum(radial);
+    sums.density += sum_lanes(density);
+    sums.radial += sum_lanes(radial);
 }
 
 pub type FluidDensityQuery<'w, 's> = Query<

@@ -17,7 +17,7 @@ use swesph_engine::components::{
     Velocity, WallParticle,
 };
 use swesph_engine::grid::NeighbourGrid;
-use swesph_engine::kernel::{KernelAt, dw_dr_over_r_x4};
+use swesph_engine::kernel::{KernelAt, dw_dr_over_r_x4, sum_lanes};
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::Physics;
 use swesph_engine::tables::one_table;
@@ -157,13 +157,9 @@ fn sum_pairs(me: &PairSide, others: &[PairSide], list: &[u32], stabilised: bool)
     let filled = n.next_multiple_of(4);
     near[n..filled].fill(me);
     add(&near[..filled], &mut sums);
-    let sum = |v: f64x4| {
-        let a = v.to_array();
-        (a[0] + a[1]) + (a[2] + a[3])
-    };
     (
-        DVec2::new(sum(sums.tx), sum(sums.ty)),
-        sum(sums.compression),
+        DVec2::new(sum_lanes(sums.tx), sum_lanes(sums.ty)),
+        sum_lanes(sums.compression),
     )
 }
 
