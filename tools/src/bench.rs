@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use anyhow::Result;
 use bevy_ecs::prelude::*;
+use bevy_ecs::system::RunSystemOnce;
 use glam::DVec2;
 use serde::Serialize;
 use swesph_engine::components::{FluidColumn, Position, SmoothingLength};
@@ -14,6 +15,7 @@ use swesph_engine::kernel::SUPPORT;
 use swesph_engine::resources::StepStats;
 use swesph_engine::scene::parse_scene;
 use swesph_engine::timing::{STAGES, StageTimes, install_stage_timers};
+use swesph_systems::neighbours::refresh_neighbour_lists;
 
 use crate::plot::{Panel, Series, distinct_colour, log_log_panels};
 use crate::run::{create_recorder, write_due_outputs};
@@ -97,9 +99,9 @@ pub fn bench_scene(scene: Scene, steps: u64, threads: Option<usize>) -> Result<B
         let n = sim.spawned.fluid_particles;
         let stats = *sim.world.resource::<StepStats>();
         let iterations = stats.newton_iterations_total - stats_before.newton_iterations_total;
+        let list_builds = sim.world.resource::<NeighbourGrid>().builds - builds_before;
         let neighbours = within_support(&mut sim);
-        let grid = sim.world.resource::<NeighbourGrid>();
-        let (list_builds, pairs) = (grid.builds - builds_before, grid.fluid_fluid.pairs());
+        let pairs = sim.world.resource::<NeighbourGrid>().fluid_fluid.pairs();
         Ok(BenchResult {
             machine: machine(),
             scene: sim.scene.name.clone(),
@@ -159,8 +161,13 @@ fn machine() -> String {
     format!("{model}, {cores} logical cores")
 }
 
-/// Fluid-fluid list entries within r < 2 max(h_i, h_j): the pairs that interact.
+/// Fluid-fluid list entries within r < 2 max(h_i, h_j): the pairs that interact. The lists
+/// are first brought up to the last step's particles, which an exchange or a sort of the
+/// table after the last evaluation may have changed.
 fn within_support(sim: &mut Simulation) -> usize {
+    sim.world
+        .run_system_once(refresh_neighbour_lists)
+        .expect("the grid system runs");
     let mut q = (sim.world).query_filtered::<(&Position, &SmoothingLength), With<FluidColumn>>();
     let rows: Vec<(DVec2, f64)> = q.iter(&sim.world).map(|(x, h)| (x.0, h.0)).collect();
     let grid = sim.world.resource::<NeighbourGrid>();
