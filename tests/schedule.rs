@@ -174,12 +174,8 @@ fn open_boundaries_are_scheduled_only_where_a_scene_has_them() {
         ]
     );
     assert_eq!(
-        step[step.len() - 3..],
-        [
-            "exchange_particles",
-            "sort_fluid_into_rows",
-            "check_stability"
-        ]
+        step[step.len() - 2..],
+        ["exchange_particles", "check_stability"]
     );
     let mut closed = Simulation::new(common::with(
         common::scene("dam_break_dry_1d.ron"),
@@ -191,7 +187,7 @@ fn open_boundaries_are_scheduled_only_where_a_scene_has_them() {
         .collect::<Vec<_>>()
         .join(" ");
     assert!(
-        !all.contains("buffer") && !all.contains("exchange") && !all.contains("sort_fluid"),
+        !all.contains("buffer") && !all.contains("exchange"),
         "{all}"
     );
 }

@@ -10,7 +10,6 @@ pub mod integrate;
 pub mod momentum;
 pub mod neighbours;
 pub mod open_boundaries;
-pub mod order;
 pub mod stability;
 pub mod wall_motion;
 pub mod walls;
@@ -163,8 +162,7 @@ impl Plugin for WallMotionPlugin {
 }
 
 /// Open boundaries: their buffers filled for the water as spawned, moved (stage 1) and
-/// given the imposed state (stage 4), the particles exchanged after each step, and the
-/// fluid table sorted back into rows now and then.
+/// given the imposed state (stage 4), and the particles exchanged after each step.
 pub struct OpenBoundaryPlugin(pub Scene);
 
 impl Plugin for OpenBoundaryPlugin {
@@ -188,17 +186,10 @@ impl Plugin for OpenBoundaryPlugin {
                     .in_set(ForceStage::WallExtrapolation),
             ),
         );
-        // The exchange scrambles the fluid table; every so often it is sorted back.
-        world.insert_resource(order::RowHeight(self.0.numerics.particle_spacing));
         add_systems(
             world,
             Step,
-            (
-                open_boundaries::exchange_particles,
-                order::sort_fluid_into_rows,
-            )
-                .chain()
-                .in_set(StepStage::Exchange),
+            open_boundaries::exchange_particles.in_set(StepStage::Exchange),
         );
     }
 }
