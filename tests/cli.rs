@@ -313,6 +313,26 @@ fn bench_times_every_stage_and_names_its_machine() {
     assert!((1.0..2.0).contains(&newton), "{newton} Newton iterations");
 }
 
+/// Where open boundaries exchange particles, the list figures describe the last step's
+/// particles, not lists the last exchange made stale: the 101st step of the channel
+/// brings columns in, and the stale lists' rows ran past the table.
+#[test]
+fn bench_counts_neighbours_of_the_last_steps_particles() {
+    let out = ok(swesph(&[
+        "bench",
+        "--scene",
+        "scenes/open_channel_level_2d.ron",
+        "--steps",
+        "101",
+        "--threads",
+        "1",
+    ]));
+    let r: serde_json::Value = serde_json::from_str(out.lines().last().unwrap()).unwrap();
+    let within = r["neighbours_per_particle"].as_f64().unwrap();
+    assert!((14.0..22.0).contains(&within), "{within} within 2h: {out}");
+    assert!(r["pairs_per_particle"].as_f64().unwrap() > within);
+}
+
 /// Asked for more steps than the scene takes, the benchmark stops at its end and counts
 /// only the steps it ran: the steps of `swesph run` on the same scene.
 #[test]
