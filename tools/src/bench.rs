@@ -162,8 +162,8 @@ fn machine() -> String {
 }
 
 /// Fluid-fluid list entries within r < 2 max(h_i, h_j): the pairs that interact. The lists
-/// are first brought up to the last step's particles, which an exchange or a sort of the
-/// table after the last evaluation may have changed.
+/// are first brought up to the last step's particles, which an exchange after the last
+/// evaluation may have changed.
 fn within_support(sim: &mut Simulation) -> usize {
     sim.world
         .run_system_once(refresh_neighbour_lists)
