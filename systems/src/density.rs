@@ -215,8 +215,8 @@ pub struct Kept {
 
 /// Solves E2-E4 for every fluid column. Where a solve took its sums at an h beyond what
 /// the column's neighbour lists hold, the lists are rebuilt and those columns are solved
-/// again from the same warm start, so that the result does not depend on when lists
-/// were built. The other columns' sums covered every neighbour, so their results stand.
+/// again from the same warm start, so that every sum holds all the column's neighbours.
+/// The other columns' sums covered every neighbour, so their results stand.
 pub fn solve_density(
     physics: Res<Physics>,
     numerics: Res<Numerics>,
