@@ -522,7 +522,7 @@ pub struct NeighbourGrid {
     wall_built_at: Vec<DVec2>,
     fluid_h_built: Vec<f64>,
     wall_h_built: Vec<f64>,
-    /// Builds since the start, for the benchmark.
+    /// Builds since the start: the benchmark counts them, and none means no lists to keep.
     pub builds: u64,
     /// The particles changed since the build (see [`NeighbourGrid::invalidate`]).
     stale: bool,
