@@ -102,7 +102,7 @@ fn raster_bed_gives_the_flow_of_the_analytic_bed() {
 fn an_xyz_bathymetry_of_depths_reads_as_the_bed() {
     let data = std::path::Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../shared/data/monai_valley_nthmp_bp7/MonaiValley_Bathymetry.txt"
+        "/data/monai_valley/MonaiValley_Bathymetry.txt"
     ));
     let dir = std::env::temp_dir().join(format!("swesph-xyz-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -86,7 +86,7 @@ fn line_gauge_reads_a_level_lake_and_the_dry_crest_from_the_log() {
         (7..=11).contains(&dry_points) && dry < 1e-9,
         "{dry_points} dry, {dry}"
     );
-    let csv = swesph::replay::lines_csv(&log);
+    let csv = swesph::export::lines_csv(&log);
     assert_eq!(csv.lines().count(), 1 + 101 * log.lines.len());
     std::fs::remove_dir_all(&out).unwrap();
 }

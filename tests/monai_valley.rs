@@ -12,7 +12,7 @@ use swesph::compare::{Measured, Scoring, score, table};
 use swesph::run::{RunOptions, run_scene};
 use swesph_engine::record::RunLog;
 
-const MEASURED: &str = "../shared/data/monai_valley_nthmp_bp7/WaveGages.txt";
+const MEASURED: &str = "data/monai_valley/WaveGages.txt";
 
 #[test]
 fn the_monai_tsunami_follows_the_measured_gauges_and_runs_up_the_gully() {

@@ -35,7 +35,7 @@ static GLOBAL: Counting = Counting;
 /// every parallel loop would queue its jobs through rayon's injector, which allocates.
 #[test]
 fn warm_steps_allocate_only_to_grow() {
-    swesph::in_worker_pool(Some(2), count_warm_allocations).unwrap();
+    swesph::engine::parallel::in_worker_pool(Some(2), count_warm_allocations).unwrap();
 }
 
 fn count_warm_allocations() {

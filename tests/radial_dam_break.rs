@@ -21,8 +21,7 @@ use swesph::validation::{
 fn radial_dam_break_matches_the_references_and_stays_symmetric() {
     let scene = common::scene("radial_dam_break.ron");
     let dx = scene.numerics.particle_spacing;
-    let data = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data/cylindrical_dambreak_reference_pysph");
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/radial_dam_break_reference");
     let times = [0.1, 0.2, 0.3];
     let fv = radial_reference(&times);
     let mut sim = Simulation::new(scene);

@@ -14,8 +14,7 @@ use swesph_engine::record::RunLog;
 use swesph_engine::resources::WallGeometry;
 use swesph_engine::scene::spawn_scene;
 
-const MEASURED: &str =
-    "../shared/data/soares_frazao_zech_2007_isolated_obstacle/building_gauges_h.txt";
+const MEASURED: &str = "data/soares_frazao_2007/building_gauges_h.txt";
 
 #[test]
 fn the_obstacle_dam_break_follows_the_measured_gauges() {

@@ -12,7 +12,7 @@ use swesph_engine::scene::{Roughness, Scene};
 fn data() -> &'static Path {
     Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../shared/data/solitary_wave_simple_beach_bp1_bp4"
+        "/data/solitary_wave_beach"
     ))
 }
 

@@ -115,3 +115,21 @@ mod tests {
         assert_eq!(Arc::strong_count(&busy.stop), 1);
     }
 }
+
+/// Runs `f` in a worker pool of `threads` threads (default one per core), with the other
+/// workers kept polling for work while it runs ([`BusyWorkers`]): every parallel loop of
+/// a run executes inside it.
+pub fn in_worker_pool<R: Send>(
+    threads: Option<usize>,
+    f: impl FnOnce() -> R + Send,
+) -> Result<R, rayon::ThreadPoolBuildError> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        builder = builder.num_threads(n);
+    }
+    let pool = builder.build()?;
+    Ok(pool.install(|| {
+        let _busy = BusyWorkers::start();
+        f()
+    }))
+}

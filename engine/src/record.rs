@@ -620,6 +620,7 @@ fn read_names(
 }
 
 /// A run log read back into memory.
+#[derive(Default)]
 pub struct RunLog {
     pub path: String,
     pub frames: Vec<ParticleFrame>,

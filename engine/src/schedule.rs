@@ -76,8 +76,15 @@ pub enum StepStage {
 }
 
 /// A physical concern that adds its systems and resources to the world's schedules.
-pub trait Plugin {
+/// A closure `|world: &mut World| ...` is a plugin.
+pub trait Plugin: Send + Sync {
     fn build(&self, world: &mut World);
+}
+
+impl<F: Fn(&mut World) + Send + Sync> Plugin for F {
+    fn build(&self, world: &mut World) {
+        self(world)
+    }
 }
 
 /// Runs the force evaluation schedule; placed in both evaluation sets of [`Step`].

@@ -1,5 +1,5 @@
-//! `swesph bench`: particle-steps per second of the radial dam break at a chosen size,
-//! and the validation table of error against wall time.
+//! `swesph bench`: particle-steps per second of the radial dam break at a chosen size, or
+//! of any scene, stage by stage.
 
 use std::path::Path;
 use std::time::Instant;
@@ -9,27 +9,17 @@ use bevy_ecs::prelude::*;
 use bevy_ecs::system::RunSystemOnce;
 use glam::DVec2;
 use serde::Serialize;
-use swesph_engine::components::{FluidColumn, Position, SmoothingLength};
-use swesph_engine::grid::NeighbourGrid;
-use swesph_engine::kernel::SUPPORT;
-use swesph_engine::resources::StepStats;
-use swesph_engine::scene::parse_scene;
-use swesph_engine::timing::{STAGES, StageTimes, install_stage_timers};
-use swesph_systems::neighbours::refresh_neighbour_lists;
-
-use crate::plot::{Panel, Series, distinct_colour, log_log_panels};
-use crate::run::{create_recorder, write_due_outputs};
-use crate::simulation::Simulation;
-use crate::validation::{
-    CaseResult, beach_profiles, builtin_scene, dam_break, lake_at_rest, normal_flow, piston,
-    radial_dam_break, radial_reference, solitary_beach, thacker,
-};
-use crate::{
-    BENCH_SCENE, DEFAULT_SCENE, LAKE_EMERGED, LAKE_IMMERSED, NORMAL_FLOW, PISTON, SOLITARY_BEACH,
-    SOLITARY_BEACH_BREAKING, THACKER_1D, THACKER_1D_MILD, THACKER_2D, WET_DAM_BREAK,
-    in_worker_pool,
-};
-use swesph_engine::scene::{BedModel, Scene};
+use swesph::Simulation;
+use swesph::engine::components::{FluidColumn, Position, SmoothingLength};
+use swesph::engine::grid::NeighbourGrid;
+use swesph::engine::kernel::SUPPORT;
+use swesph::engine::parallel::in_worker_pool;
+use swesph::engine::resources::StepStats;
+use swesph::engine::scene::{Scene, load_scene, parse_scene};
+use swesph::engine::timing::{STAGES, StageTimes, install_stage_timers};
+use swesph::neighbours::refresh_neighbour_lists;
+use swesph::run::{apply_overrides, create_recorder, write_due_outputs};
+use swesph::scenes::BENCH_SCENE;
 
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchResult {
@@ -183,243 +173,43 @@ fn within_support(sim: &mut Simulation) -> usize {
         .sum()
 }
 
-/// Where the validation cases' measured and reference data are.
-pub struct ValidationData<'a> {
-    /// The radial dam break's digitised profiles.
-    pub radial: &'a Path,
-    /// The solitary wave's laboratory profiles (NTHMP BP4).
-    pub beach: &'a Path,
-}
-
-/// Every validation case at 2-4 resolutions: error and wall time.
-pub fn validation_table(data: &ValidationData, threads: Option<usize>) -> Result<Vec<CaseResult>> {
-    in_worker_pool(threads, || {
-        let mut rows = Vec::new();
-        for scene in [DEFAULT_SCENE, WET_DAM_BREAK] {
-            for dx in [0.02, 0.01, 0.005, 0.0025] {
-                rows.push(dam_break(builtin_scene(scene)?, dx)?);
-            }
-        }
-        let fv = radial_reference(&[0.3]);
-        for dx in [0.02, 0.01, 0.005] {
-            rows.push(radial_dam_break(
-                builtin_scene(BENCH_SCENE)?,
-                dx,
-                &fv,
-                data.radial,
-            )?);
-        }
-        for lake in [LAKE_IMMERSED, LAKE_EMERGED] {
-            for dx in [0.05, 0.025, 0.0125] {
-                rows.push(lake_at_rest(builtin_scene(lake)?, dx)?);
-            }
-        }
-        for model in [BedModel::Classical, BedModel::FollowingBed] {
-            for dx in [0.02, 0.01, 0.005, 0.0025] {
-                rows.push(thacker(
-                    with_model(builtin_scene(THACKER_1D)?, model),
-                    dx,
-                    3,
-                )?);
-            }
-            for dx in [0.1, 0.05] {
-                rows.push(thacker(
-                    with_model(builtin_scene(THACKER_1D_MILD)?, model),
-                    dx,
-                    3,
-                )?);
-            }
-        }
-        for dx in [0.04, 0.03, 0.02] {
-            rows.push(thacker(builtin_scene(THACKER_2D)?, dx, 1)?);
-        }
-        for dx in [0.1, 0.05, 0.02] {
-            rows.push(normal_flow(builtin_scene(NORMAL_FLOW)?, dx)?);
-        }
-        for dx in [0.04, 0.02, 0.01] {
-            rows.push(piston(builtin_scene(PISTON)?, dx)?);
-        }
-        // Lab run-up near H/d = 0.0185 and 0.3 (BP4_Lab_runup.txt; tests/solitary_wave.rs).
-        let profiles = beach_profiles(data.beach, "0_0185", &[30, 40, 50, 60, 70])?;
-        for dx in [0.04, 0.02, 0.01] {
-            rows.push(solitary_beach(
-                builtin_scene(SOLITARY_BEACH)?,
-                dx,
-                19.85,
-                0.0758,
-                &profiles,
-            )?);
-        }
-        let profiles = beach_profiles(data.beach, "0_3", &[15, 20, 25, 30])?;
-        for dx in [0.02, 0.01] {
-            rows.push(solitary_beach(
-                builtin_scene(SOLITARY_BEACH_BREAKING)?,
-                dx,
-                19.85,
-                0.545,
-                &profiles,
-            )?);
-        }
-        Ok(rows)
-    })?
-}
-
-/// Four significant figures, in scientific notation below 0.01.
-fn number(x: f64) -> String {
-    if x != 0.0 && x.abs() < 0.01 {
-        format!("{x:.3e}")
-    } else {
-        format!("{x:.4}")
+/// The scene `swesph bench` times: a scene file, refined to dx, or the radial dam break.
+pub fn bench_scene_of(path: Option<&Path>, dx: Option<f64>, particles: usize) -> Result<Scene> {
+    match path {
+        Some(path) => apply_overrides(load_scene(path)?.0, dx, None),
+        None => radial_scene(particles),
     }
 }
 
-/// `scene` under bed model `model`, named for it.
-fn with_model(mut scene: Scene, model: BedModel) -> Scene {
-    if model != scene.bed.model {
-        scene.name = format!("{}-{model:?}", scene.name);
-        scene.bed.model = model;
-    }
-    scene
-}
-
-/// Error against wall time, a line per case through its resolutions: relative errors on
-/// one panel, absolute ones (lakes at rest: speeds and surface deviations) on another.
-pub fn validation_plot(rows: &[CaseResult], threads: usize) -> Result<Vec<u8>> {
-    let mut cases: Vec<(&str, bool)> = Vec::new();
-    for r in rows {
-        if !cases.contains(&(r.case.as_str(), r.error_measure.relative)) {
-            cases.push((r.case.as_str(), r.error_measure.relative));
-        }
-    }
-    let panel = |relative: bool, title: String| Panel {
-        title,
-        series: (cases.iter().filter(|c| c.1 == relative).enumerate())
-            .map(|(k, &(case, _))| Series {
-                label: case.to_string(),
-                colour: distinct_colour(k),
-                points: (rows.iter())
-                    .filter(|r| r.case == case && r.error != 0.0)
-                    .map(|r| {
-                        (
-                            r.wall_seconds,
-                            r.error.abs() * if relative { 100.0 } else { 1.0 },
-                        )
-                    })
-                    .collect(),
-            })
-            .collect(),
-    };
-    let panels = [
-        panel(
-            true,
-            format!("relative error (%) against wall time, {threads} threads"),
-        ),
-        panel(
-            false,
-            format!("absolute error against wall time, {threads} threads"),
-        ),
-    ];
-    log_log_panels(&panels, ("wall time (s)", "error"))?.png()
-}
-
-/// The table as Markdown.
-pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
-    let mut md = format!(
-        "| case | dx (m) | fluid particles | steps | error | measure | other figures | wall time ({threads} threads) | particle-steps/s |\n|---|---|---|---|---|---|---|---|---|\n"
+/// Prints a benchmark: the rate, the machine, the stages and the lists, then the result as JSON.
+pub fn print(r: &BenchResult) -> Result<()> {
+    println!(
+        "{}: {} fluid particles (dx = {:.5} m), {} steps on {} threads in {:.3} s: {:.3e} particle-steps/s",
+        r.scene,
+        r.fluid_particles,
+        r.particle_spacing,
+        r.steps,
+        r.threads,
+        r.wall_seconds,
+        r.particle_steps_per_second
     );
-    for r in rows {
-        let extra: Vec<String> = r
-            .figures
-            .iter()
-            .map(|f| {
-                format!("{} {} {}", f.name, number(f.value), f.unit)
-                    .trim_end()
-                    .to_string()
-            })
-            .collect();
-        let error = if r.error_measure.relative {
-            format!("{:.3} %", r.error * 100.0)
-        } else {
-            number(r.error)
-        };
-        md.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {:.2} s | {:.2e} |\n",
-            r.case,
-            r.particle_spacing,
-            r.fluid_particles,
-            r.steps,
-            error,
-            r.error_measure.name.replace('|', "\\|"),
-            extra.join("; ").replace('|', "\\|"),
-            r.wall_seconds,
-            r.particle_steps_per_second
-        ));
-    }
-    md
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::validation::Measure;
-
-    fn row(case: &str, relative: bool, wall_seconds: f64, error: f64) -> CaseResult {
-        CaseResult {
-            case: case.into(),
-            particle_spacing: 0.01,
-            fluid_particles: 100,
-            steps: 10,
-            wall_seconds,
-            particle_steps_per_second: 1000.0 / wall_seconds,
-            error,
-            error_measure: Measure {
-                name: "test",
-                relative,
-            },
-            mass_change: 0.0,
-            figures: Vec::new(),
-        }
-    }
-
-    #[test]
-    fn the_validation_table_gives_each_case_its_particle_steps_per_second() {
-        let md = validation_markdown(&[row("a", true, 0.5, 0.01)], 2);
-        let lines: Vec<&str> = md.lines().collect();
-        assert!(lines[0].ends_with("| wall time (2 threads) | particle-steps/s |"));
-        // 100 particles x 10 steps in 0.5 s.
-        assert_eq!(
-            lines[2],
-            "| a | 0.01 | 100 | 10 | 1.000 % | test |  | 0.50 s | 2.00e3 |"
+    println!("  machine: {}", r.machine);
+    for (stage, seconds) in &r.stage_seconds {
+        println!(
+            "  {stage:<26} {:>8.3} ms/step  {:>5.1} %",
+            seconds / r.steps as f64 * 1e3,
+            seconds / r.wall_seconds * 100.0
         );
     }
-
-    #[test]
-    fn the_validation_plot_draws_every_case_with_an_error() {
-        let rows = [
-            row("a", true, 0.1, 0.01),
-            row("a", true, 1.0, 0.002),
-            row("lake", false, 0.5, 1e-3),
-            // A zero error has no place on log axes; it is left out, not drawn at 0.
-            row("lake", false, 2.0, 0.0),
-        ];
-        // Pixels of strong colour: the series' lines, dots and legend swatches (axes,
-        // grid and text are grey or black).
-        let coloured = |rows: &[CaseResult]| {
-            let png = validation_plot(rows, 2).unwrap();
-            let mut reader = png::Decoder::new(std::io::Cursor::new(png))
-                .read_info()
-                .unwrap();
-            let mut rgb = vec![0; reader.output_buffer_size().unwrap()];
-            reader.next_frame(&mut rgb).unwrap();
-            (rgb.chunks(3))
-                .filter(|p| p.iter().max().unwrap() - p.iter().min().unwrap() > 60)
-                .count()
-        };
-        let drawn = coloured(&rows);
-        let blank = coloured(&[]);
-        assert!(
-            drawn > 1_000 && blank < 50,
-            "{drawn} coloured pixels, {blank} blank"
-        );
-    }
+    println!(
+        "  neighbour lists: {} builds ({} forced by the density solve) in {} force evaluations; per particle {:.1} list entries, {:.1} within 2h; {:.2} Newton iterations per column and solve",
+        r.list_builds,
+        r.forced_builds,
+        2 * r.steps,
+        r.pairs_per_particle,
+        r.neighbours_per_particle,
+        r.newton_iterations_mean
+    );
+    println!("{}", serde_json::to_string(&r)?);
+    Ok(())
 }

@@ -1,13 +1,190 @@
-//! `swesph replay`: a recorded run back out as CSV and figures.
+//! `swesph replay`: a recorded run back out as CSV (the library's `swesph::export`),
+//! pictures of its frames, an animation, and figures of its gauges and run-up lines.
 
-use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
+use clap::Args;
 use plotters::style::colors::BLUE;
-use swesph_engine::record::{ParticleFrame, RunLog};
+use swesph::engine::record::RunLog;
+use swesph::engine::scene::parse_scene_layout;
+use swesph::export::{frame_csv, gauges_csv, lines_csv};
 
+use crate::plan_view::{View, frame_image};
 use crate::plot::{Panel, Series, panels_png};
+
+/// What `swesph replay` writes.
+#[derive(Args)]
+pub struct ReplayArgs {
+    run: PathBuf,
+    /// Time of the frame to export (the nearest recorded one is taken).
+    #[arg(long)]
+    at: Option<f64>,
+    /// Write the particles of that frame: x,y,depth,vx,vy,h,mass,bed.
+    #[arg(long, requires = "at")]
+    csv: Option<PathBuf>,
+    /// Draw that frame as a PNG: a plan view of the depth in 2-D (walls, gauges, colour
+    /// bar), the water surface and bed along the channel in 1-D.
+    #[arg(long, requires = "at")]
+    png: Option<PathBuf>,
+    /// Draw only x in [MIN, MAX] (m) in --png, --frames and --gif.
+    #[arg(long, num_args = 2, value_names = ["MIN", "MAX"], allow_negative_numbers = true)]
+    x_range: Option<Vec<f64>>,
+    /// Draw only y in [MIN, MAX] (m; the elevation in 1-D) in --png, --frames and --gif.
+    #[arg(long, num_args = 2, value_names = ["MIN", "MAX"], allow_negative_numbers = true)]
+    y_range: Option<Vec<f64>>,
+    /// A measured surface profile to draw over a 1-D --png: two columns, x and surface
+    /// elevation, separated by a comma or spaces.
+    #[arg(long, requires = "png")]
+    measured: Option<PathBuf>,
+    /// Multiplies both columns of --measured (for non-dimensional data: the depth d).
+    #[arg(long, default_value_t = 1.0, requires = "measured")]
+    measured_scale: f64,
+    /// Write the gauge series: t, depth at each gauge, then NAME_vx,NAME_vy for each gauge NAME.
+    #[arg(long)]
+    gauges: Option<PathBuf>,
+    /// Write the line gauges, one row per point and time: t,line,x,y,depth,surface,vx,vy.
+    #[arg(long)]
+    lines: Option<PathBuf>,
+    /// Draw the gauge depths against time as a PNG, a panel per gauge.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Draw the wet/dry edge's bed elevation on each run-up line against time as a PNG,
+    /// from the runup_lines.csv beside the log.
+    #[arg(long)]
+    runup: Option<PathBuf>,
+    /// Draw every recorded frame as a picture (as --png does) into DIR/frame_NNNN.png,
+    /// all on the same axes and depth scale.
+    #[arg(long, value_name = "DIR")]
+    frames: Option<PathBuf>,
+    /// Animate every recorded frame into one looping GIF, on the axes of --frames.
+    #[arg(long)]
+    gif: Option<PathBuf>,
+    /// Playback speed of --gif: simulated seconds shown per second.
+    #[arg(long, default_value_t = 1.0, requires = "gif")]
+    speed: f64,
+    /// Replace existing output files.
+    #[arg(long)]
+    force: bool,
+}
+
+/// Writes each output the arguments ask for.
+pub fn replay(args: &ReplayArgs) -> Result<()> {
+    let log = RunLog::read(&args.run)?;
+    if let (Some(t), Some(path)) = (args.at, &args.csv) {
+        let frame = log.frame_nearest(t);
+        write_new(path, frame_csv(frame), args.force)?;
+        println!(
+            "wrote {} ({} particles at t = {} s)",
+            path.display(),
+            frame.x.len(),
+            frame.time
+        );
+    }
+    let scene = (log.metadata.get("scene"))
+        .and_then(|m| m.get("text"))
+        .and_then(|text| parse_scene_layout(text, "the log's scene").ok());
+    let range = |r: &Option<Vec<f64>>, flag: &str| -> Result<Option<(f64, f64)>> {
+        match r.as_deref() {
+            Some(&[a, b]) if a.is_finite() && b.is_finite() && a < b => Ok(Some((a, b))),
+            Some(r) => bail!("{flag} needs MIN < MAX, got {r:?}"),
+            None => Ok(None),
+        }
+    };
+    let (x_range, y_range) = (
+        range(&args.x_range, "--x-range")?,
+        range(&args.y_range, "--y-range")?,
+    );
+    let measured: Vec<(f64, f64)> = match &args.measured {
+        Some(path) => (swesph::validation::read_profile(path)?.into_iter())
+            .map(|(x, z)| (x * args.measured_scale, z * args.measured_scale))
+            .collect(),
+        None => Vec::new(),
+    };
+    if let (Some(t), Some(path)) = (args.at, &args.png) {
+        let frame = log.frame_nearest(t);
+        let view =
+            (View::of([frame], scene.as_ref(), x_range).including(&measured)).with_y_range(y_range);
+        let picture = frame_image(frame, scene.as_ref(), &view, &measured)?;
+        write_new(path, picture.png()?, args.force)?;
+        println!("wrote {} (t = {} s)", path.display(), frame.time);
+    }
+    let view = View::of(&log.frames, scene.as_ref(), x_range).with_y_range(y_range);
+    let image = |frame| frame_image(frame, scene.as_ref(), &view, &[]);
+    if let Some(dir) = &args.frames {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: cannot create", dir.display()))?;
+        let bar = indicatif::ProgressBar::new(log.frames.len() as u64);
+        for (i, frame) in log.frames.iter().enumerate() {
+            let path = dir.join(format!("frame_{i:04}.png"));
+            write_new(&path, image(frame)?.png()?, args.force)?;
+            bar.inc(1);
+        }
+        bar.finish_and_clear();
+        println!("wrote {} frames to {}", log.frames.len(), dir.display());
+    }
+    if let Some(path) = &args.gif {
+        if !(args.speed.is_finite() && args.speed > 0.0) {
+            bail!("--speed must be a positive number, not {}", args.speed);
+        }
+        let times: Vec<f64> = log.frames.iter().map(|f| f.time).collect();
+        let delays = frame_delays(&times, args.speed);
+        let bar = indicatif::ProgressBar::new(log.frames.len() as u64);
+        let animation = crate::plot::gif(log.frames.iter().zip(delays).map(|(frame, delay)| {
+            bar.inc(1);
+            Ok((image(frame)?, delay))
+        }))?;
+        bar.finish_and_clear();
+        write_new(path, animation, args.force)?;
+        println!(
+            "wrote {} ({} frames at {}x real time)",
+            path.display(),
+            log.frames.len(),
+            args.speed
+        );
+    }
+    if let Some(path) = &args.gauges {
+        write_new(path, gauges_csv(&log), args.force)?;
+        println!(
+            "wrote {} ({} gauges, {} samples)",
+            path.display(),
+            log.gauge_names.len(),
+            log.gauges.len()
+        );
+    }
+    if let Some(path) = &args.runup {
+        let csv_path = (args.run.parent())
+            .unwrap_or(Path::new("."))
+            .join("runup_lines.csv");
+        let csv = std::fs::read_to_string(&csv_path).with_context(|| {
+            format!(
+                "{}: cannot read (the scene needs outputs.runup_lines)",
+                csv_path.display()
+            )
+        })?;
+        let png = runup_png(&csv, &csv_path.display().to_string())?;
+        write_new(path, png, args.force)?;
+        println!("wrote {}", path.display());
+    }
+    if let Some(path) = &args.plot {
+        write_new(path, gauges_png(&log)?, args.force)?;
+        println!(
+            "wrote {} ({} gauges)",
+            path.display(),
+            log.gauge_names.len()
+        );
+    }
+    if let Some(path) = &args.lines {
+        write_new(path, lines_csv(&log), args.force)?;
+        println!(
+            "wrote {} ({} lines, {} samples)",
+            path.display(),
+            log.line_names.len(),
+            log.lines.len()
+        );
+    }
+    Ok(())
+}
 
 /// Writes `contents` to `path`, refusing to replace an existing file unless `force`.
 pub fn write_new(path: &Path, contents: impl AsRef<[u8]>, force: bool) -> Result<()> {
@@ -28,76 +205,6 @@ pub fn frame_delays(times: &[f64], speed: f64) -> Vec<u16> {
             (100.0 * gap / speed).round().clamp(2.0, u16::MAX as f64) as u16
         })
         .collect()
-}
-
-/// The fluid particles of a frame, columns `x,y,depth,vx,vy,h,mass,bed`. Numbers are written
-/// in Rust's shortest round-trip form, so equal states give equal bytes.
-pub fn frame_csv(frame: &ParticleFrame) -> String {
-    let mut out = String::from("x,y,depth,vx,vy,h,mass,bed\n");
-    for i in 0..frame.x.len() {
-        writeln!(
-            out,
-            "{},{},{},{},{},{},{},{}",
-            frame.x[i],
-            frame.y[i],
-            frame.depth[i],
-            frame.vx[i],
-            frame.vy[i],
-            frame.h[i],
-            frame.mass[i],
-            frame.bed[i]
-        )
-        .expect("writing to a String");
-    }
-    out
-}
-
-/// The gauge series: columns `t`, the depth at each gauge under its name, then its
-/// velocity as `<name>_vx` and `<name>_vy`.
-pub fn gauges_csv(log: &RunLog) -> String {
-    let mut out = String::from("t");
-    for name in &log.gauge_names {
-        write!(out, ",{name}").expect("writing to a String");
-    }
-    for name in &log.gauge_names {
-        write!(out, ",{name}_vx,{name}_vy").expect("writing to a String");
-    }
-    out.push('\n');
-    for sample in &log.gauges {
-        write!(out, "{}", sample.time).expect("writing to a String");
-        for d in &sample.depth {
-            write!(out, ",{d}").expect("writing to a String");
-        }
-        for (vx, vy) in sample.vx.iter().zip(&sample.vy) {
-            write!(out, ",{vx},{vy}").expect("writing to a String");
-        }
-        out.push('\n');
-    }
-    out
-}
-
-/// The line gauges in long form, one row per point and sample:
-/// `t,line,x,y,depth,surface,vx,vy`, with the line by its name.
-pub fn lines_csv(log: &RunLog) -> String {
-    let mut out = String::from("t,line,x,y,depth,surface,vx,vy\n");
-    for sample in &log.lines {
-        let name = &log.line_names[sample.line as usize];
-        for i in 0..sample.x.len() {
-            writeln!(
-                out,
-                "{},{name},{},{},{},{},{},{}",
-                sample.time,
-                sample.x[i],
-                sample.y[i],
-                sample.depth[i],
-                sample.surface[i],
-                sample.vx[i],
-                sample.vy[i]
-            )
-            .expect("writing to a String");
-        }
-    }
-    out
 }
 
 /// The gauge depths as a figure, a panel per gauge on common axes.

@@ -1,445 +1,182 @@
-//! `swesph run`: a scene to `DIR/run.mcap` and `DIR/summary.json`.
+//! `swesph run`, `resume`, `check` and the default run: the library's run driver
+//! (`swesph::run`) with a progress bar, Ctrl-C and a printed summary.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::Result;
+use bevy_ecs::world::World;
 use indicatif::{ProgressBar, ProgressStyle};
-use serde::{Deserialize, Serialize};
-use swesph_engine::record::{Keyframe, Recorder, RunInfo, RunLog};
-use swesph_engine::resources::MassBudget;
-use swesph_engine::scene::{Scene, SpawnReport};
+use swesph::engine::scene::{load_scene, parse_scene, spawn_scene};
+use swesph::run::{RunOptions, Summary, run_scene, stop_on_ctrl_c};
+use swesph::scenes::DEFAULT_SCENE;
 
-use crate::inundation::Inundation;
-use crate::simulation::{Due, Simulation};
+use crate::command_line;
 
-/// How a run is made.
-#[derive(Debug, Clone, Default)]
-pub struct RunOptions {
-    pub out: PathBuf,
-    /// Overrides the scene's particle spacing.
-    pub dx: Option<f64>,
-    /// Overrides the scene's end time.
-    pub until: Option<f64>,
-    /// Worker threads; default one per core.
-    pub threads: Option<usize>,
-    /// Replace an existing run in `out`.
-    pub force: bool,
-    pub progress: bool,
-    /// The command line, recorded in the log.
-    pub command_line: String,
-    /// Once set (by Ctrl-C), the run stops after the step in hand and closes its log.
-    pub stop: Option<Arc<AtomicBool>>,
-    /// The folder the scene's rasters are read from, recorded for `resume`.
-    pub scene_folder: PathBuf,
-    /// Continue from this keyframe of an earlier run of the same scene.
-    pub start: Option<Arc<Keyframe>>,
-}
-
-/// Continues the run recorded in `log` from its last keyframe, as `options` say (`until`
-/// the new end time); the continuation is a run of its own in `options.out`.
-pub fn resume(log: &Path, options: &RunOptions) -> Result<Summary> {
-    let recorded = RunLog::read(log)?;
-    let keyframe = (recorded.keyframes.last())
-        .with_context(|| format!("{}: holds no keyframe to resume from", log.display()))?
-        .clone();
-    let scene_meta = recorded.metadata.get("scene");
-    let field = |key: &str| scene_meta.and_then(|m| m.get(key)).cloned();
-    let (Some(text), Some(as_run)) = (field("text"), field("as_run")) else {
-        bail!("{}: does not record the scene as run", log.display());
-    };
-    let folder = PathBuf::from(field("folder").unwrap_or_default());
-    let scene =
-        swesph_engine::scene::parse_scene(&as_run, &folder.join("scene.ron").display().to_string())
-            .with_context(|| format!("{}: the recorded scene", log.display()))?;
-    if options.until.is_some_and(|t| t <= keyframe.time) {
-        bail!(
-            "--until must be later than the keyframe at t = {} s",
-            keyframe.time
-        );
-    }
-    let options = RunOptions {
-        dx: None,
-        scene_folder: folder,
-        start: Some(Arc::new(keyframe)),
-        ..options.clone()
-    };
-    run_scene(scene, &text, &options)
-}
-
-/// How a run ended.
-enum Ending {
-    Completed,
-    Unstable(String),
-    Interrupted(String),
-}
-
-/// The error of a run stopped by its `stop` flag: its log and summary are complete up to
-/// the time it names.
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct Interrupted(pub String);
-
-/// A flag that Ctrl-C sets; a second Ctrl-C ends the process at once (exit code 130).
-pub fn stop_on_ctrl_c() -> Result<Arc<AtomicBool>> {
-    let flag = Arc::new(AtomicBool::new(false));
-    let set = Arc::clone(&flag);
-    ctrlc::set_handler(move || {
-        if set.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-    })
-    .context("cannot catch Ctrl-C")?;
-    Ok(flag)
-}
-
-/// `summary.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Summary {
-    pub scene: String,
-    pub dimension: usize,
-    pub particle_spacing: f64,
-    pub fluid_particles: usize,
-    pub wall_particles: usize,
-    pub steps: u64,
-    pub simulated_time: f64,
-    pub end_time: f64,
-    pub wall_seconds: f64,
-    pub particle_steps_per_second: f64,
-    pub mass_initial: f64,
-    pub mass_final: f64,
-    pub momentum_final: [f64; 2],
-    pub threads: usize,
-    /// "completed", or the instability message.
-    pub status: String,
-    /// The maximum run-up of each of the scene's run-up zones (over this run's steps).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub runup: Vec<crate::inundation::Runup>,
-    /// The furthest reach along each run-up line (over this run's steps).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub reach: Vec<crate::inundation::Reach>,
-    /// The mass through the open boundaries, when the scene has any.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub mass_budget: Option<MassBudgetReport>,
-}
-
-/// Fluid mass that came in and went out through the open boundaries over the run (a
-/// resumed run: since it resumed) (kg), and what is left unaccounted: mass_final -
-/// (mass_initial + inflow - outflow).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct MassBudgetReport {
-    pub inflow: f64,
-    pub outflow: f64,
-    pub particles_in: u64,
-    pub particles_out: u64,
-    pub imbalance: f64,
-}
-
-impl MassBudgetReport {
-    /// The budget between `start` and `end`, over which the fluid went from `initial` to
-    /// `now` kg.
-    fn of(start: &MassBudget, end: &MassBudget, initial: f64, now: f64) -> Self {
-        let (inflow, outflow) = (end.created - start.created, end.removed - start.removed);
-        Self {
-            inflow,
-            outflow,
-            particles_in: end.particles_created - start.particles_created,
-            particles_out: end.particles_removed - start.particles_removed,
-            imbalance: now - (initial + inflow - outflow),
-        }
-    }
-}
-
-/// Applies the command-line overrides and checks the result again.
-pub fn apply_overrides(mut scene: Scene, dx: Option<f64>, until: Option<f64>) -> Result<Scene> {
-    if let Some(dx) = dx {
-        // The whole model is refined: region and bed spacings keep their ratio to dx.
-        let ratio = dx / scene.numerics.particle_spacing;
-        scene.numerics.particle_spacing = dx;
-        let spacings = (scene.fluid.iter_mut().filter_map(|r| r.spacing.as_mut()))
-            .chain(scene.bed.spacing.as_mut());
-        for spacing in spacings {
-            *spacing *= ratio;
-        }
-    }
-    if let Some(t) = until {
-        scene.end_time = t;
-    }
-    scene
-        .validate()
-        .map_err(|(field, message)| anyhow::anyhow!("override: {field}: {message}"))?;
-    Ok(scene)
-}
-
-/// A scene must put some water in the world.
-pub fn require_fluid(spawned: &SpawnReport, scene: &str) -> Result<()> {
-    if spawned.fluid_particles == 0 {
-        bail!(
-            "scene {scene}: no fluid particle: every fluid region lies inside a wall or is narrower than the particle spacing"
-        );
-    }
-    Ok(())
-}
-
-const RUN_FILES: [&str; 4] = [
-    "run.mcap",
-    "summary.json",
-    "max_depth.asc",
-    "runup_lines.csv",
-];
-
-/// Refuses an output folder that holds a run, unless `force`.
-fn refuse_existing_run(out: &Path, force: bool) -> Result<()> {
-    for name in RUN_FILES {
-        let path = out.join(name);
-        if path.exists() && !force {
-            bail!(
-                "{}: a run already exists there; pass --force to replace it or --out to write elsewhere",
-                path.display()
-            );
-        }
-    }
-    Ok(())
-}
-
-/// Creates the output folder and removes the run being replaced (`--force`).
-fn prepare_out_dir(out: &Path) -> Result<()> {
-    std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
-    for name in RUN_FILES {
-        let path = out.join(name);
-        if path.exists() {
-            std::fs::remove_file(&path)
-                .with_context(|| format!("{}: cannot replace", path.display()))?;
-        }
-    }
-    Ok(())
-}
-
-/// Runs `scene` (whose source text is `scene_text`) under `options`. An unstable run
-/// keeps its log, closed properly, and its summary, and returns the instability as the
-/// error.
-pub fn run_scene(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<Summary> {
-    let scene = apply_overrides(scene, options.dx, options.until)?;
-    refuse_existing_run(&options.out, options.force)?;
-    crate::in_worker_pool(options.threads, || run_in_pool(scene, scene_text, options))?
-}
-
-/// A run log for `sim` at `path`, which must not exist yet: the scene as written
-/// (`scene_text`) and as run, where its rasters are read from, and the command line.
-pub fn create_recorder(
-    path: &Path,
-    sim: &Simulation,
-    scene_text: &str,
-    scene_folder: &Path,
-    command_line: &str,
-) -> Result<Recorder> {
-    let scene_as_run = ron::ser::to_string_pretty(&sim.scene, ron::ser::PrettyConfig::default())
-        .context("the scene serialises")?;
-    let outputs = &sim.scene.outputs;
-    let gauge_names: Vec<String> = outputs.gauges.iter().map(|g| g.name.clone()).collect();
-    let line_names: Vec<String> = outputs.lines.iter().map(|l| l.name.clone()).collect();
-    Ok(Recorder::create(
-        path,
-        &RunInfo {
-            scene_text,
-            scene_as_run: &scene_as_run,
-            scene_folder: &scene_folder.display().to_string(),
-            program_version: concat!("swesph ", env!("CARGO_PKG_VERSION")),
-            command_line,
-            gauge_names: &gauge_names,
-            line_names: &line_names,
-        },
-    )?)
-}
-
-/// Writes the outputs that are due: a frame with its diagnostics, the point and line
-/// gauges, a keyframe.
-pub fn write_due_outputs(recorder: &mut Recorder, sim: &mut Simulation, due: Due) -> Result<()> {
-    if due.frame {
-        write_frame(recorder, sim)?;
-        recorder.write_diagnostics(sim.diagnostics())?;
-    }
-    if due.gauges {
-        recorder.write_gauges(sim.gauge_sample())?;
-        for line in sim.line_samples() {
-            recorder.write_line(line)?;
-        }
-    }
-    if due.keyframe {
-        recorder.write_keyframe(sim.keyframe())?;
-    }
-    Ok(())
-}
-
-/// A frame of the run: the particles on their own channel and, for Foxglove, as a point
-/// cloud with the walls where they are.
-fn write_frame(recorder: &mut Recorder, sim: &mut Simulation) -> Result<()> {
-    let time = sim.clock().time;
-    recorder.write_frame(sim.frame())?;
-    recorder.write_cloud(time, sim.point_cloud())?;
-    if let Some(walls) = sim.wall_update() {
-        recorder.write_walls(time, walls)?;
-    }
-    Ok(())
-}
-
-/// The run itself, inside its worker pool.
-fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<Summary> {
-    let started = Instant::now();
-    let mut sim = Simulation::new(scene);
-    require_fluid(&sim.spawned, &sim.scene.name)?;
-    if let Some(k) = &options.start {
-        sim.restore(k)
-            .map_err(|e| anyhow::anyhow!("cannot resume: {e}"))?;
-    }
-    // Only now, with a scene that runs, may an old run be replaced.
-    prepare_out_dir(&options.out)?;
-    let mcap_path = options.out.join("run.mcap");
-    let mut recorder = create_recorder(
-        &mcap_path,
-        &sim,
-        scene_text,
-        &options.scene_folder,
-        &options.command_line,
-    )?;
-    if let Some(bed) = sim.bed_cloud() {
-        recorder.write_bed(sim.clock().time, bed)?;
-    }
-    let (mass_initial, _) = sim.totals();
-    let budget_start = sim.world.get_resource::<MassBudget>().copied();
-    let mut inundation = Inundation::of(&sim);
-    inundation.observe(&mut sim);
-    let progress = progress_bar(options.progress, sim.end_time());
-    let mut ending = Ending::Completed;
-    loop {
-        let due = sim.due_outputs();
-        write_due_outputs(&mut recorder, &mut sim, due)?;
-        if due.gauges {
-            sim.observe_reach(&mut inundation.reach, true);
-        }
-        if sim.finished() {
-            break;
-        }
-        if let Err(message) = sim.step() {
-            write_frame(&mut recorder, &mut sim)?;
-            ending = Ending::Unstable(message);
-            break;
-        }
-        inundation.observe(&mut sim);
-        if options
-            .stop
-            .as_ref()
-            .is_some_and(|f| f.load(Ordering::SeqCst))
-        {
-            // A frame and a keyframe, so that the run can be resumed from here.
-            let last = Due {
-                frame: true,
-                gauges: false,
-                keyframe: true,
-            };
-            write_due_outputs(&mut recorder, &mut sim, last)?;
-            let clock = sim.clock();
-            ending = Ending::Interrupted(format!(
-                "interrupted at t = {} s (step {})",
-                clock.time, clock.step
-            ));
-            break;
-        }
-        progress.set_position((sim.clock().time * 1e3) as u64);
-    }
-    progress.finish_and_clear();
-    recorder.finish()?;
-    if let Some(map) = &inundation.max_depth {
-        let path = options.out.join("max_depth.asc");
-        std::fs::write(&path, map.raster().to_text())
-            .with_context(|| format!("{}: cannot write", path.display()))?;
-    }
-    if !inundation.reach.is_empty() {
-        let path = options.out.join("runup_lines.csv");
-        std::fs::write(&path, inundation.reach.csv())
-            .with_context(|| format!("{}: cannot write", path.display()))?;
-    }
-    let clock = sim.clock();
-    let (mass_final, momentum) = sim.totals();
-    let wall_seconds = started.elapsed().as_secs_f64();
-    let summary = Summary {
-        scene: sim.scene.name.clone(),
-        dimension: sim.scene.dimension,
-        particle_spacing: sim.scene.numerics.particle_spacing,
-        fluid_particles: sim.spawned.fluid_particles,
-        wall_particles: sim.spawned.wall_particles,
-        steps: clock.step,
-        simulated_time: clock.time,
-        end_time: sim.scene.end_time,
-        wall_seconds,
-        particle_steps_per_second: (sim.spawned.fluid_particles as f64 * clock.step as f64)
-            / wall_seconds,
-        mass_initial,
-        mass_final,
-        momentum_final: [momentum.x, momentum.y],
-        threads: rayon::current_num_threads(),
-        status: match &ending {
-            Ending::Completed => "completed".into(),
-            Ending::Unstable(why) | Ending::Interrupted(why) => why.clone(),
-        },
-        runup: inundation.runup.runup(),
-        reach: inundation.reach.reach(),
-        mass_budget: (budget_start.zip(sim.world.get_resource::<MassBudget>()))
-            .map(|(start, end)| MassBudgetReport::of(&start, end, mass_initial, mass_final)),
-    };
-    let summary_path = options.out.join("summary.json");
-    std::fs::write(
-        &summary_path,
-        serde_json::to_string_pretty(&summary)? + "\n",
-    )
-    .with_context(|| format!("{}: cannot write", summary_path.display()))?;
-    let log = mcap_path.display();
-    match ending {
-        Ending::Completed => {}
-        Ending::Unstable(why) => bail!("{why}; the log up to here is in {log}"),
-        Ending::Interrupted(why) => {
-            return Err(
-                Interrupted(format!("{why}; the log up to here is closed in {log}")).into(),
-            );
-        }
-    }
-    Ok(summary)
-}
-
-fn progress_bar(show: bool, end_time: f64) -> ProgressBar {
-    if !show {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new((end_time * 1e3).round() as u64);
+/// Runs `go` under `options` with a progress bar and a Ctrl-C that stops the run
+/// cleanly, then prints the summary.
+fn attended(
+    mut options: RunOptions,
+    go: impl FnOnce(&RunOptions) -> Result<Summary>,
+) -> Result<()> {
+    let bar = ProgressBar::new(0);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {msg} simulated {pos}/{len} ms, eta {eta}")
             .expect("valid template"),
     );
-    bar
+    let shown = bar.clone();
+    let ms = |t: f64| (t * 1e3).round() as u64;
+    options.progress = Some(Arc::new(move |time, end| {
+        shown.set_length(ms(end));
+        shown.set_position(ms(time));
+    }));
+    options.stop = Some(stop_on_ctrl_c()?);
+    let summary = go(&options);
+    bar.finish_and_clear();
+    print_summary(&options.out, &summary?);
+    Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::apply_overrides;
-    use swesph_engine::scene::parse_scene;
+/// `swesph run SCENE`: into `out`, by default `runs/<scene name>/`.
+pub fn run(scene_path: &Path, out: Option<PathBuf>, mut options: RunOptions) -> Result<()> {
+    let (scene, text) = load_scene(scene_path)?;
+    options.out = out.unwrap_or_else(|| Path::new("runs").join(&scene.name));
+    let folder = scene_path.parent().unwrap_or(Path::new(""));
+    options.scene_folder = std::fs::canonicalize(folder).unwrap_or(folder.to_path_buf());
+    attended(options, |options| run_scene(scene, &text, options))
+}
 
-    #[test]
-    fn a_spacing_override_refines_regions_and_bed_alike() {
-        let scene = parse_scene(
-            r#"Scene(version: 1, name: "t", dimension: 1, numerics: (particle_spacing: 0.05),
-                fluid: [(shape: Box(min: (0.0, 0.0), max: (1.0, 0.0)), depth: 0.1),
-                        (shape: Box(min: (1.0, 0.0), max: (5.0, 0.0)), depth: 0.01, spacing: 0.2)],
-                bed: (elevation: Shapes([Plane(elevation: 0.0, slope: (0.01, 0.0))]), spacing: 0.1),
-                end_time: 1.0)"#,
-            "t.ron",
-        )
-        .unwrap();
-        let refined = apply_overrides(scene, Some(0.025), None).unwrap();
-        assert_eq!(refined.numerics.particle_spacing, 0.025);
-        assert_eq!(refined.fluid[0].spacing, None);
-        assert_eq!(refined.fluid[1].spacing, Some(0.1));
-        assert_eq!(refined.bed.spacing, Some(0.05));
+/// `swesph resume RUN`: into `out`, by default the run's folder with `-resumed`.
+pub fn resume(
+    log: &Path,
+    out: Option<PathBuf>,
+    until: Option<f64>,
+    threads: Option<usize>,
+    force: bool,
+) -> Result<()> {
+    let out = out.unwrap_or_else(|| {
+        let folder = log.parent().unwrap_or(Path::new("."));
+        let name = folder
+            .file_name()
+            .map_or("run".into(), |n| n.to_string_lossy());
+        folder.with_file_name(format!("{name}-resumed"))
+    });
+    let options = RunOptions {
+        out: out.clone(),
+        until,
+        threads,
+        force,
+        command_line: command_line(),
+        ..Default::default()
+    };
+    attended(options, |options| swesph::run::resume(log, options))
+}
+
+fn print_summary(out: &Path, s: &Summary) {
+    println!(
+        "{}: {} fluid particles, {} steps to t = {} s in {:.2} s ({:.3e} particle-steps/s); mass {} -> {} kg",
+        s.scene,
+        s.fluid_particles,
+        s.steps,
+        s.simulated_time,
+        s.wall_seconds,
+        s.particle_steps_per_second,
+        s.mass_initial,
+        s.mass_final
+    );
+    if let Some(b) = &s.mass_budget {
+        println!(
+            "open boundaries: {} kg in ({} particles), {} kg out ({} particles); unaccounted {:.3e} kg",
+            b.inflow, b.particles_in, b.outflow, b.particles_out, b.imbalance
+        );
     }
+    for r in &s.runup {
+        match r.reached {
+            Some(p) => println!(
+                "maximum run-up in {}: bed elevation {:.4} m at ({:.4}, {:.4}) m, t = {:.3} s",
+                r.zone, p.elevation, p.x, p.y, p.time
+            ),
+            None => println!("maximum run-up in {}: no water reached it", r.zone),
+        }
+    }
+    for r in &s.reach {
+        match r.reached {
+            Some(e) => println!(
+                "furthest reach along {}: {:.4} m from its start, at ({:.4}, {:.4}) m, bed elevation {:.4} m, t = {:.3} s",
+                r.line, e.distance, e.x, e.y, e.elevation, e.time
+            ),
+            None => println!("furthest reach along {}: no water reached it", r.line),
+        }
+    }
+    let extras: Vec<String> = ["max_depth.asc", "runup_lines.csv"]
+        .iter()
+        .map(|name| out.join(name))
+        .filter(|path| path.exists())
+        .map(|path| path.display().to_string())
+        .collect();
+    match extras.as_slice() {
+        [] => println!("wrote {0}/run.mcap and {0}/summary.json", out.display()),
+        _ => println!(
+            "wrote {0}/run.mcap, {0}/summary.json, {1}",
+            out.display(),
+            extras.join(", ")
+        ),
+    }
+}
+
+/// The default job: the built-in scene into the first free `runs/<name>[-k]/`.
+pub fn run_default() -> Result<()> {
+    let (path, text) = DEFAULT_SCENE;
+    let scene = parse_scene(text, path)?;
+    let base = Path::new("runs").join(&scene.name);
+    let out = (0..)
+        .map(|k| {
+            if k == 0 {
+                base.clone()
+            } else {
+                PathBuf::from(format!("{}-{k}", base.display()))
+            }
+        })
+        .find(|dir| !dir.join("run.mcap").exists())
+        .expect("some folder is free");
+    println!("running the built-in scene {path} (Ritter's dam break)");
+    let options = RunOptions {
+        out: out.clone(),
+        command_line: command_line(),
+        ..Default::default()
+    };
+    attended(options, |options| run_scene(scene, text, options))?;
+    println!(
+        "next: swesph replay {}/run.mcap --at 6 --csv final.csv",
+        out.display()
+    );
+    Ok(())
+}
+
+/// `swesph check SCENE`: the scene's particle counts, or what is wrong with it.
+pub fn check(path: &Path) -> Result<()> {
+    let (scene, _) = load_scene(path)?;
+    let mut world = World::new();
+    let report = spawn_scene(&mut world, &scene);
+    swesph::run::require_fluid(&report, &scene.name)?;
+    println!(
+        "{}: valid; {}-D, dx = {} m, {} fluid particles, {} wall particles, {} bed particles, {} gauges, end time {} s",
+        path.display(),
+        scene.dimension,
+        scene.numerics.particle_spacing,
+        report.fluid_particles,
+        report.wall_particles,
+        report.bed_particles,
+        scene.outputs.gauges.len(),
+        scene.end_time
+    );
+    if !scene.open_boundaries.is_empty() {
+        println!(
+            "open boundaries: {}, each with a buffer {} m deep behind it",
+            scene.open_boundaries.len(),
+            swesph::engine::scene::buffer_layers(scene.numerics.h_over_dx) as f64
+                * scene.numerics.particle_spacing
+        );
+    }
+    Ok(())
 }

@@ -11,7 +11,7 @@ use swesph_engine::record::foxglove::{
 };
 use swesph_engine::resources::{Physics, WallGeometry};
 
-use crate::simulation::Simulation;
+use super::Simulation;
 
 impl Simulation {
     /// Fluid columns (z = surface) and wall particles (z = 0), in table order.

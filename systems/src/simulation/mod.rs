@@ -2,6 +2,8 @@
 //! land on output times, with frames, gauge samples and diagnostics written on their
 //! schedules and a stop with a clear message when the run goes unstable.
 
+use std::sync::Arc;
+
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 use swesph_engine::bed::BedFit;
@@ -17,8 +19,12 @@ use swesph_engine::resources::{
     Instability, MassBudget, Physics, SimClock, StepStats, WallGeometry,
 };
 use swesph_engine::scene::{Scene, SpawnReport, spawn_fluid_columns, spawn_scene};
+use swesph_engine::schedule::Plugin;
 use swesph_engine::schedule::Step;
-use swesph_systems::open_boundaries::OpenBoundaries;
+
+use crate::open_boundaries::OpenBoundaries;
+
+mod foxglove;
 
 /// A scene's world, ready to step.
 pub struct Simulation {
@@ -89,6 +95,50 @@ fn set_state(s: &ParticleState, i: usize, row: StateRowItem) {
     alpha.0 = s.alpha[i];
 }
 
+/// A scene and the plugins to run it with: those the scene needs
+/// ([`crate::plugins::plugins_for`]) and any a program adds, each placing its systems in
+/// the named sets of the schedule (a source term in
+/// [`ForceStage::SourceTerms`](swesph_engine::schedule::ForceStage::SourceTerms)).
+pub struct SimulationBuilder {
+    scene: Scene,
+    extra: Vec<Arc<dyn Plugin>>,
+}
+
+impl SimulationBuilder {
+    /// Adds a plugin after the scene's own; a closure `|world: &mut World| ...` is one.
+    pub fn plugin(mut self, plugin: impl Plugin + 'static) -> Self {
+        self.extra.push(Arc::new(plugin));
+        self
+    }
+
+    /// Adds plugins shared with other runs (a run and its resumption).
+    pub fn plugins(mut self, plugins: impl IntoIterator<Item = Arc<dyn Plugin>>) -> Self {
+        self.extra.extend(plugins);
+        self
+    }
+
+    /// The scene, for changes before the build (a finer spacing, a later end).
+    pub fn scene_mut(&mut self) -> &mut Scene {
+        &mut self.scene
+    }
+
+    /// Spawns the scene, installs its plugins and then the extra ones, and settles the
+    /// initial state ([`crate::plugins::prepare`]).
+    pub fn build(self) -> Simulation {
+        let mut world = World::new();
+        let spawned = spawn_scene(&mut world, &self.scene);
+        crate::plugins::prepare(&mut world, &self.scene, &self.extra);
+        Simulation {
+            world,
+            scene: self.scene,
+            spawned,
+            next_frame: 0.0,
+            next_gauge: 0.0,
+            next_keyframe: 0.0,
+        }
+    }
+}
+
 /// What a step produced for the writers.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Due {
@@ -100,16 +150,14 @@ pub struct Due {
 impl Simulation {
     /// Spawns the scene and installs the plugins it needs.
     pub fn new(scene: Scene) -> Self {
-        let mut world = World::new();
-        let spawned = spawn_scene(&mut world, &scene);
-        swesph_systems::prepare(&mut world, &scene);
-        Self {
-            world,
+        Self::builder(scene).build()
+    }
+
+    /// A simulation of `scene` with plugins of the program's own beside the scene's.
+    pub fn builder(scene: Scene) -> SimulationBuilder {
+        SimulationBuilder {
             scene,
-            spawned,
-            next_frame: 0.0,
-            next_gauge: 0.0,
-            next_keyframe: 0.0,
+            extra: Vec::new(),
         }
     }
 
@@ -404,7 +452,7 @@ impl Simulation {
         // The set-up has removed the gates due at t = 0 already.
         let done = (self.world.get_resource::<WallGeometry>()).map_or(0, |g| g.removals().len());
         for batch in k.removed_pieces.iter().skip(done) {
-            swesph_systems::gates::remove_pieces(&mut self.world, batch);
+            crate::gates::remove_pieces(&mut self.world, batch);
         }
         if !self.scene.open_boundaries.is_empty() {
             self.restore_open(k)?;

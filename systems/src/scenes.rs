@@ -1,22 +1,5 @@
-//! swesph: the command line and the run driver, on top of `swesph-engine` (the frame)
-//! and `swesph-systems` (the physics).
-
-pub mod analytic;
-pub mod bench;
-pub mod compare;
-pub mod foxglove;
-pub mod info;
-pub mod inundation;
-pub mod metrics;
-pub mod plan_view;
-pub mod plot;
-pub mod replay;
-pub mod run;
-pub mod simulation;
-pub mod validation;
-
-use anyhow::Context;
-use swesph_engine::parallel::BusyWorkers;
+//! The scenes of `scenes/` that the program carries: the default run, the benchmark and
+//! the validation cases.
 
 /// A scene of `scenes/`, built into the program.
 macro_rules! builtin {
@@ -51,26 +34,3 @@ pub const PISTON: (&str, &str) = builtin!("piston_bore_1d.ron");
 /// The solitary wave on a plane beach (NTHMP BP4), non-breaking and breaking.
 pub const SOLITARY_BEACH: (&str, &str) = builtin!("solitary_wave_beach.ron");
 pub const SOLITARY_BEACH_BREAKING: (&str, &str) = builtin!("solitary_wave_beach_breaking.ron");
-
-/// A worker pool of `threads` threads (default one per core): every parallel loop of a
-/// run executes inside it.
-fn thread_pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = threads {
-        builder = builder.num_threads(n);
-    }
-    Ok(builder.build()?)
-}
-
-/// Runs `f` in a worker pool of `threads` threads (default one per core), with the other
-/// workers kept polling for work while it runs ([`BusyWorkers`]).
-pub fn in_worker_pool<R: Send>(
-    threads: Option<usize>,
-    f: impl FnOnce() -> R + Send,
-) -> anyhow::Result<R> {
-    let pool = thread_pool(threads).context("cannot start the worker threads")?;
-    Ok(pool.install(|| {
-        let _busy = BusyWorkers::start();
-        f()
-    }))
-}

@@ -1,0 +1,260 @@
+//! The plugins, one per physical concern, and the choice of those a scene needs: a scene
+//! without walls runs no wall system.
+
+use std::sync::Arc;
+
+use bevy_ecs::prelude::*;
+use bevy_ecs::system::RunSystemOnce;
+
+use crate::{
+    bed, density, friction, gates, integrate, momentum, neighbours, open_boundaries, stability,
+    wall_motion, walls,
+};
+use swesph_engine::scene::{BedModel, Elevation, Roughness, Scene};
+use swesph_engine::schedule::{
+    EvaluateForces, ForceStage, Plugin, Step, StepStage, add_systems, install_schedules,
+};
+
+/// Neighbour lists (stage 2), the density solve (stage 3, E2-E4) and its warm start,
+/// carried across each half-step by the continuity equation.
+pub struct DensityPlugin;
+
+impl Plugin for DensityPlugin {
+    fn build(&self, world: &mut World) {
+        add_systems(
+            world,
+            EvaluateForces,
+            (
+                neighbours::refresh_neighbour_lists.in_set(ForceStage::NeighbourGrid),
+                density::solve_density.in_set(ForceStage::Density),
+            ),
+        );
+        add_systems(
+            world,
+            Step,
+            (
+                integrate::extrapolate_density.in_set(StepStage::Predict),
+                integrate::extrapolate_density.in_set(StepStage::Correct),
+            ),
+        );
+    }
+}
+
+/// Wall boundary particles (E8), and the contact that keeps fluid out of the walls after
+/// both half-steps.
+pub struct WallPlugin;
+
+impl Plugin for WallPlugin {
+    fn build(&self, world: &mut World) {
+        add_systems(
+            world,
+            EvaluateForces,
+            walls::extrapolate_wall_particles.in_set(ForceStage::WallExtrapolation),
+        );
+        add_systems(
+            world,
+            Step,
+            (
+                walls::keep_fluid_out_of_walls.in_set(StepStage::ConstrainHalf),
+                walls::keep_fluid_out_of_walls.in_set(StepStage::Constrain),
+            ),
+        );
+    }
+}
+
+/// The flat-bed momentum equation (E5).
+pub struct MomentumPlugin;
+
+impl Plugin for MomentumPlugin {
+    fn build(&self, world: &mut World) {
+        add_systems(
+            world,
+            EvaluateForces,
+            momentum::compute_momentum.in_set(ForceStage::Forces),
+        );
+    }
+}
+
+/// A bed that is not flat: its sampling (E6) and the slope term of the scene's model (E5).
+pub struct BedPlugin(pub BedModel);
+
+impl Plugin for BedPlugin {
+    fn build(&self, world: &mut World) {
+        add_systems(
+            world,
+            EvaluateForces,
+            bed::sample_bed.in_set(ForceStage::BedSampling),
+        );
+        match self.0 {
+            BedModel::Classical => add_systems(
+                world,
+                EvaluateForces,
+                bed::add_classical_bed_slope.in_set(ForceStage::BedForces),
+            ),
+            BedModel::FollowingBed => add_systems(
+                world,
+                EvaluateForces,
+                bed::add_bed_following_slope.in_set(ForceStage::BedForces),
+            ),
+        }
+    }
+}
+
+/// Manning friction (E7), with n sampled from the bed particles when it is a map.
+pub struct FrictionPlugin {
+    pub roughness_map: bool,
+}
+
+impl Plugin for FrictionPlugin {
+    fn build(&self, world: &mut World) {
+        add_systems(
+            world,
+            Step,
+            friction::apply_manning_friction.in_set(StepStage::Friction),
+        );
+        if self.roughness_map {
+            add_systems(
+                world,
+                EvaluateForces,
+                friction::sample_manning.in_set(ForceStage::BedSampling),
+            );
+        }
+    }
+}
+
+/// Gates removed at their time (stage 1).
+pub struct GatePlugin(pub gates::RemovableGates);
+
+impl Plugin for GatePlugin {
+    fn build(&self, world: &mut World) {
+        world.insert_resource(self.0.clone());
+        add_systems(
+            world,
+            EvaluateForces,
+            gates::remove_opened_gates.in_set(ForceStage::Kinematics),
+        );
+    }
+}
+
+/// Walls that move along a path, sliding gates among them (stages 1 and 4).
+pub struct WallMotionPlugin(pub wall_motion::WallMotions);
+
+impl Plugin for WallMotionPlugin {
+    fn build(&self, world: &mut World) {
+        world.insert_resource(self.0.clone());
+        add_systems(
+            world,
+            EvaluateForces,
+            (
+                wall_motion::move_walls.in_set(ForceStage::Kinematics),
+                wall_motion::mirror_about_wall_motion
+                    .after(walls::extrapolate_wall_particles)
+                    .in_set(ForceStage::WallExtrapolation),
+            ),
+        );
+    }
+}
+
+/// Open boundaries: their buffers filled for the water as spawned, moved (stage 1) and
+/// given the imposed state (stage 4), and the particles exchanged after each step.
+pub struct OpenBoundaryPlugin(pub Scene);
+
+impl Plugin for OpenBoundaryPlugin {
+    fn build(&self, world: &mut World) {
+        let boundaries = open_boundaries::OpenBoundaries::of(
+            &self.0,
+            world.resource::<swesph_engine::resources::Physics>(),
+            world.get_resource::<swesph_engine::bed::BedFit>(),
+        );
+        world.insert_resource(boundaries);
+        world.init_resource::<swesph_engine::resources::MassBudget>();
+        open_boundaries::fill_buffers(world);
+        add_systems(
+            world,
+            EvaluateForces,
+            (
+                open_boundaries::advance_buffers.in_set(ForceStage::Kinematics),
+                open_boundaries::impose_buffer_state
+                    .after(walls::extrapolate_wall_particles)
+                    .after(wall_motion::mirror_about_wall_motion)
+                    .in_set(ForceStage::WallExtrapolation),
+            ),
+        );
+        add_systems(
+            world,
+            Step,
+            open_boundaries::exchange_particles.in_set(StepStage::Exchange),
+        );
+    }
+}
+
+/// The predictor-corrector, its time step (E9) and the stability check.
+pub struct IntegratorPlugin;
+
+impl Plugin for IntegratorPlugin {
+    fn build(&self, world: &mut World) {
+        add_systems(
+            world,
+            Step,
+            (
+                integrate::choose_time_step.in_set(StepStage::TimeStep),
+                integrate::predict_half_step.in_set(StepStage::Predict),
+                integrate::correct_full_step.in_set(StepStage::Correct),
+                stability::check_stability.in_set(StepStage::Diagnostics),
+            ),
+        );
+    }
+}
+
+/// The plugins a scene needs.
+pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
+    let mut plugins: Vec<Box<dyn Plugin>> = vec![Box::new(DensityPlugin)];
+    if !scene.wall_pieces().is_empty() {
+        plugins.push(Box::new(WallPlugin));
+    }
+    let removable = gates::RemovableGates::of(scene);
+    if !removable.0.is_empty() {
+        plugins.push(Box::new(GatePlugin(removable)));
+    }
+    let motions = wall_motion::WallMotions::of(scene);
+    if !motions.0.is_empty() {
+        plugins.push(Box::new(WallMotionPlugin(motions)));
+    }
+    if !scene.open_boundaries.is_empty() {
+        plugins.push(Box::new(OpenBoundaryPlugin(scene.clone())));
+    }
+    plugins.push(Box::new(MomentumPlugin));
+    if scene.bed.elevation != Elevation::Flat {
+        plugins.push(Box::new(BedPlugin(scene.bed.model)));
+    }
+    if let Some(roughness) = &scene.bed.manning {
+        plugins.push(Box::new(FrictionPlugin {
+            roughness_map: matches!(roughness, Roughness::Raster { .. }),
+        }));
+    }
+    plugins.push(Box::new(IntegratorPlugin));
+    plugins
+}
+
+/// Installs the schedules, the plugins of `scene` and then `extra` into a world already
+/// spawned from it, then settles the initial state. The density solve and the wall extrapolation
+/// depend on each other, so the walls first take the depth of the fluid as spawned (the
+/// scene's depth), and the force evaluation then runs a few times before the first step.
+pub fn prepare(world: &mut World, scene: &Scene, extra: &[Arc<dyn Plugin>]) {
+    install_schedules(world);
+    for plugin in plugins_for(scene) {
+        plugin.build(world);
+    }
+    for plugin in extra {
+        plugin.build(world);
+    }
+    world
+        .run_system_once(neighbours::refresh_neighbour_lists)
+        .expect("the grid system runs");
+    world
+        .run_system_once(walls::extrapolate_wall_particles)
+        .expect("the wall system runs");
+    for _ in 0..3 {
+        world.run_schedule(EvaluateForces);
+    }
+}
