@@ -43,11 +43,19 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// The last frame of a log as CSV: equal states give equal bytes.
-fn last_frame(log: &Path) -> (f64, String) {
+/// The last frame of a log as CSV (equal states give equal bytes), and the energy the
+/// damping zone had absorbed by then, from the last keyframe's section of its plugin.
+fn last_frame(log: &Path) -> (f64, String, f64) {
     let log = RunLog::read(log).unwrap();
     let frame = log.frames.last().unwrap();
-    (frame.time, frame_csv(frame))
+    let keyframe = log.keyframes.last().unwrap();
+    assert_eq!(keyframe.time, frame.time);
+    let absorbed = keyframe
+        .sections
+        .get("damping_zone")
+        .and_then(|s| s["absorbed_energy"].as_f64())
+        .unwrap_or(f64::NAN);
+    (frame.time, frame_csv(frame), absorbed)
 }
 
 #[test]
@@ -67,12 +75,18 @@ fn a_user_system_runs_to_a_log_and_resumes_to_the_same_bytes() {
     let first = run("first", &["--until", "12"]);
     let first_log = first.to_str().unwrap();
     let resumed = run("resumed", &["--resume", first_log, "--until", "16"]);
-    let (t, state) = last_frame(&whole);
+    let (t, state, absorbed) = last_frame(&whole);
     assert_eq!(t, 16.0);
+    let (_, resumed_state, resumed_absorbed) = last_frame(&resumed);
     assert!(
-        last_frame(&resumed) == (t, state.clone()),
+        resumed_state == state,
         "the resumed run's last frame differs from the run made in one go"
     );
+    // The plugin's own state went through the keyframe: the count goes on from 12 s.
+    let (_, _, at_12) = last_frame(&first);
+    println!("energy absorbed by the zone: {at_12:.6e} J/m by 12 s, {absorbed:.6e} by 16 s");
+    assert!(at_12 > 0.0 && absorbed > at_12, "{at_12} then {absorbed}");
+    assert_eq!(resumed_absorbed.to_bits(), absorbed.to_bits());
 
     // The zone acts: the same run without it ends elsewhere.
     let plain = dir.join("plain");
@@ -92,8 +106,27 @@ fn a_user_system_runs_to_a_log_and_resumes_to_the_same_bytes() {
         .output()
         .unwrap();
     ok(out);
-    let (_, undamped) = last_frame(&plain.join("run.mcap"));
+    let (_, undamped, no_zone) = last_frame(&plain.join("run.mcap"));
+    assert!(
+        no_zone.is_nan(),
+        "a run without the zone has no section of it"
+    );
     assert_ne!(undamped, state, "the damping zone changed nothing");
+
+    // swesph resume, which has no such plugin, refuses the zone's log rather than
+    // continuing without it.
+    let out = Command::new(env!("CARGO_BIN_EXE_swesph"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["resume", whole.to_str().unwrap(), "--out"])
+        .arg(dir.join("without"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{text}");
+    assert!(
+        text.contains("plugin \"damping_zone\" that this run does not have"),
+        "{text}"
+    );
 }
 
 #[test]

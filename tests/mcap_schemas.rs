@@ -5,7 +5,8 @@ mod common;
 
 use serde_json::Value;
 
-/// The subset of JSON Schema the log's schemas use: object (properties, required),
+/// The subset of JSON Schema the log's schemas use: object (properties, required,
+/// additionalProperties: true for any further key),
 /// array (items, maxItems), number, integer, string, boolean, and an enumeration as
 /// oneOf of consts. Returns the first violation.
 fn check(schema: &Value, value: &Value, at: &str) -> Result<(), String> {
@@ -34,6 +35,7 @@ fn check(schema: &Value, value: &Value, at: &str) -> Result<(), String> {
             for (key, v) in object {
                 match properties.and_then(|p| p.get(key)) {
                     Some(s) => check(s, v, &format!("{at}.{key}"))?,
+                    None if schema["additionalProperties"] == true => {}
                     None => return Err(format!("{at}: {key:?} is not in the schema")),
                 }
             }
@@ -103,7 +105,7 @@ fn every_message_validates_against_its_channels_schema() {
     swesph::run::run_scene(scene, "", &options).unwrap_or_else(|e| panic!("{e:#}"));
     let counts = validate_log(&out.join("run.mcap"), |_| {});
     println!("validated against their schemas: {counts:?}");
-    // A scene with open boundaries adds their state to its keyframes.
+    // A scene with open boundaries adds their plugin's section to its keyframes.
     let open = common::with(
         common::scene("open_channel_level_2d.ron"),
         Some(0.04),
@@ -112,7 +114,8 @@ fn every_message_validates_against_its_channels_schema() {
     swesph::run::run_scene(open, "", &options).unwrap_or_else(|e| panic!("{e:#}"));
     let mut buffers = 0;
     validate_log(&out.join("run.mcap"), |keyframe| {
-        buffers += keyframe["open"]["buffers"].as_array().map_or(0, Vec::len);
+        let section = &keyframe["sections"]["open_boundaries"];
+        buffers += section["buffers"].as_array().map_or(0, Vec::len);
     });
     assert_eq!(buffers, 2, "the keyframe holds both buffers");
     // The check itself can fail: a wrong type, a missing field, a stray field.
@@ -138,6 +141,8 @@ fn every_message_validates_against_its_channels_schema() {
     ] {
         assert!(check(&schema, &bad, "bad").is_err(), "{bad}");
     }
+    let open = serde_json::json!({"type": "object", "additionalProperties": true});
+    assert!(check(&open, &serde_json::json!({"any": [1, {"a": 2}]}), "open").is_ok());
     for topic in [
         "/particles",
         "/gauges",

@@ -15,8 +15,6 @@ use std::thread::JoinHandle;
 use mcap::records::{MessageHeader, Metadata};
 use serde::{Deserialize, Serialize};
 
-use crate::grid::ListsBuiltFrom;
-
 pub const PARTICLES_TOPIC: &str = "/particles";
 pub const GAUGES_TOPIC: &str = "/gauges";
 pub const LINES_TOPIC: &str = "/lines";
@@ -66,9 +64,10 @@ pub struct LineSample {
 
 /// The whole state of a run between two steps, enough to continue it bit for bit: every
 /// component of every fluid and wall particle that a step reads before it writes, in
-/// table order, the clock, the output schedule, the wall pieces removed and what the
-/// neighbour lists were built from. (Bed samples and accelerations are made again by the
-/// next evaluation.)
+/// table order, the clock, the output schedule, and one section per plugin with state
+/// of its own ([`crate::schedule::PluginState`]: the gates opened, the open boundaries'
+/// buffers, what the neighbour lists were built from, a user's own). Bed samples and
+/// accelerations are made again by the next evaluation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Keyframe {
     pub time: f64,
@@ -77,52 +76,15 @@ pub struct Keyframe {
     pub next_frame: f64,
     pub next_gauge: f64,
     pub next_keyframe: f64,
-    pub forced_rebuilds: u64,
-    /// Wall pieces removed (gates opened), batch by batch in the order they went.
-    pub removed_pieces: Vec<Vec<u32>>,
     pub fluid: ParticleState,
     pub walls: ParticleState,
     /// Fluid only: the smoothing-length law (E3), scale and cap.
     pub law_scale: Vec<f64>,
     pub law_max: Vec<f64>,
-    /// Open boundaries only: what their particles' coming and going changes.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub open: Option<OpenKeyframe>,
-    /// What the neighbour lists in use were built from, so that the resumed run sums in
-    /// the same lanes; none where the next step rebuilds them anyway.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub lists_built_from: Option<ListsBuiltFrom>,
-}
-
-/// What a keyframe adds for a scene with open boundaries, where fluid and wall particles
-/// come and go: every wall particle's anchor and volume (so that the wall table is
-/// rebuilt in its order), each buffer's state and the mass budget.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct OpenKeyframe {
-    pub wall_rest_x: Vec<f64>,
-    pub wall_rest_y: Vec<f64>,
-    /// The wall piece of each wall particle; -1 for none.
-    pub wall_piece: Vec<i64>,
-    pub wall_volume: Vec<f64>,
-    pub buffers: Vec<BufferKeyframe>,
-    pub mass_created: f64,
-    pub mass_removed: f64,
-    pub particles_created: u64,
-    pub particles_removed: u64,
-}
-
-/// One open boundary's buffer between two steps.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct BufferKeyframe {
-    pub offset: f64,
-    pub moved_at: f64,
-    pub depth: f64,
-    pub normal_velocity: f64,
-    pub alpha: f64,
-    pub filled_to: f64,
-    /// Its particles' rows in the wall table (their anchors hold where each rests at
-    /// offset 0).
-    pub rows: Vec<u32>,
+    /// Each plugin's state by its name. A keyframe of a swesph before the plugins kept
+    /// their own has none: it reads back, but does not resume.
+    #[serde(default)]
+    pub sections: BTreeMap<String, serde_json::Value>,
 }
 
 /// Per-particle state, one array per quantity.
@@ -212,36 +174,6 @@ fn keyframe_schema() -> String {
     });
     let number = serde_json::json!({"type": "number"});
     let integer = serde_json::json!({"type": "integer"});
-    let integers = serde_json::json!({"type": "array", "items": integer});
-    let buffer = serde_json::json!({
-        "type": "object",
-        "properties": {
-            "offset": number, "moved_at": number, "depth": number,
-            "normal_velocity": number, "alpha": number, "filled_to": number,
-            "rows": integers,
-        },
-        "required": ["offset", "moved_at", "depth", "normal_velocity", "alpha", "filled_to",
-                     "rows"],
-    });
-    let open = serde_json::json!({
-        "type": "object",
-        "properties": {
-            "wall_rest_x": numbers, "wall_rest_y": numbers, "wall_piece": integers,
-            "wall_volume": numbers, "buffers": {"type": "array", "items": buffer},
-            "mass_created": number, "mass_removed": number,
-            "particles_created": integer, "particles_removed": integer,
-        },
-        "required": ["wall_rest_x", "wall_rest_y", "wall_piece", "wall_volume", "buffers",
-                     "mass_created", "mass_removed", "particles_created", "particles_removed"],
-    });
-    let lists = serde_json::json!({
-        "type": "object",
-        "properties": {
-            "fluid_x": numbers, "fluid_y": numbers, "fluid_h": numbers,
-            "wall_x": numbers, "wall_y": numbers, "wall_h": numbers,
-        },
-        "required": ["fluid_x", "fluid_y", "fluid_h", "wall_x", "wall_y", "wall_h"],
-    });
     serde_json::json!({
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": "swesph.Keyframe",
@@ -249,15 +181,16 @@ fn keyframe_schema() -> String {
         "properties": {
             "time": number, "step": integer, "dt": number,
             "next_frame": number, "next_gauge": number, "next_keyframe": number,
-            "forced_rebuilds": integer,
-            "removed_pieces": {"type": "array", "items": {"type": "array", "items": integer}},
             "fluid": state, "walls": state,
-            "law_scale": numbers, "law_max": numbers, "open": open,
-            "lists_built_from": lists,
+            "law_scale": numbers, "law_max": numbers,
+            "sections": {
+                "type": "object",
+                "description": "each plugin's own state, by the plugin's name",
+                "additionalProperties": true,
+            },
         },
         "required": ["time", "step", "dt", "next_frame", "next_gauge", "next_keyframe",
-                     "forced_rebuilds",
-                     "removed_pieces", "fluid", "walls", "law_scale", "law_max"],
+                     "fluid", "walls", "law_scale", "law_max", "sections"],
     })
     .to_string()
 }

@@ -76,9 +76,31 @@ pub enum StepStage {
 }
 
 /// A physical concern that adds its systems and resources to the world's schedules.
-/// A closure `|world: &mut World| ...` is a plugin.
+/// A closure `|world: &mut World| ...` is a plugin (one without state of its own).
 pub trait Plugin: Send + Sync {
     fn build(&self, world: &mut World);
+
+    /// The plugin's own state between steps, kept in every keyframe so that a resumed
+    /// run continues bit for bit; none (the default) for a plugin whose systems keep no
+    /// state beyond the particles and the clock.
+    fn state(&self) -> Option<&dyn PluginState> {
+        None
+    }
+}
+
+/// What a plugin keeps between steps, as its section of a keyframe: the keyframe is the
+/// particles, the clock and one section per plugin with state, under the plugin's name.
+pub trait PluginState {
+    /// The section's name, unique among the plugins of a run.
+    fn name(&self) -> &'static str;
+
+    /// The state as it is now.
+    fn save(&self, world: &mut World) -> serde_json::Value;
+
+    /// Puts a freshly built simulation into a saved state, before the particles' own
+    /// state is set from the keyframe: a plugin whose particles come and go rebuilds
+    /// the particle tables here, in the keyframe's order.
+    fn restore(&self, world: &mut World, saved: &serde_json::Value) -> Result<(), String>;
 }
 
 impl<F: Fn(&mut World) + Send + Sync> Plugin for F {

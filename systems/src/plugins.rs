@@ -10,16 +10,74 @@ use crate::{
     bed, density, friction, gates, integrate, momentum, neighbours, open_boundaries, stability,
     wall_motion, walls,
 };
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use swesph_engine::grid::{ListsBuiltFrom, NeighbourGrid};
+use swesph_engine::resources::{StepStats, WallGeometry};
 use swesph_engine::scene::{BedModel, Elevation, Roughness, Scene};
 use swesph_engine::schedule::{
-    EvaluateForces, ForceStage, Plugin, Step, StepStage, add_systems, install_schedules,
+    EvaluateForces, ForceStage, Plugin, PluginState, Step, StepStage, add_systems,
+    install_schedules,
 };
 
 /// Neighbour lists (stage 2), the density solve (stage 3, E2-E4) and its warm start,
-/// carried across each half-step by the continuity equation.
+/// carried across each half-step by the continuity equation. Its keyframe section is
+/// what the lists in use were built from, since the sums' rounding follows the lists'
+/// layout, and the count of rebuilds the solve forced.
 pub struct DensityPlugin;
 
+/// [`DensityPlugin`]'s keyframe section.
+#[derive(Serialize, Deserialize)]
+struct ListsState {
+    forced_rebuilds: u64,
+    /// None where the next refresh rebuilds the lists anyway.
+    built_from: Option<ListsBuiltFrom>,
+}
+
+impl PluginState for DensityPlugin {
+    fn name(&self) -> &'static str {
+        "neighbour_lists"
+    }
+
+    fn save(&self, world: &mut World) -> serde_json::Value {
+        section(&ListsState {
+            forced_rebuilds: world.resource::<StepStats>().forced_rebuilds,
+            built_from: world.resource::<NeighbourGrid>().built_from(),
+        })
+    }
+
+    fn restore(&self, world: &mut World, saved: &serde_json::Value) -> Result<(), String> {
+        let saved: ListsState = from_section(self, saved)?;
+        world.resource_mut::<StepStats>().forced_rebuilds = saved.forced_rebuilds;
+        let mut grid = world.resource_mut::<NeighbourGrid>();
+        match &saved.built_from {
+            Some(lists) => grid.restore(lists),
+            None => {
+                grid.invalidate();
+                Ok(())
+            }
+        }
+    }
+}
+
+/// A plugin's state as its keyframe section.
+fn section(state: &impl Serialize) -> serde_json::Value {
+    serde_json::to_value(state).expect("plugin state is plain data")
+}
+
+/// A keyframe section read back as the plugin's state.
+fn from_section<T: DeserializeOwned>(
+    plugin: &dyn PluginState,
+    saved: &serde_json::Value,
+) -> Result<T, String> {
+    T::deserialize(saved).map_err(|e| format!("keyframe section {}: {e}", plugin.name()))
+}
+
 impl Plugin for DensityPlugin {
+    fn state(&self) -> Option<&dyn PluginState> {
+        Some(self)
+    }
+
     fn build(&self, world: &mut World) {
         add_systems(
             world,
@@ -122,10 +180,35 @@ impl Plugin for FrictionPlugin {
     }
 }
 
-/// Gates removed at their time (stage 1).
+/// Gates removed at their time (stage 1). Its keyframe section is the wall pieces
+/// removed, batch by batch in the order they went.
 pub struct GatePlugin(pub gates::RemovableGates);
 
+impl PluginState for GatePlugin {
+    fn name(&self) -> &'static str {
+        "gates"
+    }
+
+    fn save(&self, world: &mut World) -> serde_json::Value {
+        section(&world.resource::<WallGeometry>().removals())
+    }
+
+    fn restore(&self, world: &mut World, saved: &serde_json::Value) -> Result<(), String> {
+        let removed: Vec<Vec<u32>> = from_section(self, saved)?;
+        // The set-up has removed the gates due at t = 0 already.
+        let done = world.resource::<WallGeometry>().removals().len();
+        for batch in removed.iter().skip(done) {
+            gates::remove_pieces(world, batch);
+        }
+        Ok(())
+    }
+}
+
 impl Plugin for GatePlugin {
+    fn state(&self) -> Option<&dyn PluginState> {
+        Some(self)
+    }
+
     fn build(&self, world: &mut World) {
         world.insert_resource(self.0.clone());
         add_systems(
@@ -156,10 +239,29 @@ impl Plugin for WallMotionPlugin {
 }
 
 /// Open boundaries: their buffers filled for the water as spawned, moved (stage 1) and
-/// given the imposed state (stage 4), and the particles exchanged after each step.
+/// given the imposed state (stage 4), and the particles exchanged after each step. Its
+/// keyframe section is [`open_boundaries::OpenKeyframe`].
 pub struct OpenBoundaryPlugin(pub Scene);
 
+impl PluginState for OpenBoundaryPlugin {
+    fn name(&self) -> &'static str {
+        "open_boundaries"
+    }
+
+    fn save(&self, world: &mut World) -> serde_json::Value {
+        section(&open_boundaries::keyframe::save(world))
+    }
+
+    fn restore(&self, world: &mut World, saved: &serde_json::Value) -> Result<(), String> {
+        open_boundaries::keyframe::restore(world, &from_section(self, saved)?)
+    }
+}
+
 impl Plugin for OpenBoundaryPlugin {
+    fn state(&self) -> Option<&dyn PluginState> {
+        Some(self)
+    }
+
     fn build(&self, world: &mut World) {
         let boundaries = open_boundaries::OpenBoundaries::of(
             &self.0,
@@ -207,45 +309,42 @@ impl Plugin for IntegratorPlugin {
 }
 
 /// The plugins a scene needs.
-pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
-    let mut plugins: Vec<Box<dyn Plugin>> = vec![Box::new(DensityPlugin)];
+pub fn plugins_for(scene: &Scene) -> Vec<Arc<dyn Plugin>> {
+    let mut plugins: Vec<Arc<dyn Plugin>> = vec![Arc::new(DensityPlugin)];
     if !scene.wall_pieces().is_empty() {
-        plugins.push(Box::new(WallPlugin));
+        plugins.push(Arc::new(WallPlugin));
     }
     let removable = gates::RemovableGates::of(scene);
     if !removable.0.is_empty() {
-        plugins.push(Box::new(GatePlugin(removable)));
+        plugins.push(Arc::new(GatePlugin(removable)));
     }
     let motions = wall_motion::WallMotions::of(scene);
     if !motions.0.is_empty() {
-        plugins.push(Box::new(WallMotionPlugin(motions)));
+        plugins.push(Arc::new(WallMotionPlugin(motions)));
     }
     if !scene.open_boundaries.is_empty() {
-        plugins.push(Box::new(OpenBoundaryPlugin(scene.clone())));
+        plugins.push(Arc::new(OpenBoundaryPlugin(scene.clone())));
     }
-    plugins.push(Box::new(MomentumPlugin));
+    plugins.push(Arc::new(MomentumPlugin));
     if scene.bed.elevation != Elevation::Flat {
-        plugins.push(Box::new(BedPlugin(scene.bed.model)));
+        plugins.push(Arc::new(BedPlugin(scene.bed.model)));
     }
     if let Some(roughness) = &scene.bed.manning {
-        plugins.push(Box::new(FrictionPlugin {
+        plugins.push(Arc::new(FrictionPlugin {
             roughness_map: matches!(roughness, Roughness::Raster { .. }),
         }));
     }
-    plugins.push(Box::new(IntegratorPlugin));
+    plugins.push(Arc::new(IntegratorPlugin));
     plugins
 }
 
-/// Installs the schedules, the plugins of `scene` and then `extra` into a world already
-/// spawned from it, then settles the initial state. The density solve and the wall extrapolation
+/// Installs the schedules and `plugins` (the scene's, then any a program adds) into a
+/// world already spawned from `scene`, then settles the initial state. The density solve and the wall extrapolation
 /// depend on each other, so the walls first take the depth of the fluid as spawned (the
 /// scene's depth), and the force evaluation then runs a few times before the first step.
-pub fn prepare(world: &mut World, scene: &Scene, extra: &[Arc<dyn Plugin>]) {
+pub fn prepare(world: &mut World, plugins: &[Arc<dyn Plugin>]) {
     install_schedules(world);
-    for plugin in plugins_for(scene) {
-        plugin.build(world);
-    }
-    for plugin in extra {
+    for plugin in plugins {
         plugin.build(world);
     }
     world

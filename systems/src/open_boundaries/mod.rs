@@ -30,11 +30,14 @@ use swesph_engine::components::{
     fluid_column, wall_particle,
 };
 use swesph_engine::grid::NeighbourGrid;
-use swesph_engine::record::BufferKeyframe;
 use swesph_engine::resources::{MassBudget, Physics, SimClock};
 use swesph_engine::scene::{
     BoundaryCondition, BoundaryFrame, Lattice, OpenBoundary, Scene, Shape, spawn_fluid_columns,
 };
+
+pub mod keyframe;
+
+pub use keyframe::{BufferKeyframe, OpenKeyframe};
 
 /// How far behind the segment, in units of h0, a column must be to have left: lattice
 /// sites on the segment itself stay fluid when round-off moves them (1e-17 m in still
