@@ -2,8 +2,10 @@
 
 mod common;
 
+use bevy_ecs::prelude::*;
 use swesph::simulation::Simulation;
-use swesph_engine::schedule::{EvaluateForces, Step, system_names};
+use swesph_engine::components::{Acceleration, FluidColumn};
+use swesph_engine::schedule::{EvaluateForces, ForceStage, Step, add_systems, system_names};
 
 fn short(names: Vec<String>) -> Vec<String> {
     names
@@ -189,5 +191,71 @@ fn open_boundaries_are_scheduled_only_where_a_scene_has_them() {
     assert!(
         !all.contains("buffer") && !all.contains("exchange"),
         "{all}"
+    );
+}
+
+/// Every scene's schedules, and one with gates, a moving wall and an open boundary
+/// together, build with bevy's ambiguity detection set to error: systems of one set that
+/// touch the same data run in an order the plugins state.
+#[test]
+fn every_schedule_states_the_order_of_systems_that_share_data() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut scenes: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    scenes.sort();
+    assert!(scenes.len() >= 18, "{scenes:?}");
+    let together = swesph_engine::scene::parse_scene(
+        r#"Scene(version: 1, name: "together", dimension: 1, numerics: (particle_spacing: 0.05),
+            fluid: [(shape: Box(min: (0.0, 0.0), max: (2.0, 0.0)), depth: 0.1)],
+            walls: [Box(min: (4.0, 0.0), max: (4.2, 0.0))],
+            gates: [(shape: Box(min: (2.0, 0.0), max: (2.2, 0.0)), opens_at: 0.1)],
+            moving_walls: [(shape: Box(min: (3.5, 0.0), max: (3.7, 0.0)),
+                            path: [(0.0, (0.0, 0.0)), (1.0, (-0.2, 0.0))])],
+            open_boundaries: [(from: (0.0, 0.0), inward: (1.0, 0.0), condition: Outflow)],
+            end_time: 0.2)"#,
+        "together.ron",
+    )
+    .unwrap();
+    let mut built = 0;
+    for scene in scenes
+        .iter()
+        .map(|p| swesph_engine::scene::load_scene(p).unwrap().0)
+        .chain([together])
+    {
+        // Simulation::new builds both schedules and panics where an order is left open.
+        let mut sim = Simulation::new(scene);
+        sim.due_outputs();
+        sim.step().unwrap();
+        built += 1;
+    }
+    println!("{built} scenes' schedules built with ambiguity detection as an error");
+
+    // The detection is on: two systems writing the acceleration in one set, unordered.
+    fn push(mut fluid: Query<&mut Acceleration, With<FluidColumn>>) {
+        fluid.iter_mut().for_each(|mut a| a.0.x += 1.0);
+    }
+    fn pull(mut fluid: Query<&mut Acceleration, With<FluidColumn>>) {
+        fluid.iter_mut().for_each(|mut a| a.0.x -= 1.0);
+    }
+    let scene = common::with(common::scene("dam_break_dry_1d.ron"), Some(0.05), None);
+    let refused = std::panic::catch_unwind(|| {
+        Simulation::builder(scene)
+            .plugin(|world: &mut World| {
+                add_systems(
+                    world,
+                    EvaluateForces,
+                    (push, pull).in_set(ForceStage::SourceTerms),
+                )
+            })
+            .build()
+    });
+    let message = refused.err().expect("an ambiguous order is refused");
+    let message = message.downcast_ref::<String>().unwrap();
+    assert!(
+        message.contains("push") && message.contains("pull"),
+        "{message}"
     );
 }

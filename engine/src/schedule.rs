@@ -12,7 +12,7 @@
 //! inside an existing system. A scene adds only the plugins it needs.
 
 use bevy_ecs::prelude::*;
-use bevy_ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
+use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor};
 
 /// One time step (E9).
 #[derive(ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
@@ -114,10 +114,21 @@ pub fn evaluate_forces(world: &mut World) {
     world.run_schedule(EvaluateForces);
 }
 
+/// What a schedule refuses to build: systems that touch the same data with no order
+/// between them (in one set, since the sets are chained). The order is then explicit,
+/// never left to how the schedule happened to be built.
+fn strict() -> ScheduleBuildSettings {
+    ScheduleBuildSettings {
+        ambiguity_detection: LogLevel::Error,
+        ..ScheduleBuildSettings::default()
+    }
+}
+
 /// Installs the two schedules with their chained sets and the two evaluation points.
 pub fn install_schedules(world: &mut World) {
     let mut evaluate = Schedule::new(EvaluateForces);
     evaluate.set_executor(SingleThreadedExecutor::new());
+    evaluate.set_build_settings(strict());
     evaluate.configure_sets(
         (
             ForceStage::Kinematics,
@@ -133,6 +144,7 @@ pub fn install_schedules(world: &mut World) {
     );
     let mut step = Schedule::new(Step);
     step.set_executor(SingleThreadedExecutor::new());
+    step.set_build_settings(strict());
     step.configure_sets(
         (
             StepStage::EvaluateStart,
@@ -154,6 +166,23 @@ pub fn install_schedules(world: &mut World) {
     ));
     world.add_schedule(evaluate);
     world.add_schedule(step);
+}
+
+/// Builds both schedules: the error names the systems whose order is left open
+/// ([`install_schedules`] refuses such schedules).
+pub fn initialize_schedules(world: &mut World) -> Result<(), String> {
+    world.resource_scope(|world, mut schedules: Mut<Schedules>| {
+        for label in [Step.intern(), EvaluateForces.intern()] {
+            let schedule = schedules.get_mut(label).expect("schedule installed");
+            if let Err(e) = schedule.initialize(world) {
+                return Err(format!(
+                    "{label:?}: {}",
+                    e.to_string(schedule.graph(), world)
+                ));
+            }
+        }
+        Ok(())
+    })
 }
 
 /// Adds systems to a schedule of the world.

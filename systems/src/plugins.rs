@@ -17,7 +17,7 @@ use swesph_engine::resources::{StepStats, WallGeometry};
 use swesph_engine::scene::{BedModel, Elevation, Roughness, Scene};
 use swesph_engine::schedule::{
     EvaluateForces, ForceStage, Plugin, PluginState, Step, StepStage, add_systems,
-    install_schedules,
+    initialize_schedules, install_schedules,
 };
 
 /// Neighbour lists (stage 2), the density solve (stage 3, E2-E4) and its warm start,
@@ -90,9 +90,14 @@ impl Plugin for DensityPlugin {
         add_systems(
             world,
             Step,
+            // The warm start follows each half-step's move, which advances the clock.
             (
-                integrate::extrapolate_density.in_set(StepStage::Predict),
-                integrate::extrapolate_density.in_set(StepStage::Correct),
+                integrate::extrapolate_density
+                    .after(integrate::predict_half_step)
+                    .in_set(StepStage::Predict),
+                integrate::extrapolate_density
+                    .after(integrate::correct_full_step)
+                    .in_set(StepStage::Correct),
             ),
         );
     }
@@ -229,7 +234,9 @@ impl Plugin for WallMotionPlugin {
             world,
             EvaluateForces,
             (
-                wall_motion::move_walls.in_set(ForceStage::Kinematics),
+                wall_motion::move_walls
+                    .after(gates::remove_opened_gates)
+                    .in_set(ForceStage::Kinematics),
                 wall_motion::mirror_about_wall_motion
                     .after(walls::extrapolate_wall_particles)
                     .in_set(ForceStage::WallExtrapolation),
@@ -275,7 +282,10 @@ impl Plugin for OpenBoundaryPlugin {
             world,
             EvaluateForces,
             (
-                open_boundaries::advance_buffers.in_set(ForceStage::Kinematics),
+                open_boundaries::advance_buffers
+                    .after(gates::remove_opened_gates)
+                    .after(wall_motion::move_walls)
+                    .in_set(ForceStage::Kinematics),
                 open_boundaries::impose_buffer_state
                     .after(walls::extrapolate_wall_particles)
                     .after(wall_motion::mirror_about_wall_motion)
@@ -346,6 +356,9 @@ pub fn prepare(world: &mut World, plugins: &[Arc<dyn Plugin>]) {
     install_schedules(world);
     for plugin in plugins {
         plugin.build(world);
+    }
+    if let Err(e) = initialize_schedules(world) {
+        panic!("the plugins leave the order of systems open; order them (.before, .after): {e}");
     }
     world
         .run_system_once(neighbours::refresh_neighbour_lists)
