@@ -4,6 +4,7 @@
 
 pub mod bed;
 pub mod components;
+pub mod geometry;
 pub mod grid;
 pub mod kernel;
 pub mod parallel;

@@ -4,8 +4,8 @@
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
+use crate::geometry::Shape;
 use crate::kernel::Wendland;
-use crate::scene::Shape;
 
 /// Physical constants of the scene.
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]

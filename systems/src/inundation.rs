@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use swesph_engine::bed::{BedFit, BedGrid};
 use swesph_engine::components::{BedSample, Density, FluidColumn, Position};
 use swesph_engine::resources::Physics;
-use swesph_engine::scene::{Raster, RunupLine, RunupZone, Scene};
+use swesph_engine::scene::{Discretisation, Raster, RunupLine, RunupZone, Scene};
 
 use crate::simulation::Simulation;
 
@@ -124,10 +124,11 @@ pub struct ReachTracker {
 }
 
 impl ReachTracker {
-    pub fn new(scene: &Scene) -> Self {
+    /// The run-up lines of `scene`, whose corridors default to the particle spacing dx.
+    pub fn new(scene: &Scene, dx: f64) -> Self {
         Self {
             lines: scene.outputs.runup_lines.clone(),
-            spacing: scene.numerics.particle_spacing,
+            spacing: dx,
             furthest: vec![None; scene.outputs.runup_lines.len()],
             now: vec![None; scene.outputs.runup_lines.len()],
             csv: "t,line,distance,x,y,elevation\n".into(),
@@ -224,7 +225,7 @@ impl Inundation {
     pub fn of(sim: &Simulation) -> Self {
         Self {
             runup: RunupTracker::new(&sim.scene),
-            reach: ReachTracker::new(&sim.scene),
+            reach: ReachTracker::new(&sim.scene, sim.world.resource::<Discretisation>().spacing),
             max_depth: MaxDepthMap::of(sim),
         }
     }

@@ -272,7 +272,7 @@ impl Plugin for OpenBoundaryPlugin {
     fn build(&self, world: &mut World) {
         let boundaries = open_boundaries::OpenBoundaries::of(
             &self.0,
-            world.resource::<swesph_engine::resources::Physics>(),
+            world.resource::<swesph_engine::scene::Discretisation>(),
             world.get_resource::<swesph_engine::bed::BedFit>(),
         );
         world.insert_resource(boundaries);

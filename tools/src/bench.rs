@@ -15,7 +15,7 @@ use swesph::engine::grid::NeighbourGrid;
 use swesph::engine::kernel::SUPPORT;
 use swesph::engine::parallel::in_worker_pool;
 use swesph::engine::resources::StepStats;
-use swesph::engine::scene::{Scene, load_scene, parse_scene};
+use swesph::engine::scene::{Scene, load_scene_with, parse_scene};
 use swesph::engine::timing::{STAGES, StageTimes, install_stage_timers};
 use swesph::neighbours::refresh_neighbour_lists;
 use swesph::run::{apply_overrides, create_recorder, write_due_outputs};
@@ -174,9 +174,14 @@ fn within_support(sim: &mut Simulation) -> usize {
 }
 
 /// The scene `swesph bench` times: a scene file, refined to dx, or the radial dam break.
-pub fn bench_scene_of(path: Option<&Path>, dx: Option<f64>, particles: usize) -> Result<Scene> {
+pub fn bench_scene_of(
+    path: Option<&Path>,
+    dx: Option<f64>,
+    sets: &[String],
+    particles: usize,
+) -> Result<Scene> {
     match path {
-        Some(path) => apply_overrides(load_scene(path)?.0, dx, None),
+        Some(path) => apply_overrides(load_scene_with(path, sets)?.0, dx, None),
         None => radial_scene(particles),
     }
 }

@@ -42,6 +42,10 @@ enum Command {
         /// Override the end time (s).
         #[arg(long)]
         until: Option<f64>,
+        /// Set a scene field, as PATH=VALUE in RON (numerics.cfl=0.15,
+        /// bed.manning=Uniform(0.02), fluid[0].depth=0.2); repeatable.
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        sets: Vec<String>,
         /// Worker threads [default: one per core].
         #[arg(long)]
         threads: Option<usize>,
@@ -65,7 +69,13 @@ enum Command {
         force: bool,
     },
     /// Validate a scene and print its particle counts.
-    Check { scene: PathBuf },
+    Check {
+        scene: PathBuf,
+        /// Set a scene field, as PATH=VALUE in RON (numerics.cfl=0.15,
+        /// bed.manning=Uniform(0.02), fluid[0].depth=0.2); repeatable.
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        sets: Vec<String>,
+    },
     /// Export a recorded run as CSV, or its gauges as a figure.
     Replay(ReplayArgs),
     /// What a run log holds: channels, message counts, time range, scene, program.
@@ -85,6 +95,11 @@ enum Command {
         /// Override the scene's particle spacing (m).
         #[arg(long, requires = "scene")]
         dx: Option<f64>,
+        /// Set a scene field, as PATH=VALUE in RON (numerics.cfl=0.15,
+        /// bed.manning=Uniform(0.02), fluid[0].depth=0.2); repeatable.
+        #[arg(long = "set", value_name = "PATH=VALUE", requires = "scene")]
+        sets: Vec<String>,
+
         /// Steps to time.
         #[arg(long, default_value_t = 100)]
         steps: u64,
@@ -121,10 +136,12 @@ fn main() -> ExitCode {
             out,
             dx,
             until,
+            sets,
             threads,
             force,
         }) => run::run(
             &scene,
+            &sets,
             out,
             RunOptions {
                 dx,
@@ -142,7 +159,7 @@ fn main() -> ExitCode {
             threads,
             force,
         }) => run::resume(&run, out, until, threads, force),
-        Some(Command::Check { scene }) => run::check(&scene),
+        Some(Command::Check { scene, sets }) => run::check(&scene, &sets),
         Some(Command::Replay(args)) => replay::replay(&args),
         Some(Command::Info { run }) => {
             swesph::info::LogInfo::read(&run).map(|info| print!("{info}"))
@@ -168,10 +185,11 @@ fn main() -> ExitCode {
             particles,
             scene,
             dx,
+            sets,
             steps,
             threads,
             ..
-        }) => bench::bench_scene_of(scene.as_deref(), dx, particles)
+        }) => bench::bench_scene_of(scene.as_deref(), dx, &sets, particles)
             .and_then(|s| bench::bench_scene(s, steps, threads))
             .and_then(|r| bench::print(&r)),
     };

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use anyhow::Result;
 use bevy_ecs::world::World;
 use indicatif::{ProgressBar, ProgressStyle};
-use swesph::engine::scene::{load_scene, parse_scene, spawn_scene};
+use swesph::engine::scene::{load_scene_with, parse_scene, spawn_scene};
 use swesph::run::{RunOptions, Summary, run_scene, stop_on_ctrl_c};
 use swesph::scenes::DEFAULT_SCENE;
 
@@ -38,8 +38,13 @@ fn attended(
 }
 
 /// `swesph run SCENE`: into `out`, by default `runs/<scene name>/`.
-pub fn run(scene_path: &Path, out: Option<PathBuf>, mut options: RunOptions) -> Result<()> {
-    let (scene, text) = load_scene(scene_path)?;
+pub fn run(
+    scene_path: &Path,
+    sets: &[String],
+    out: Option<PathBuf>,
+    mut options: RunOptions,
+) -> Result<()> {
+    let (scene, text) = load_scene_with(scene_path, sets)?;
     options.out = out.unwrap_or_else(|| Path::new("runs").join(&scene.name));
     let folder = scene_path.parent().unwrap_or(Path::new(""));
     options.scene_folder = std::fs::canonicalize(folder).unwrap_or(folder.to_path_buf());
@@ -154,8 +159,8 @@ pub fn run_default() -> Result<()> {
 }
 
 /// `swesph check SCENE`: the scene's particle counts, or what is wrong with it.
-pub fn check(path: &Path) -> Result<()> {
-    let (scene, _) = load_scene(path)?;
+pub fn check(path: &Path, sets: &[String]) -> Result<()> {
+    let (scene, _) = load_scene_with(path, sets)?;
     let mut world = World::new();
     let report = spawn_scene(&mut world, &scene);
     swesph::run::require_fluid(&report, &scene.name)?;

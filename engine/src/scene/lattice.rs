@@ -4,10 +4,56 @@
 //! drifts off it from round-off (measured here: 3 cm/s in a 0.1 m tank within 2 s),
 //! while the hexagonal lattice is the stable arrangement.
 
+use bevy_ecs::resource::Resource;
 use glam::DVec2;
 
-use super::schema::Shape;
+use super::schema::Scene;
+use crate::geometry::Shape;
 use crate::kernel::{SUPPORT, Wendland};
+
+/// A lattice spacing resolved once, with what follows from it: h0 and the lattice's
+/// kernel sum, by which the masses are calibrated (docs/method.md, "The initial lattice
+/// and its masses"). The scene's own ([`Discretisation::of`]) is a resource of the
+/// world from spawning on, which every part that needs the spacing reads.
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct Discretisation {
+    pub lattice: Lattice,
+    /// dx (m).
+    pub spacing: f64,
+    /// h0 / dx.
+    pub h_over_dx: f64,
+    /// h0 (m).
+    pub h0: f64,
+    /// The kernel sum of the lattice at h0.
+    pub lattice_sum: f64,
+}
+
+impl Discretisation {
+    /// The scene's particle spacing and h/dx.
+    pub fn of(scene: &Scene, kernel: &Wendland) -> Self {
+        let n = &scene.numerics;
+        Self::at(scene.dimension, n.particle_spacing, n.h_over_dx, kernel)
+    }
+
+    /// Spacing `dx` at `h_over_dx` (a fluid region's own spacing).
+    pub fn at(dimension: usize, dx: f64, h_over_dx: f64, kernel: &Wendland) -> Self {
+        let lattice = Lattice::new(dimension, dx);
+        let h0 = h_over_dx * dx;
+        Self {
+            lattice,
+            spacing: dx,
+            h_over_dx,
+            h0,
+            lattice_sum: lattice.kernel_sum(kernel, h0),
+        }
+    }
+
+    /// The area (length in 1-D) a particle stands for, over the lattice's kernel sum:
+    /// a column of areal density rho0 weighs rho0 times this.
+    pub fn calibrated_cell(&self) -> f64 {
+        self.lattice.cell() / self.lattice_sum
+    }
+}
 
 /// A lattice with one particle per area dx^D; sites are placed on a global grid, so that
 /// fluid and walls continue one another.

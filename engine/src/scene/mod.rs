@@ -1,19 +1,23 @@
 //! The scene format: a versioned RON schema in SI units. `schema` is what a file says,
-//! `load` reads and validates it, `spawn` fills the world with the particles it
+//! `load` reads it (with `compose`: bases, includes and `--set`, on the RON tree of
+//! `ron_tree`), `validate` checks it, `spawn` fills the world with the particles it
 //! describes.
 
 mod bed;
+mod compose;
 mod lattice;
 mod load;
 mod open_boundary;
 mod raster;
+mod ron_tree;
 mod schema;
-mod shape;
 mod spawn;
+mod validate;
 
+pub use crate::geometry::Shape;
 pub use bed::{BuiltBed, bed_elevation_at, build_bed, domain};
-pub use lattice::Lattice;
-pub use load::{SceneError, load_scene, parse_scene, parse_scene_layout};
+pub use lattice::{Discretisation, Lattice};
+pub use load::{SceneError, load_scene, load_scene_with, parse_scene, parse_scene_layout};
 pub use open_boundary::*;
 pub use raster::{NoData, Raster};
 pub use schema::*;

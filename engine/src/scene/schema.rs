@@ -7,6 +7,7 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use super::raster::Raster;
+use crate::geometry::Shape;
 
 /// The schema version this build reads.
 pub const SCENE_VERSION: u32 = 1;
@@ -426,27 +427,6 @@ impl BedShape {
             } => height * (1.0 - r2(centre).sqrt() / radius).max(0.0),
         }
     }
-}
-
-/// A region of the plane. In 1-D only the x extent counts. Geometry (containment, bounds,
-/// the nearest boundary point) is in `shape.rs`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub enum Shape {
-    /// Axis-aligned box between two corners.
-    Box { min: DVec2, max: DVec2 },
-    /// Disc (an interval in 1-D).
-    Circle { centre: DVec2, radius: f64 },
-    /// A rectangle of `size` centred at `centre`, turned `angle` degrees anticlockwise.
-    Rectangle {
-        centre: DVec2,
-        size: DVec2,
-        angle: f64,
-    },
-    /// A closed polygon through `points` (the last joins the first), either orientation.
-    Polygon { points: Vec<DVec2> },
-    /// A wall of `thickness` along the open polyline through `points`, with round ends.
-    Polyline { points: Vec<DVec2>, thickness: f64 },
 }
 
 /// A wall that opens at `opens_at`: removed at once, or, with a `slide`, moved by

@@ -6,7 +6,7 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 
 use super::bed::build_bed;
-use super::lattice::Lattice;
+use super::lattice::Discretisation;
 use super::schema::{Elevation, Scene};
 use crate::bed::BedFit;
 use crate::components::{
@@ -47,18 +47,14 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     let d = scene.dimension;
     let physics = Physics::new(d, scene.gravity);
     let n = &scene.numerics;
-    let dx = n.particle_spacing;
-    let h0 = n.h_over_dx * dx;
-    let lattice = Lattice::new(d, dx);
-    let cell = lattice.cell();
-    // One uniform factor: the kernel sum of the initial lattice (method.md, prototype).
-    let lattice_sum = lattice.kernel_sum(&physics.kernel, h0);
+    // One uniform factor: the kernel sum of the initial lattice (docs/method.md).
+    let grid = Discretisation::of(scene, &physics.kernel);
     // Where wall pieces overlap, the first wins.
     let wall_shapes = scene.wall_pieces();
     let inside_wall = |p: DVec2| wall_shapes.iter().any(|(w, _)| w.contains(p, d));
     // Open boundaries keep the ground behind them for their buffers.
     let buffers: Vec<_> = (scene.open_boundaries.iter())
-        .map(|b| b.frame(d, dx, n.h_over_dx))
+        .map(|b| b.frame(d, grid.spacing, grid.h_over_dx))
         .collect();
     let in_buffer = |p: DVec2| buffers.iter().any(|f| f.in_buffer(p));
     let bed = build_bed(scene).unwrap_or_else(|(field, message)| {
@@ -76,12 +72,12 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     let mut fluid_mass = 0.0;
     let mut fastest_wave: f64 = 0.0;
     for (r, region) in scene.fluid.iter().enumerate() {
-        let spacing = region.spacing.unwrap_or(dx);
-        let region_lattice = Lattice::new(d, spacing);
-        let h0 = n.h_over_dx * spacing;
-        let region_cell = region_lattice.cell();
-        let region_sum = region_lattice.kernel_sum(&physics.kernel, h0);
-        for p in region_lattice.points_in(&region.shape) {
+        let own = match region.spacing {
+            Some(spacing) => Discretisation::at(d, spacing, n.h_over_dx, &physics.kernel),
+            None => grid,
+        };
+        let h0 = own.h0;
+        for p in own.lattice.points_in(&region.shape) {
             let claimed = scene.fluid[..r].iter().any(|e| e.shape.contains(p, d));
             let still = region.depth_at(p, bed_at(p));
             if claimed || inside_wall(p) || in_buffer(p) || still <= 0.0 {
@@ -91,7 +87,7 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
                 (region.wave.as_ref()).map_or((0.0, DVec2::ZERO), |w| w.at(p, scene.gravity, d));
             let (depth, velocity) = (still + eta, region.velocity + wave_velocity);
             let rho0 = physics.water_density * depth;
-            let mass = rho0 * region_cell / region_sum;
+            let mass = rho0 * own.lattice.cell() / own.lattice_sum;
             let law = SmoothingLaw {
                 scale: h0 * rho0.powf(1.0 / d as f64),
                 max: n.max_h_ratio * h0,
@@ -103,14 +99,14 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     }
     let mut walls = Vec::new();
     for (w, (shape, movable)) in wall_shapes.iter().enumerate() {
-        for p in lattice.points_in(shape) {
+        for p in grid.lattice.points_in(shape) {
             if !wall_shapes[..w].iter().any(|(e, _)| e.contains(p, d)) {
                 // The same lattice factor as the fluid, so that a wall particle carrying
                 // the depth of the fluid beside it weighs what a fluid particle would.
                 walls.push(wall_particle(
                     p,
-                    h0,
-                    cell / lattice_sum,
+                    grid.h0,
+                    grid.calibrated_cell(),
                     movable.then_some(w as u32),
                 ));
             }
@@ -147,6 +143,7 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
         world.insert_resource(fit);
     }
     world.insert_resource(physics);
+    world.insert_resource(grid);
     world.insert_resource(Numerics {
         cfl: n.cfl,
         newton_tolerance: n.newton_tolerance,
@@ -163,7 +160,7 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
         world.insert_resource(WallGeometry::new(
             wall_shapes.iter().map(|(w, _)| (*w).clone()).collect(),
             d,
-            WALL_CLEARANCE * dx,
+            WALL_CLEARANCE * grid.spacing,
         ));
     }
     world.insert_resource(NeighbourGrid::new(LIST_SKIN));
@@ -217,7 +214,8 @@ mod tests {
         let report = spawn_scene(&mut world, &scene);
         assert_eq!(report.fluid_particles, 1000);
         assert_eq!(report.wall_particles, 4);
-        let s = Lattice::new(1, 0.005).kernel_sum(&crate::kernel::Wendland::new(1), 0.006);
+        let s = super::super::Lattice::new(1, 0.005)
+            .kernel_sum(&crate::kernel::Wendland::new(1), 0.006);
         assert!((report.fluid_mass - 1000.0 * 0.005 * 5.0 / s).abs() < 1e-9);
         let mut q = world.query_filtered::<(&Position, &Mass), With<FluidColumn>>();
         let first = q.iter(&world).next().unwrap();

@@ -32,7 +32,8 @@ use swesph_engine::components::{
 use swesph_engine::grid::NeighbourGrid;
 use swesph_engine::resources::{MassBudget, Physics, SimClock};
 use swesph_engine::scene::{
-    BoundaryCondition, BoundaryFrame, Lattice, OpenBoundary, Scene, Shape, spawn_fluid_columns,
+    BoundaryCondition, BoundaryFrame, Discretisation, Lattice, OpenBoundary, Scene, Shape,
+    spawn_fluid_columns,
 };
 
 pub mod keyframe;
@@ -211,16 +212,14 @@ pub struct OpenBoundaries {
 }
 
 impl OpenBoundaries {
-    /// The buffers of `scene`'s open boundaries, empty of particles and at rest.
-    pub fn of(scene: &Scene, physics: &Physics, fit: Option<&BedFit>) -> Self {
+    /// The buffers of `scene`'s open boundaries, on its lattice (`grid`), empty of
+    /// particles and at rest.
+    pub fn of(scene: &Scene, grid: &Discretisation, fit: Option<&BedFit>) -> Self {
         let (d, n) = (scene.dimension, &scene.numerics);
-        let dx = n.particle_spacing;
-        let h0 = n.h_over_dx * dx;
-        let lattice = Lattice::new(d, dx);
-        let lattice_sum = lattice.kernel_sum(&physics.kernel, h0);
+        let (dx, h0, lattice) = (grid.spacing, grid.h0, grid.lattice);
         let buffers = (scene.open_boundaries.iter())
             .map(|b: &OpenBoundary| {
-                let frame = b.frame(d, dx, n.h_over_dx);
+                let frame = b.frame(d, dx, grid.h_over_dx);
                 let beside =
                     frame.origin + 0.5 * frame.length * frame.along + 0.5 * dx * frame.normal;
                 Buffer {
@@ -229,7 +228,7 @@ impl OpenBoundaries {
                     switch: b.switch.as_ref().map(|s| (s.at, s.to.clone())),
                     lattice,
                     width: if d == 1 { 1.0 } else { frame.length },
-                    volume: lattice.cell() / lattice_sum,
+                    volume: grid.calibrated_cell(),
                     h0,
                     h_max: n.max_h_ratio * h0,
                     bed: fit.and_then(|f| f.at(beside)).map_or(0.0, |p| p.elevation),

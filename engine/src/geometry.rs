@@ -1,10 +1,30 @@
-//! Geometry of scene shapes: containment (for the lattice and the fluid/wall split),
-//! bounding boxes, and the nearest boundary point with its outward normal (for keeping
-//! fluid out of walls). In 1-D a shape is its x interval.
+//! Shapes of the plane, for fluid regions, walls, gates and run-up zones, and their
+//! geometry: containment (for the lattice and the fluid/wall split), bounding boxes,
+//! outlines, and the nearest boundary point with its outward normal (for keeping fluid
+//! out of walls). In 1-D a shape is its x interval.
 
 use glam::DVec2;
+use serde::{Deserialize, Serialize};
 
-use super::schema::Shape;
+/// A region of the plane. In 1-D only the x extent counts. Its geometry is below.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Shape {
+    /// Axis-aligned box between two corners.
+    Box { min: DVec2, max: DVec2 },
+    /// Disc (an interval in 1-D).
+    Circle { centre: DVec2, radius: f64 },
+    /// A rectangle of `size` centred at `centre`, turned `angle` degrees anticlockwise.
+    Rectangle {
+        centre: DVec2,
+        size: DVec2,
+        angle: f64,
+    },
+    /// A closed polygon through `points` (the last joins the first), either orientation.
+    Polygon { points: Vec<DVec2> },
+    /// A wall of `thickness` along the open polyline through `points`, with round ends.
+    Polyline { points: Vec<DVec2>, thickness: f64 },
+}
 
 /// The point of a segment nearest to p.
 fn nearest_on_segment(p: DVec2, a: DVec2, b: DVec2) -> DVec2 {
