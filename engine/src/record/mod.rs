@@ -1,0 +1,204 @@
+//! The MCAP run log: particle frames, gauge samples and diagnostics as JSON messages
+//! with embedded JSON schemas, the same frames in Foxglove's well-known types
+//! ([`foxglove`]), and the scene text, program version and command line as metadata.
+//! The messages are here; `schema` holds their JSON schemas, `writer` the recorder and
+//! `reader` the reader of that layout.
+
+pub mod foxglove;
+mod reader;
+mod schema;
+mod writer;
+
+pub use reader::RunLog;
+pub use writer::{Recorder, RunInfo};
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+pub const PARTICLES_TOPIC: &str = "/particles";
+pub const GAUGES_TOPIC: &str = "/gauges";
+pub const LINES_TOPIC: &str = "/lines";
+pub const DIAGNOSTICS_TOPIC: &str = "/diagnostics";
+pub const KEYFRAMES_TOPIC: &str = "/keyframes";
+
+/// State of every fluid particle at one time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ParticleFrame {
+    pub time: f64,
+    pub step: u64,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub depth: Vec<f64>,
+    pub vx: Vec<f64>,
+    pub vy: Vec<f64>,
+    pub h: Vec<f64>,
+    pub mass: Vec<f64>,
+    /// Bed elevation b under each particle (E6); 0 on a flat bed. Surface = depth + bed.
+    pub bed: Vec<f64>,
+}
+
+/// Depth and velocity at every gauge at one time, in the order of the channel's `gauges`
+/// metadata.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GaugeSample {
+    pub time: f64,
+    pub depth: Vec<f64>,
+    pub vx: Vec<f64>,
+    pub vy: Vec<f64>,
+}
+
+/// One line gauge at one time: `line` indexes the channel's `lines` metadata, and the
+/// arrays run along the line from its first point. Surface = depth + bed; at a dry point
+/// it is the bed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LineSample {
+    pub time: f64,
+    pub line: u32,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub depth: Vec<f64>,
+    pub surface: Vec<f64>,
+    pub vx: Vec<f64>,
+    pub vy: Vec<f64>,
+}
+
+/// The whole state of a run between two steps, enough to continue it bit for bit: every
+/// component of every fluid and wall particle that a step reads before it writes, in
+/// table order, the clock, the output schedule, and one section per plugin with state
+/// of its own ([`crate::schedule::PluginState`]: the gates opened, the open boundaries'
+/// buffers, what the neighbour lists were built from, a user's own). Bed samples and
+/// accelerations are made again by the next evaluation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Keyframe {
+    pub time: f64,
+    pub step: u64,
+    pub dt: f64,
+    pub next_frame: f64,
+    pub next_gauge: f64,
+    pub next_keyframe: f64,
+    pub fluid: ParticleState,
+    pub walls: ParticleState,
+    /// Fluid only: the smoothing-length law (E3), scale and cap.
+    pub law_scale: Vec<f64>,
+    pub law_max: Vec<f64>,
+    /// Each plugin's state by its name. A keyframe of a swesph before the plugins kept
+    /// their own has none: it reads back, but does not resume.
+    #[serde(default)]
+    pub sections: BTreeMap<String, serde_json::Value>,
+}
+
+/// Per-particle state, one array per quantity.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ParticleState {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub vx: Vec<f64>,
+    pub vy: Vec<f64>,
+    pub mass: Vec<f64>,
+    pub density: Vec<f64>,
+    pub h: Vec<f64>,
+    pub alpha: Vec<f64>,
+}
+
+/// Conservation and solver figures at one time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Diagnostics {
+    pub time: f64,
+    pub step: u64,
+    pub dt: f64,
+    pub mass: f64,
+    pub momentum_x: f64,
+    pub momentum_y: f64,
+    pub newton_iterations_max: u32,
+    pub capped_particles: usize,
+    /// Neighbour-list rebuilds forced by h outgrowing the lists' skin, since the start.
+    pub forced_rebuilds: u64,
+    /// Total energy of the fluid, sum of m (|v|^2 / 2 + g (d / 2 + b)): kinetic plus the
+    /// potential of a column of depth d standing on a bed at b (J per kg/m^3 of rho_w).
+    pub energy: f64,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error("{path}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("{path}")]
+    Mcap {
+        path: String,
+        source: mcap::McapError,
+    },
+    #[error("{path}: message {what} is not valid")]
+    Json {
+        path: String,
+        what: String,
+        source: serde_json::Error,
+    },
+    #[error("{path}: {message}")]
+    Format { path: String, message: String },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(time: f64, n: usize) -> ParticleFrame {
+        let column = |k: f64| (0..n).map(|i| k * i as f64).collect::<Vec<_>>();
+        ParticleFrame {
+            time,
+            step: (time * 100.0) as u64,
+            x: column(time),
+            y: column(0.0),
+            depth: column(1.0),
+            vx: column(2.0),
+            vy: column(0.0),
+            h: column(0.5),
+            mass: column(3.0),
+            bed: column(0.0),
+        }
+    }
+
+    /// Writes 30 frames of 2,000 particles (more than the queue holds) to a fresh log
+    /// and ends the recorder with `end`.
+    fn record(name: &str, end: impl FnOnce(Recorder)) -> (Vec<ParticleFrame>, RunLog) {
+        let dir = std::env::temp_dir().join(format!("swesph-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("run.mcap");
+        let info = RunInfo {
+            scene_text: "Scene()",
+            scene_as_run: "Scene()",
+            scene_folder: ".",
+            program_version: "test",
+            command_line: "test",
+            gauge_names: &[],
+            line_names: &[],
+        };
+        let mut recorder = Recorder::create(&path, &info).unwrap();
+        let frames: Vec<ParticleFrame> = (0..30).map(|k| frame(k as f64 * 0.1, 2000)).collect();
+        for f in &frames {
+            recorder.write_frame(f.clone()).unwrap();
+        }
+        end(recorder);
+        let log = RunLog::read(&path).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        (frames, log)
+    }
+
+    #[test]
+    fn the_writer_thread_writes_every_frame_in_order() {
+        let (frames, log) = record("finished", |r| r.finish().unwrap());
+        assert!(log.truncated.is_none(), "{:?}", log.truncated);
+        assert_eq!(log.frames, frames);
+    }
+
+    #[test]
+    fn a_recorder_dropped_unfinished_still_closes_its_log() {
+        let (frames, log) = record("dropped", drop);
+        assert!(log.truncated.is_none(), "{:?}", log.truncated);
+        assert_eq!(log.frames, frames);
+    }
+}
