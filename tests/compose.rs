@@ -2,16 +2,13 @@
 //! their own (`Include`), fields set from the command line (`--set`), errors that name
 //! the file the field sits in, and a run that records the scene as resolved.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
-use swesph_engine::scene::{Roughness, Scene, load_scene, load_scene_with};
+use common::cli::scratch;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use swesph_engine::scene::{Roughness, Scene, load_scene, load_scene_with};
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let path = dir.join(name);

@@ -3,8 +3,12 @@
 //! same bytes as a run made in one go, and the discharge that the log reader computes
 //! from that log against Ritter's.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use common::cli::{ok, scratch};
 
 use swesph::engine::kernel::Wendland;
 use swesph::engine::record::RunLog;
@@ -24,23 +28,6 @@ fn example(name: &str) -> Command {
     let mut command = Command::new(path);
     command.current_dir(env!("CARGO_MANIFEST_DIR"));
     command
-}
-
-fn ok(out: Output) -> String {
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(out.status.success(), "failed: {text}");
-    text
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 /// The last frame of a log as CSV (equal states give equal bytes), and the energy the

@@ -51,6 +51,17 @@ impl Default for Alpha {
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct DensityRate(pub f64);
 
+/// What the force evaluation reads of a particle, and what a keyframe keeps of it:
+/// x, v, m, rho, h and alpha, as one query's data (`Query<SphState, With<..>>`).
+pub type SphState = (
+    &'static Position,
+    &'static Velocity,
+    &'static Mass,
+    &'static Density,
+    &'static SmoothingLength,
+    &'static Alpha,
+);
+
 /// Acceleration dv/dt (m/s^2) (E5 plus source terms).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct Acceleration(pub DVec2);

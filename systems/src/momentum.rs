@@ -14,7 +14,7 @@ use glam::DVec2;
 use rayon::prelude::*;
 use swesph_engine::components::{
     Acceleration, Alpha, Density, DensityRate, FluidColumn, Mass, Position, SmoothingLength,
-    Velocity, WallParticle,
+    SphState, Velocity, WallParticle,
 };
 use swesph_engine::grid::NeighbourGrid;
 use swesph_engine::kernel::{KernelAt, dw_dr_over_r_x4, sum_lanes};
@@ -179,19 +179,8 @@ pub type FluidMomentumQuery<'w, 's> = Query<
     With<FluidColumn>,
 >;
 
-pub type WallMomentumQuery<'w, 's> = Query<
-    'w,
-    's,
-    (
-        &'static Position,
-        &'static Velocity,
-        &'static Mass,
-        &'static Density,
-        &'static SmoothingLength,
-        &'static Alpha,
-    ),
-    (With<WallParticle>, Without<FluidColumn>),
->;
+pub type WallMomentumQuery<'w, 's> =
+    Query<'w, 's, SphState, (With<WallParticle>, Without<FluidColumn>)>;
 
 /// Per-particle factors of the fluid and the walls, kept between evaluations.
 #[derive(Default)]

@@ -13,7 +13,7 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use rayon::prelude::*;
 use swesph_engine::components::{
-    Alpha, Density, FluidColumn, Mass, Position, SmoothingLength, StepStart, Velocity, Volume,
+    Alpha, Density, FluidColumn, Mass, Position, SphState, StepStart, Velocity, Volume,
     WallParticle,
 };
 use swesph_engine::grid::NeighbourGrid;
@@ -21,19 +21,7 @@ use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Physics, WallGeometry};
 use swesph_engine::tables::one_table;
 
-pub type FluidStateQuery<'w, 's> = Query<
-    'w,
-    's,
-    (
-        &'static Position,
-        &'static Velocity,
-        &'static Mass,
-        &'static Density,
-        &'static SmoothingLength,
-        &'static Alpha,
-    ),
-    With<FluidColumn>,
->;
+pub type FluidStateQuery<'w, 's> = Query<'w, 's, SphState, With<FluidColumn>>;
 
 pub type WallStateQuery<'w, 's> = Query<
     'w,

@@ -2,6 +2,8 @@
 
 #![allow(dead_code)]
 
+pub mod cli;
+
 use std::path::Path;
 
 use swesph::run::apply_overrides;

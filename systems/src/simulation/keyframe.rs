@@ -6,7 +6,7 @@
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 use swesph_engine::components::{
-    Alpha, Density, FluidColumn, Mass, Position, SmoothingLaw, SmoothingLength, Velocity,
+    Alpha, Density, FluidColumn, Mass, Position, SmoothingLaw, SmoothingLength, SphState, Velocity,
     WallParticle,
 };
 use swesph_engine::record::{Keyframe, ParticleState};
@@ -14,15 +14,6 @@ use swesph_engine::resources::SimClock;
 use swesph_engine::schedule::PluginState;
 
 use super::Simulation;
-
-type StateRow = (
-    &'static Position,
-    &'static Velocity,
-    &'static Mass,
-    &'static Density,
-    &'static SmoothingLength,
-    &'static Alpha,
-);
 
 type StateRowMut = (
     &'static mut Position,
@@ -80,7 +71,7 @@ impl Simulation {
         let clock = self.clock();
         let mut fluid = ParticleState::default();
         let (mut law_scale, mut law_max) = (Vec::new(), Vec::new());
-        let mut q = (self.world).query_filtered::<(StateRow, &SmoothingLaw), With<FluidColumn>>();
+        let mut q = (self.world).query_filtered::<(SphState, &SmoothingLaw), With<FluidColumn>>();
         for (row, law) in q.iter(&self.world) {
             push_state(&mut fluid, row);
             law_scale.push(law.scale);
@@ -88,7 +79,7 @@ impl Simulation {
         }
         let mut walls = ParticleState::default();
         let mut q =
-            (self.world).query_filtered::<StateRow, (With<WallParticle>, Without<FluidColumn>)>();
+            (self.world).query_filtered::<SphState, (With<WallParticle>, Without<FluidColumn>)>();
         for row in q.iter(&self.world) {
             push_state(&mut walls, row);
         }

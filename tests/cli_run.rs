@@ -1,0 +1,193 @@
+//! `swesph run` and `check` end to end: the log and summary, the refusal to overwrite,
+//! thread-count independence, particle counts, a scene that places no water.
+
+mod common;
+
+use std::path::Path;
+
+use common::cli::{ok, scratch, swesph, text, variant};
+
+#[test]
+fn run_writes_a_log_and_summary_and_refuses_to_overwrite() {
+    let dir = scratch("run");
+    let out = dir.join("dry");
+    let o = out.to_str().unwrap();
+    ok(swesph(&[
+        "run",
+        "scenes/dam_break_dry_1d.ron",
+        "--dx",
+        "0.02",
+        "--until",
+        "1",
+        "--out",
+        o,
+    ]));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "fluid_particles",
+        "steps",
+        "simulated_time",
+        "wall_seconds",
+        "particle_steps_per_second",
+        "mass_initial",
+        "mass_final",
+    ] {
+        assert!(summary.get(key).is_some(), "summary lacks {key}: {summary}");
+    }
+    assert_eq!(summary["fluid_particles"], 250);
+    assert_eq!(summary["simulated_time"], 1.0);
+    assert_eq!(summary["mass_initial"], summary["mass_final"]);
+    println!("summary: {summary}");
+
+    let before = std::fs::read(out.join("run.mcap")).unwrap();
+    let again = swesph(&[
+        "run",
+        "scenes/dam_break_dry_1d.ron",
+        "--dx",
+        "0.01",
+        "--out",
+        o,
+    ]);
+    assert!(!again.status.success());
+    assert!(text(&again).contains("--force"), "{}", text(&again));
+    assert_eq!(
+        std::fs::read(out.join("run.mcap")).unwrap(),
+        before,
+        "the first run was touched"
+    );
+    ok(swesph(&[
+        "run",
+        "scenes/dam_break_dry_1d.ron",
+        "--dx",
+        "0.04",
+        "--until",
+        "0.5",
+        "--out",
+        o,
+        "--force",
+    ]));
+    assert_ne!(std::fs::read(out.join("run.mcap")).unwrap(), before);
+
+    let csv = dir.join("gauges.csv");
+    ok(swesph(&[
+        "replay",
+        out.join("run.mcap").to_str().unwrap(),
+        "--gauges",
+        csv.to_str().unwrap(),
+    ]));
+    let gauges = std::fs::read_to_string(&csv).unwrap();
+    let first: Vec<f64> = gauges
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(
+        gauges.starts_with("t,x4,x6,x4_vx,x4_vy,x6_vx,x6_vy\n"),
+        "{gauges}"
+    );
+    assert_eq!(first[0], 0.0);
+    assert!(
+        (first[1] - 0.005).abs() < 1e-12 && first[2] == 0.0 && first[3..] == [0.0; 4],
+        "still reservoir and dry bed: {first:?}"
+    );
+    assert_eq!(
+        gauges.lines().count(),
+        1 + 11,
+        "samples every 0.05 s to 0.5 s"
+    );
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let dir = scratch("threads");
+    for (scene, dx, until) in [
+        ("scenes/radial_dam_break.ron", "0.02", "0.1"),
+        ("scenes/dam_break_wet_1d.ron", "0.01", "1"),
+        ("scenes/dem_example.ron", "0.04", "0.5"),
+        ("scenes/open_channel_level_2d.ron", "0.04", "2"),
+    ] {
+        let mut csvs = Vec::new();
+        for threads in ["1", "2"] {
+            let out = dir.join(format!(
+                "{}-{threads}",
+                Path::new(scene).file_stem().unwrap().to_str().unwrap()
+            ));
+            let o = out.to_str().unwrap();
+            ok(swesph(&[
+                "run",
+                scene,
+                "--dx",
+                dx,
+                "--until",
+                until,
+                "--threads",
+                threads,
+                "--out",
+                o,
+            ]));
+            let csv = out.join("final.csv");
+            ok(swesph(&[
+                "replay",
+                out.join("run.mcap").to_str().unwrap(),
+                "--at",
+                until,
+                "--csv",
+                csv.to_str().unwrap(),
+            ]));
+            csvs.push(std::fs::read(&csv).unwrap());
+        }
+        assert!(csvs[0].len() > 1000);
+        assert!(csvs[0] == csvs[1], "{scene}: 1 and 2 threads differ");
+        println!(
+            "{scene}: 1 and 2 threads give identical CSV ({} bytes)",
+            csvs[0].len()
+        );
+    }
+}
+
+#[test]
+fn check_prints_particle_counts() {
+    let out = ok(swesph(&["check", "scenes/radial_dam_break.ron"]));
+    assert!(
+        out.contains("7854 fluid particles, 0 wall particles"),
+        "{out}"
+    );
+    let out = ok(swesph(&["check", "scenes/dam_break_wet_1d.ron"]));
+    assert!(
+        out.contains("1500 fluid particles, 40 wall particles"),
+        "{out}"
+    );
+}
+
+#[test]
+fn a_scene_without_fluid_particles_is_refused_and_touches_nothing() {
+    let dir = scratch("empty");
+    let good = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/dam_break_dry_1d.ron"),
+    )
+    .unwrap();
+    // The reservoir lies inside a wall.
+    let scene = variant(
+        &dir,
+        "buried.ron",
+        &good.replace(
+            "Box(min: (-0.1, 0.0), max: (0.0, 0.0))",
+            "Box(min: (-0.1, 0.0), max: (6.0, 0.0))",
+        ),
+    );
+    let out = dir.join("run");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("run.mcap"), b"an earlier run").unwrap();
+    let o = swesph(&["run", &scene, "--out", out.to_str().unwrap(), "--force"]);
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    println!("{}", err.trim());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(err.contains("no fluid particle"), "{err}");
+    assert_eq!(
+        std::fs::read(out.join("run.mcap")).unwrap(),
+        b"an earlier run"
+    );
+}

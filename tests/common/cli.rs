@@ -1,0 +1,43 @@
+//! Helpers of the tests that run the `swesph` binary.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// Runs the binary with `args` from the repository root.
+pub fn swesph(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_swesph"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("swesph runs")
+}
+
+/// An empty folder of its own under the target's temporary folder.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// What a command printed, standard output then error.
+pub fn text(out: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+/// What a command that must succeed printed.
+pub fn ok(out: Output) -> String {
+    assert!(out.status.success(), "failed: {}", text(&out));
+    text(&out)
+}
+
+/// Writes a scene variant and returns its path.
+pub fn variant(dir: &Path, name: &str, body: &str) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, body).unwrap();
+    path.to_str().unwrap().to_string()
+}
