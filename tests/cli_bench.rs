@@ -2,30 +2,41 @@
 
 mod common;
 
+use std::process::{Command, Stdio};
+
 use common::cli::{ok, scratch, swesph};
 
-/// The benchmark's temporary logs present in the temporary folder.
-fn bench_logs() -> usize {
+/// The temporary logs of the benchmark run by process `pid` left in the temporary folder
+/// (other tests' benchmarks may be writing theirs meanwhile).
+fn bench_logs_of(pid: u32) -> usize {
+    let prefix = format!("swesph-bench-{pid}-");
     (std::fs::read_dir(std::env::temp_dir()).unwrap())
         .filter(|e| {
             let name = e.as_ref().unwrap().file_name();
-            name.to_string_lossy().starts_with("swesph-bench-")
+            name.to_string_lossy().starts_with(&prefix)
         })
         .count()
 }
 
 #[test]
 fn bench_times_every_stage_and_names_its_machine() {
-    let logs_before = bench_logs();
-    let out = ok(swesph(&[
-        "bench",
-        "--particles",
-        "3000",
-        "--steps",
-        "10",
-        "--threads",
-        "1",
-    ]));
+    let child = Command::new(env!("CARGO_BIN_EXE_swesph"))
+        .args([
+            "bench",
+            "--particles",
+            "3000",
+            "--steps",
+            "10",
+            "--threads",
+            "1",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("swesph runs");
+    let pid = child.id();
+    let out = ok(child.wait_with_output().unwrap());
     assert!(out.contains("  machine: "), "{out}");
     let json = out.lines().last().expect("a JSON line");
     let r: serde_json::Value = serde_json::from_str(json).expect("the last line is JSON");
@@ -51,7 +62,7 @@ fn bench_times_every_stage_and_names_its_machine() {
         assert!(*s > 0.0, "{stage} untimed");
     }
     // The outputs were written to a log of its own, and it is gone.
-    assert_eq!(bench_logs(), logs_before);
+    assert_eq!(bench_logs_of(pid), 0);
     // A 2-D lattice at h = 1.2 dx: about pi (2.4)^2 = 18 within 2h, fewer at the rim.
     let within = r["neighbours_per_particle"].as_f64().unwrap();
     assert!((14.0..20.0).contains(&within), "{within} within 2h");
