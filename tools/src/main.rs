@@ -27,6 +27,10 @@ struct Cli {
     command: Option<Command>,
 }
 
+/// The help of `--set`, which run, check and bench take.
+const SET_HELP: &str = "Set a scene field, as PATH=VALUE in RON (numerics.cfl=0.15, \
+    bed.manning=Uniform(0.02), fluid[0].depth=0.2); repeatable";
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a scene: writes DIR/run.mcap and DIR/summary.json.
@@ -42,9 +46,7 @@ enum Command {
         /// Override the end time (s).
         #[arg(long)]
         until: Option<f64>,
-        /// Set a scene field, as PATH=VALUE in RON (numerics.cfl=0.15,
-        /// bed.manning=Uniform(0.02), fluid[0].depth=0.2); repeatable.
-        #[arg(long = "set", value_name = "PATH=VALUE")]
+        #[arg(long = "set", value_name = "PATH=VALUE", help = SET_HELP)]
         sets: Vec<String>,
         /// Worker threads [default: one per core].
         #[arg(long)]
@@ -71,9 +73,7 @@ enum Command {
     /// Validate a scene and print its particle counts.
     Check {
         scene: PathBuf,
-        /// Set a scene field, as PATH=VALUE in RON (numerics.cfl=0.15,
-        /// bed.manning=Uniform(0.02), fluid[0].depth=0.2); repeatable.
-        #[arg(long = "set", value_name = "PATH=VALUE")]
+        #[arg(long = "set", value_name = "PATH=VALUE", help = SET_HELP)]
         sets: Vec<String>,
     },
     /// Export a recorded run as CSV, or its gauges as a figure.
@@ -95,9 +95,7 @@ enum Command {
         /// Override the scene's particle spacing (m).
         #[arg(long, requires = "scene")]
         dx: Option<f64>,
-        /// Set a scene field, as PATH=VALUE in RON (numerics.cfl=0.15,
-        /// bed.manning=Uniform(0.02), fluid[0].depth=0.2); repeatable.
-        #[arg(long = "set", value_name = "PATH=VALUE", requires = "scene")]
+        #[arg(long = "set", value_name = "PATH=VALUE", help = SET_HELP, requires = "scene")]
         sets: Vec<String>,
 
         /// Steps to time.
