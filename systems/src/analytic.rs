@@ -4,15 +4,20 @@
 /// beyond at t = 0. `right = 0` is Ritter's dry-bed solution, `right > 0` Stoker's.
 #[derive(Clone, Copy, Debug)]
 pub struct DamBreak {
+    /// g (m/s^2).
     pub gravity: f64,
+    /// The dam's position (m).
     pub x0: f64,
+    /// Depth behind the dam (m).
     pub left: f64,
+    /// Depth in front of it (m); 0 for a dry bed.
     pub right: f64,
     /// c_m of Stoker's solution (the speed sqrt(g h_m) of the middle state).
     cm: f64,
 }
 
 impl DamBreak {
+    /// The dam break of these depths, with Stoker's middle state solved for where the bed is wet.
     pub fn new(gravity: f64, x0: f64, left: f64, right: f64) -> Self {
         let cm = if right > 0.0 {
             stoker_cm(gravity, left, right)
@@ -196,6 +201,7 @@ pub fn radial_dam_break_reference(
 
 /// Depth profiles on a uniform radial grid.
 pub struct RadialProfile {
+    /// Width of the radial cells (m).
     pub dr: f64,
     /// One profile per requested time, cell-centre depths.
     pub depths: Vec<Vec<f64>>,
@@ -243,15 +249,22 @@ mod radial_tests {
 /// X(t) = A (cos w t, sin w t) in 2-D, with w = sqrt(2 g h0) / a.
 #[derive(Clone, Copy, Debug)]
 pub struct Thacker {
+    /// 1 or 2.
     pub dimension: usize,
+    /// Centre of the bowl.
     pub centre: glam::DVec2,
+    /// h0: depth at the centre of the still lens (m).
     pub h0: f64,
+    /// a: radius of the still lens's shoreline (m).
     pub a: f64,
+    /// A: amplitude of the lens's motion (m).
     pub amplitude: f64,
+    /// w = sqrt(2 g h0) / a (1/s).
     pub omega: f64,
 }
 
 impl Thacker {
+    /// The oscillation of a bowl with these parameters under gravity g.
     pub fn new(
         dimension: usize,
         gravity: f64,
@@ -270,6 +283,7 @@ impl Thacker {
         }
     }
 
+    /// The period 2 pi / w (s).
     pub fn period(&self) -> f64 {
         std::f64::consts::TAU / self.omega
     }

@@ -17,6 +17,7 @@ use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Instability, Physics, SimClock};
 use swesph_engine::tables::one_table;
 
+/// What the bed sampling (E6) reads and writes of each column.
 pub type BedSampleQuery<'w, 's> = Query<
     'w,
     's,
@@ -58,6 +59,7 @@ pub fn sample_bed(
     }
 }
 
+/// What the bed-slope term (E5) reads and adds to of each column.
 pub type BedForceQuery<'w, 's> = Query<
     'w,
     's,

@@ -13,13 +13,16 @@ use swesph_engine::record::RunLog;
 /// at each gauge (m). A gauge that reads exactly 0 has no reading yet.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Measured {
+    /// The gauges, in column order.
     pub names: Vec<String>,
+    /// Times of the readings (s).
     pub time: Vec<f64>,
     /// depth[g][i]: gauge g at time[i].
     pub depth: Vec<Vec<f64>>,
 }
 
 impl Measured {
+    /// Reads a table with two header lines (names, units); errors name the line and column.
     pub fn read(path: &Path) -> Result<Self> {
         let p = path.display();
         let text = std::fs::read_to_string(path).with_context(|| format!("{p}: cannot read"))?;
@@ -156,21 +159,27 @@ impl Scoring {
 /// non-zero reading) to the end of the shorter series.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GaugeScore {
+    /// The gauge's name, in both the run and the record.
     pub gauge: String,
+    /// Time of the first measured reading (s).
     pub arrival_measured: f64,
     /// First time the simulated depth rises `rise` above its initial value; 0 for a
     /// gauge wet from the start.
     pub arrival_simulated: Option<f64>,
+    /// The largest measured depth (or level) over the window (m).
     pub peak_measured: f64,
+    /// The largest simulated one (m).
     pub peak_simulated: f64,
     /// A_s = sqrt(sum d_sim^2 / sum d_exp^2), 1 is perfect (E10).
     pub a_s: f64,
     /// P_s = sqrt(sum (d_sim - d_exp)^2 / sum d_exp^2), 0 is perfect (E10).
     pub p_s: f64,
+    /// Measured readings scored.
     pub readings: usize,
 }
 
 impl GaugeScore {
+    /// Simulated minus measured arrival (s); none where the wave never arrived in the run.
     pub fn arrival_error(&self) -> Option<f64> {
         self.arrival_simulated.map(|t| t - self.arrival_measured)
     }

@@ -32,9 +32,13 @@ pub struct KernelSums {
 /// The solved state of one column.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ColumnSolve {
+    /// rho (kg/m^2).
     pub rho: f64,
+    /// h (m).
     pub h: f64,
+    /// alpha (E4).
     pub alpha: f64,
+    /// Kernel-sum loops the solve took.
     pub iterations: u32,
     /// h sits at the law's cap.
     pub capped: bool,
@@ -181,6 +185,7 @@ fn accumulate(
     sums.radial += sum_lanes(radial);
 }
 
+/// What the density solve reads and writes of each column.
 pub type FluidDensityQuery<'w, 's> = Query<
     'w,
     's,
@@ -195,6 +200,7 @@ pub type FluidDensityQuery<'w, 's> = Query<
     With<FluidColumn>,
 >;
 
+/// What the density sum reads of each wall particle.
 pub type WallMassQuery<'w, 's> = Query<
     'w,
     's,

@@ -10,9 +10,11 @@ use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Physics, SimClock};
 use swesph_engine::tables::one_table;
 
+/// The bed particles' Manning coefficients.
 pub type BedManningQuery<'w, 's> =
     Query<'w, 's, &'static Manning, (With<BedParticle>, Without<FluidColumn>)>;
 
+/// Each column's position and Manning coefficient, sampled from the bed.
 pub type FluidManningQuery<'w, 's> = Query<
     'w,
     's,
@@ -38,6 +40,7 @@ pub fn sample_manning(grid: Res<BedGrid>, bed: BedManningQuery, mut fluid: Fluid
     }
 }
 
+/// What the friction update (E7) reads and writes of each column.
 pub type FrictionQuery<'w, 's> =
     Query<'w, 's, (&'static Manning, &'static Density, &'static mut Velocity), With<FluidColumn>>;
 

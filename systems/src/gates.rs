@@ -11,6 +11,7 @@ use swesph_engine::scene::Scene;
 pub struct RemovableGates(pub Vec<(u32, f64)>);
 
 impl RemovableGates {
+    /// The removable gates of `scene`, by wall piece.
     pub fn of(scene: &Scene) -> Self {
         let first = scene.first_gate_piece();
         Self(

@@ -10,22 +10,32 @@ use swesph_engine::scene::parse_scene_layout;
 /// One channel of a log.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ChannelInfo {
+    /// The channel's topic.
     pub topic: String,
+    /// Its schema's name.
     pub schema: String,
+    /// Messages on it.
     pub messages: u64,
 }
 
 /// What `swesph info` prints.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LogInfo {
+    /// The log's path.
     pub path: String,
+    /// Its size (bytes).
     pub bytes: usize,
+    /// The scene's name, from the metadata.
     pub scene: Option<String>,
+    /// The program that wrote it.
     pub program: Option<String>,
+    /// The command line that made it.
     pub command_line: Option<String>,
+    /// Every channel, by topic.
     pub channels: Vec<ChannelInfo>,
     /// The point gauges, in the order of the `/gauges` arrays.
     pub gauges: Vec<String>,
+    /// Compressed chunks.
     pub chunks: u32,
     /// First and last message times (s).
     pub time_range: (f64, f64),
@@ -34,6 +44,7 @@ pub struct LogInfo {
 }
 
 impl LogInfo {
+    /// Reads a log's summary, or scans a log its run did not close.
     pub fn read(path: &Path) -> Result<Self> {
         let p = path.display().to_string();
         let bytes = std::fs::read(path).with_context(|| format!("{p}: cannot read"))?;

@@ -25,6 +25,7 @@ pub fn landing_step(dt: f64, time: f64, stop: f64) -> (f64, bool) {
     }
 }
 
+/// What the time step (E9) reads of each column.
 pub type StepLimitQuery<'w, 's> = Query<
     'w,
     's,
@@ -66,6 +67,7 @@ pub fn choose_time_step(
     };
 }
 
+/// What a half-step of the predictor-corrector reads and writes of each column.
 pub type KickQuery<'w, 's> = Query<
     'w,
     's,

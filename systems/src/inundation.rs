@@ -22,15 +22,20 @@ use crate::simulation::Simulation;
 pub struct RunupPoint {
     /// Bed elevation under the column (m).
     pub elevation: f64,
+    /// x of the column (m).
     pub x: f64,
+    /// y of the column (m).
     pub y: f64,
+    /// When (s).
     pub time: f64,
 }
 
 /// The maximum run-up of one zone; `reached` is none where water never entered it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Runup {
+    /// The zone's name.
     pub zone: String,
+    /// None where water never entered the zone.
     pub reached: Option<RunupPoint>,
 }
 
@@ -42,6 +47,7 @@ pub struct RunupTracker {
 }
 
 impl RunupTracker {
+    /// The run-up zones of `scene`, none reached yet.
     pub fn new(scene: &Scene) -> Self {
         Self {
             zones: scene.outputs.runup.clone(),
@@ -50,6 +56,7 @@ impl RunupTracker {
         }
     }
 
+    /// True for a scene without run-up zones.
     pub fn is_empty(&self) -> bool {
         self.zones.is_empty()
     }
@@ -97,10 +104,15 @@ impl Simulation {
 /// column there and its bed elevation.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Edge {
+    /// Distance along the line from its seaward end (m).
     pub distance: f64,
+    /// x of the column (m).
     pub x: f64,
+    /// y of the column (m).
     pub y: f64,
+    /// Bed elevation under it (m).
     pub elevation: f64,
+    /// When (s).
     pub time: f64,
 }
 
@@ -108,7 +120,9 @@ pub struct Edge {
 /// its corridor.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Reach {
+    /// The line's name.
     pub line: String,
+    /// None where water never reached the line's corridor.
     pub reached: Option<Edge>,
 }
 
@@ -135,6 +149,7 @@ impl ReachTracker {
         }
     }
 
+    /// True for a scene without run-up lines.
     pub fn is_empty(&self) -> bool {
         self.lines.is_empty()
     }
@@ -216,12 +231,16 @@ impl Simulation {
 
 /// Everything a run tracks of where the water went.
 pub struct Inundation {
+    /// Maximum run-up per zone.
     pub runup: RunupTracker,
+    /// Furthest reach per run-up line.
     pub reach: ReachTracker,
+    /// The maximum-depth map, where the scene asks for one.
     pub max_depth: Option<MaxDepthMap>,
 }
 
 impl Inundation {
+    /// The trackers `sim`'s scene asks for, empty.
     pub fn of(sim: &Simulation) -> Self {
         Self {
             runup: RunupTracker::new(&sim.scene),

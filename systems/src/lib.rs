@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! swesph: depth-averaged (shallow-water) SPH as a library.
 //!
 //! - The physics: one bevy system per stage of the step ([`density`], [`momentum`],

@@ -39,9 +39,11 @@ pub fn relative_l1(
 /// Depth and velocity at a point, interpolated from a frame.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PointSample {
+    /// Depth (m).
     pub depth: f64,
     /// Water surface, depth + bed, interpolated as a whole: still water reads level.
     pub surface: f64,
+    /// Depth-averaged velocity (m/s).
     pub velocity: glam::DVec2,
 }
 

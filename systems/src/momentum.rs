@@ -27,10 +27,15 @@ use wide::f64x4;
 /// computed once per evaluation rather than once per pair.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PairSide {
+    /// x (m).
     pub x: DVec2,
+    /// v (m/s).
     pub v: DVec2,
+    /// m (kg).
     pub m: f64,
+    /// rho (kg/m^2).
     pub rho: f64,
+    /// h (m).
     pub h: f64,
     /// g / (2 rho_w alpha): the pressure factor of E5.
     pub pressure: f64,
@@ -41,6 +46,7 @@ pub struct PairSide {
 }
 
 impl PairSide {
+    /// The side of a particle of this state, with its pressure factor, wave speed and kernel.
     #[allow(clippy::too_many_arguments)]
     #[inline]
     pub fn new(
@@ -163,6 +169,7 @@ fn sum_pairs(me: &PairSide, others: &[PairSide], list: &[u32], stabilised: bool)
     )
 }
 
+/// What E5 reads and writes of each column (its acceleration and density rate).
 pub type FluidMomentumQuery<'w, 's> = Query<
     'w,
     's,
@@ -179,6 +186,7 @@ pub type FluidMomentumQuery<'w, 's> = Query<
     With<FluidColumn>,
 >;
 
+/// What E5 reads of each wall particle.
 pub type WallMomentumQuery<'w, 's> =
     Query<'w, 's, SphState, (With<WallParticle>, Without<FluidColumn>)>;
 

@@ -6,8 +6,10 @@ use swesph_engine::components::{FluidColumn, Position, SmoothingLength, WallPart
 use swesph_engine::grid::NeighbourGrid;
 use swesph_engine::tables::one_table;
 
+/// The columns' positions and smoothing lengths, for the lists.
 pub type FluidPlaces<'w, 's> =
     Query<'w, 's, (&'static Position, &'static SmoothingLength), With<FluidColumn>>;
+/// The wall particles' positions and smoothing lengths, for the lists.
 pub type WallPlaces<'w, 's> = Query<
     'w,
     's,

@@ -165,6 +165,7 @@ impl Plugin for BedPlugin {
 
 /// Manning friction (E7), with n sampled from the bed particles when it is a map.
 pub struct FrictionPlugin {
+    /// Manning's n comes from a raster, sampled at each column (E6).
     pub roughness_map: bool,
 }
 

@@ -22,10 +22,15 @@ pub const BENCH_SCENE: (&str, &str) = builtin!("radial_dam_break.ron");
 
 /// The bed cases of the validation table.
 pub const LAKE_IMMERSED: (&str, &str) = builtin!("lake_at_rest_immersed_bump.ron");
+/// The lake at rest over an emerged bump.
 pub const LAKE_EMERGED: (&str, &str) = builtin!("lake_at_rest_emerged_bump.ron");
+/// Thacker's oscillation in 1-D, on a steep bowl.
 pub const THACKER_1D: (&str, &str) = builtin!("thacker_1d.ron");
+/// Thacker's oscillation in 1-D, on a mild bowl.
 pub const THACKER_1D_MILD: (&str, &str) = builtin!("thacker_1d_mild.ron");
+/// Thacker's oscillation in 2-D.
 pub const THACKER_2D: (&str, &str) = builtin!("thacker_2d.ron");
+/// Normal flow down a slope with Manning friction.
 pub const NORMAL_FLOW: (&str, &str) = builtin!("normal_flow_slope.ron");
 
 /// The moving-wall case of the validation table.
@@ -33,4 +38,5 @@ pub const PISTON: (&str, &str) = builtin!("piston_bore_1d.ron");
 
 /// The solitary wave on a plane beach (NTHMP BP4), non-breaking and breaking.
 pub const SOLITARY_BEACH: (&str, &str) = builtin!("solitary_wave_beach.ron");
+/// The breaking solitary wave (H/d = 0.3).
 pub const SOLITARY_BEACH_BREAKING: (&str, &str) = builtin!("solitary_wave_beach_breaking.ron");

@@ -35,6 +35,7 @@ pub fn fault(
     None
 }
 
+/// What the stability check reads of each column.
 pub type StateQuery<'w, 's> =
     Query<'w, 's, (&'static Position, &'static Velocity, &'static Density), With<FluidColumn>>;
 

@@ -17,6 +17,7 @@ use swesph_engine::tables::one_table;
 pub struct WallMotions(pub Vec<(u32, Path)>);
 
 impl WallMotions {
+    /// The moving walls and sliding gates of `scene`, by wall piece.
     pub fn of(scene: &Scene) -> Self {
         let first_moving = scene.walls.len();
         let first_gate = scene.first_gate_piece();
@@ -28,6 +29,7 @@ impl WallMotions {
     }
 }
 
+/// Wall particles' anchors and positions, for placing moving pieces.
 pub type MovingWallQuery<'w, 's> =
     Query<'w, 's, (&'static WallAnchor, &'static mut Position), With<WallParticle>>;
 
@@ -56,6 +58,7 @@ pub fn move_walls(
     }
 }
 
+/// Wall particles' anchors and velocities, for mirroring about a piece's motion.
 pub type WallVelocityQuery<'w, 's> =
     Query<'w, 's, (&'static WallAnchor, &'static mut Velocity), With<WallParticle>>;
 

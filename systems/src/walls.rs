@@ -21,8 +21,10 @@ use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Physics, WallGeometry};
 use swesph_engine::tables::one_table;
 
+/// What E8 reads of each column.
 pub type FluidStateQuery<'w, 's> = Query<'w, 's, SphState, With<FluidColumn>>;
 
+/// What E8 writes to each wall particle.
 pub type WallStateQuery<'w, 's> = Query<
     'w,
     's,
@@ -85,6 +87,7 @@ pub fn extrapolate_wall_particles(
         });
 }
 
+/// What the wall contact reads and moves of each column.
 pub type ContactQuery<'w, 's> = Query<
     'w,
     's,

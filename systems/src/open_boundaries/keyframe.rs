@@ -23,26 +23,40 @@ use super::OpenBoundaries;
 pub struct OpenKeyframe {
     /// Fluid columns at the keyframe: the table is rebuilt at this size.
     pub fluid_columns: usize,
+    /// x of each wall particle's rest position (m).
     pub wall_rest_x: Vec<f64>,
+    /// y of each wall particle's rest position (m).
     pub wall_rest_y: Vec<f64>,
     /// The wall piece of each wall particle; -1 for none.
     pub wall_piece: Vec<i64>,
+    /// Each wall particle's volume (m^2; m in 1-D).
     pub wall_volume: Vec<f64>,
+    /// Each open boundary's buffer.
     pub buffers: Vec<BufferKeyframe>,
+    /// Mass that entered so far (kg).
     pub mass_created: f64,
+    /// Mass that left so far (kg).
     pub mass_removed: f64,
+    /// Columns that entered so far.
     pub particles_created: u64,
+    /// Columns that left so far.
     pub particles_removed: u64,
 }
 
 /// One open boundary's buffer between two steps.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct BufferKeyframe {
+    /// How far the buffer has moved along the inward normal (m).
     pub offset: f64,
+    /// When it was last moved (s).
     pub moved_at: f64,
+    /// Its imposed depth (m).
     pub depth: f64,
+    /// Its imposed velocity along the inward normal (m/s).
     pub normal_velocity: f64,
+    /// Its alpha (E4).
     pub alpha: f64,
+    /// How far behind the segment its lattice is filled (m).
     pub filled_to: f64,
     /// Its particles' rows in the wall table (their anchors hold where each rests at
     /// offset 0).

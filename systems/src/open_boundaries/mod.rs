@@ -51,8 +51,11 @@ const DRY_DEPTH: f64 = 1e-6;
 /// Depth, normal velocity (into the domain) and alpha (E4) of water beside a boundary.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct WaterState {
+    /// d (m).
     pub depth: f64,
+    /// u along the inward normal (m/s).
     pub normal_velocity: f64,
+    /// alpha (E4).
     pub alpha: f64,
 }
 
@@ -100,6 +103,7 @@ pub fn buffer_state(
 /// One open boundary's buffer.
 #[derive(Clone, Debug)]
 pub struct Buffer {
+    /// Where the segment and its buffer lie.
     pub frame: BoundaryFrame,
     condition: BoundaryCondition,
     switch: Option<(f64, BoundaryCondition)>,
@@ -207,6 +211,7 @@ impl Buffer {
 /// interior state (m).
 #[derive(Resource, Clone, Debug)]
 pub struct OpenBoundaries {
+    /// One per open boundary, in the scene's order.
     pub buffers: Vec<Buffer>,
     band: f64,
 }
@@ -327,6 +332,7 @@ impl OpenBoundaries {
     }
 }
 
+/// Buffer particles' anchors and positions, for moving the buffer.
 pub type BufferPlaces<'w, 's> =
     Query<'w, 's, (&'static WallAnchor, &'static mut Position), With<WallParticle>>;
 
@@ -346,6 +352,7 @@ pub fn advance_buffers(
     }
 }
 
+/// What the interior state beside a segment is read from.
 pub type InteriorQuery<'w, 's> = Query<
     'w,
     's,
@@ -358,6 +365,7 @@ pub type InteriorQuery<'w, 's> = Query<
     With<FluidColumn>,
 >;
 
+/// What the buffer particles' imposed state is written to.
 pub type BufferStateQuery<'w, 's> = Query<
     'w,
     's,

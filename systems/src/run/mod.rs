@@ -23,6 +23,7 @@ pub type Progress = Arc<dyn Fn(f64, f64) + Send + Sync>;
 /// How a run is made.
 #[derive(Clone, Default)]
 pub struct RunOptions {
+    /// The output folder.
     pub out: PathBuf,
     /// Overrides the scene's particle spacing.
     pub dx: Option<f64>,
@@ -107,19 +108,33 @@ pub fn stop_on_ctrl_c() -> Result<Arc<AtomicBool>> {
 /// `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
+    /// The scene's name.
     pub scene: String,
+    /// 1 or 2.
     pub dimension: usize,
+    /// dx (m).
     pub particle_spacing: f64,
+    /// Fluid columns at the start.
     pub fluid_particles: usize,
+    /// Wall particles at the start.
     pub wall_particles: usize,
+    /// Steps run.
     pub steps: u64,
+    /// Time reached (s).
     pub simulated_time: f64,
+    /// The scene's end time (s).
     pub end_time: f64,
+    /// Wall time of the run (s).
     pub wall_seconds: f64,
+    /// Fluid columns times steps over the wall time.
     pub particle_steps_per_second: f64,
+    /// Fluid mass at the start (kg).
     pub mass_initial: f64,
+    /// Fluid mass at the end (kg).
     pub mass_final: f64,
+    /// Total momentum at the end (kg m/s).
     pub momentum_final: [f64; 2],
+    /// Worker threads.
     pub threads: usize,
     /// "completed", or the instability message.
     pub status: String,
@@ -139,10 +154,15 @@ pub struct Summary {
 /// (mass_initial + inflow - outflow).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MassBudgetReport {
+    /// Mass in (kg).
     pub inflow: f64,
+    /// Mass out (kg).
     pub outflow: f64,
+    /// Columns in.
     pub particles_in: u64,
+    /// Columns out.
     pub particles_out: u64,
+    /// mass_final - (mass_initial + inflow - outflow) (kg).
     pub imbalance: f64,
 }
 

@@ -18,8 +18,11 @@ mod samples;
 
 /// A scene's world, ready to step.
 pub struct Simulation {
+    /// The ECS world: particles, resources, the schedules.
     pub world: World,
+    /// The scene as run.
     pub scene: Scene,
+    /// What was spawned.
     pub spawned: SpawnReport,
     /// The scene's plugins, then the program's, in the order they were installed.
     plugins: Vec<Arc<dyn Plugin>>,
@@ -87,8 +90,11 @@ impl SimulationBuilder {
 /// What a step produced for the writers.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Due {
+    /// A particle frame and diagnostics.
     pub frame: bool,
+    /// The point and line gauges.
     pub gauges: bool,
+    /// A keyframe.
     pub keyframe: bool,
 }
 
@@ -115,14 +121,17 @@ impl Simulation {
         swesph_engine::schedule::add_systems(&mut self.world, label, systems);
     }
 
+    /// The clock: time, step, dt.
     pub fn clock(&self) -> SimClock {
         *self.world.resource::<SimClock>()
     }
 
+    /// The scene's end time (s).
     pub fn end_time(&self) -> f64 {
         self.scene.end_time
     }
 
+    /// True once the end time is reached.
     pub fn finished(&self) -> bool {
         self.clock().time >= self.scene.end_time
     }
@@ -196,6 +205,7 @@ impl Simulation {
             })
     }
 
+    /// Mass, momentum, energy and the solver's figures now.
     pub fn diagnostics(&mut self) -> Diagnostics {
         let clock = self.clock();
         let stats = *self.world.resource::<StepStats>();

@@ -5,7 +5,9 @@ use super::*;
 /// A measured surface profile of the solitary-wave benchmark: at t / T, points
 /// (x / d, eta / d).
 pub struct BeachProfile {
+    /// t / T of the profile.
     pub t_over_period: f64,
+    /// (x / d, eta / d) measured.
     pub points: Vec<(f64, f64)>,
 }
 

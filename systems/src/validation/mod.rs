@@ -36,15 +36,21 @@ pub use thacker::*;
 /// The figures of one validation run.
 #[derive(Debug, Clone, Serialize)]
 pub struct CaseResult {
+    /// The scene's name.
     pub case: String,
+    /// dx (m).
     pub particle_spacing: f64,
+    /// Fluid columns.
     pub fluid_particles: usize,
+    /// Steps.
     pub steps: u64,
+    /// Wall time of the run to the end time (s).
     pub wall_seconds: f64,
     /// Fluid particles at the start times steps, per second of wall time.
     pub particle_steps_per_second: f64,
     /// The case's error figure, as `error_measure` says.
     pub error: f64,
+    /// What `error` measures.
     pub error_measure: Measure,
     /// Relative change of the total mass.
     pub mass_change: f64,
@@ -55,8 +61,11 @@ pub struct CaseResult {
 /// A named figure of a validation case.
 #[derive(Debug, Clone, Serialize)]
 pub struct Figure {
+    /// What the figure is.
     pub name: String,
+    /// Its value.
     pub value: f64,
+    /// Its unit (% for a ratio shown as one).
     pub unit: &'static str,
 }
 
@@ -73,7 +82,9 @@ impl CaseResult {
 /// What a case's error figure measures, and whether it is a ratio (shown in %).
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Measure {
+    /// What the error is.
     pub name: &'static str,
+    /// A ratio, shown in %.
     pub relative: bool,
 }
 
