@@ -36,12 +36,17 @@ use crate::kernel::{SUPPORT, Wendland};
 /// is row j nx + i of the bed table. In 1-D, ny = 1 and y = 0.
 #[derive(Resource, Clone, Debug, PartialEq)]
 pub struct BedGrid {
+    /// Position of bed particle (0, 0) (m).
     pub origin: DVec2,
+    /// Their spacing (m).
     pub spacing: f64,
+    /// Bed particles along x.
     pub nx: usize,
+    /// Bed particles along y (1 in 1-D).
     pub ny: usize,
     /// Smoothing length h_b of the bed interpolation (m).
     pub h: f64,
+    /// The kernel of the bed interpolation.
     pub kernel: Wendland,
 }
 
@@ -68,14 +73,17 @@ impl Default for BedPoint {
 }
 
 impl BedGrid {
+    /// Bed particles.
     pub fn len(&self) -> usize {
         self.nx * self.ny
     }
 
+    /// True for a grid of none.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
 
+    /// 1 where the grid is one row, else 2.
     pub fn dimension(&self) -> usize {
         self.kernel.dim()
     }
@@ -195,6 +203,7 @@ impl BedGrid {
 /// notes).
 #[derive(Resource, Clone, Debug, PartialEq)]
 pub struct BedFit {
+    /// The bed particles the fit was made on.
     pub grid: BedGrid,
     nodes: Vec<BedPoint>,
 }

@@ -79,7 +79,9 @@ pub struct SmoothingLaw {
 /// x^n and v^n, kept by the predictor for the corrector (E9).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepStart {
+    /// x^n (m).
     pub position: DVec2,
+    /// v^n (m/s).
     pub velocity: DVec2,
 }
 
@@ -91,7 +93,9 @@ pub struct Volume(pub f64);
 /// when that piece can move or be removed (`None` for a fixed wall).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct WallAnchor {
+    /// Its position with the wall at rest (m).
     pub rest: DVec2,
+    /// Its wall piece, where that can move or be removed.
     pub piece: Option<u32>,
 }
 

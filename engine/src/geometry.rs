@@ -11,19 +11,40 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields)]
 pub enum Shape {
     /// Axis-aligned box between two corners.
-    Box { min: DVec2, max: DVec2 },
+    Box {
+        /// The corner of smallest x and y.
+        min: DVec2,
+        /// The corner of largest x and y.
+        max: DVec2,
+    },
     /// Disc (an interval in 1-D).
-    Circle { centre: DVec2, radius: f64 },
+    Circle {
+        /// Centre (m).
+        centre: DVec2,
+        /// Radius (m).
+        radius: f64,
+    },
     /// A rectangle of `size` centred at `centre`, turned `angle` degrees anticlockwise.
     Rectangle {
+        /// Centre (m).
         centre: DVec2,
+        /// Width and height before the turn (m).
         size: DVec2,
+        /// Turn anticlockwise (degrees).
         angle: f64,
     },
     /// A closed polygon through `points` (the last joins the first), either orientation.
-    Polygon { points: Vec<DVec2> },
+    Polygon {
+        /// The corners, in order round it (m).
+        points: Vec<DVec2>,
+    },
     /// A wall of `thickness` along the open polyline through `points`, with round ends.
-    Polyline { points: Vec<DVec2>, thickness: f64 },
+    Polyline {
+        /// The line's points, in order (m).
+        points: Vec<DVec2>,
+        /// The wall's thickness (m), centred on the line.
+        thickness: f64,
+    },
 }
 
 /// The point of a segment nearest to p.

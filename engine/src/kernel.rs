@@ -16,6 +16,7 @@ pub struct Wendland {
 }
 
 impl Wendland {
+    /// The kernel in `dim` dimensions (1 or 2).
     pub fn new(dim: usize) -> Self {
         let norm = match dim {
             1 => 3.0 / 4.0,
@@ -28,6 +29,7 @@ impl Wendland {
         }
     }
 
+    /// Its dimension.
     pub fn dim(&self) -> usize {
         self.dim as usize
     }
@@ -71,6 +73,7 @@ impl Wendland {
 /// a sum over neighbours multiplies rather than divides.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct KernelAt {
+    /// 1 / h.
     pub inv_h: f64,
     /// a_D(h).
     pub a: f64,

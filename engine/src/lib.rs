@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! swesph-engine: the data model and the frame of swesph. Components and resources, the
 //! Wendland kernel (E1), the neighbour grid, the ordered schedule, the scene format and
 //! the MCAP recorder. The physics lives in `swesph-systems`.

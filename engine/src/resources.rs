@@ -16,10 +16,12 @@ pub struct Physics {
     pub gravity: f64,
     /// rho_w (kg/m^3): rho = rho_w d.
     pub water_density: f64,
+    /// The kernel (E1) in D dimensions.
     pub kernel: Wendland,
 }
 
 impl Physics {
+    /// Constants of a D-dimensional scene under gravity g.
     pub fn new(dimension: usize, gravity: f64) -> Self {
         Self {
             dimension,
@@ -78,15 +80,20 @@ pub struct StepStats {
 /// the particles crossed: mass now = mass at the start + created - removed.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
 pub struct MassBudget {
+    /// Mass that entered (kg).
     pub created: f64,
+    /// Mass that left (kg).
     pub removed: f64,
+    /// Columns that entered.
     pub particles_created: u64,
+    /// Columns that left.
     pub particles_removed: u64,
 }
 
 /// What, where and when, once a run has gone unstable; the first report of a step wins.
 #[derive(Resource, Clone, Debug, Default, PartialEq)]
 pub struct Instability {
+    /// The message naming the particle, the time and the quantity.
     pub message: Option<String>,
 }
 
@@ -114,6 +121,7 @@ pub struct WallGeometry {
     removed: Vec<bool>,
     /// The pieces removed so far, batch by batch, in the order they went.
     removals: Vec<Vec<u32>>,
+    /// 1 or 2.
     pub dimension: usize,
     /// How far inside a wall a particle must be to count as inside, and how far outside
     /// it is put back at least (m).

@@ -35,13 +35,21 @@ pub struct EvaluateForces;
 /// 8. `SourceTerms`: body forces and sources; systems here only add to the acceleration.
 #[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
 pub enum ForceStage {
+    /// 1. Prescribed motion of walls, gates and buffers.
     Kinematics,
+    /// 2. Neighbour lists.
     NeighbourGrid,
+    /// 3. Density, h and alpha (E2-E4).
     Density,
+    /// 4. Wall particles' depth and velocity (E8), buffers' imposed state.
     WallExtrapolation,
+    /// 5. The bed at each column (E6).
     BedSampling,
+    /// 6. The momentum equation (E5).
     Forces,
+    /// 7. The bed-slope term (E5).
     BedForces,
+    /// 8. Source terms: only add to the acceleration.
     SourceTerms,
 }
 
@@ -63,21 +71,32 @@ pub enum ForceStage {
 /// Output writers run after the step, in the run driver, on their own time schedules.
 #[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
 pub enum StepStage {
+    /// 1. The accelerations a^n.
     EvaluateStart,
+    /// 2. The time step (E9).
     TimeStep,
+    /// 3. The predictor.
     Predict,
+    /// 4. Constraints on the half-step state.
     ConstrainHalf,
+    /// 5. The accelerations a^{n+1/2}.
     EvaluateHalf,
+    /// 6. The corrector.
     Correct,
+    /// 7. Constraints on the new state.
     Constrain,
+    /// 8. Point-implicit sinks (E7).
     Friction,
+    /// 9. Particles in and out at open boundaries.
     Exchange,
+    /// 10. The stability check.
     Diagnostics,
 }
 
 /// A physical concern that adds its systems and resources to the world's schedules.
 /// A closure `|world: &mut World| ...` is a plugin (one without state of its own).
 pub trait Plugin: Send + Sync {
+    /// Adds the plugin's resources and systems to `world`.
     fn build(&self, world: &mut World);
 
     /// The plugin's own state between steps, kept in every keyframe so that a resumed

@@ -25,6 +25,7 @@ pub const STAGES: [&str; 10] = [
 /// Accumulated wall time per stage (s).
 #[derive(Resource, Debug, Default, Clone)]
 pub struct StageTimes {
+    /// Seconds per stage, in [`STAGES`] order.
     pub seconds: [f64; STAGES.len()],
     last: Option<Instant>,
 }

@@ -178,10 +178,12 @@ impl NeighbourLists {
         &chunk.items[chunk.offsets[k] as usize..chunk.offsets[k + 1] as usize]
     }
 
+    /// Particles with a list.
     pub fn len(&self) -> usize {
         self.len
     }
 
+    /// True where no particle has a list.
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }

@@ -71,11 +71,17 @@ fn skin_at(skin: f64, h_ref: f64, h: f64) -> f64 {
 /// keyframe keeps them.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ListsBuiltFrom {
+    /// x of each fluid particle at the build (m).
     pub fluid_x: Vec<f64>,
+    /// y of each fluid particle at the build (m).
     pub fluid_y: Vec<f64>,
+    /// h of each fluid particle at the build (m).
     pub fluid_h: Vec<f64>,
+    /// x of each wall particle at the build (m).
     pub wall_x: Vec<f64>,
+    /// y of each wall particle at the build (m).
     pub wall_y: Vec<f64>,
+    /// h of each wall particle at the build (m).
     pub wall_h: Vec<f64>,
 }
 
@@ -116,6 +122,7 @@ pub struct NeighbourGrid {
 }
 
 impl NeighbourGrid {
+    /// An empty grid whose lists are built with relative skin `skin` at the median h.
     pub fn new(skin: f64) -> Self {
         Self {
             skin,

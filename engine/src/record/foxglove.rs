@@ -23,8 +23,11 @@ pub const FRAME_ID: &str = "swesph";
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u8)]
 pub enum PointKind {
+    /// A fluid column.
     Fluid = 0,
+    /// A wall particle.
     Wall = 1,
+    /// A bed particle.
     Bed = 2,
 }
 
@@ -32,10 +35,15 @@ pub enum PointKind {
 /// particles and 0 for wall particles, so that the 3D panel draws the water as a surface.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CloudPoint {
+    /// x and y (m).
     pub position: DVec2,
+    /// Height drawn (m): the surface for fluid, the bed for bed particles, 0 for walls.
     pub z: f64,
+    /// Depth (m); 0 for bed particles.
     pub depth: f64,
+    /// Velocity (m/s).
     pub velocity: DVec2,
+    /// What the point is.
     pub kind: PointKind,
 }
 
@@ -51,15 +59,20 @@ pub const POINT_FIELDS: [(&str, u32, u8); 8] = [
     ("speed", 24, 7),
     ("kind", 28, 1),
 ];
+/// Bytes per packed point.
 pub const POINT_STRIDE: u32 = 32;
 
+/// `time` of Foxglove's schemas: seconds and nanoseconds since the epoch (here t = 0 of the run).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Time {
+    /// Whole seconds.
     pub sec: u32,
+    /// Nanoseconds past them.
     pub nsec: u32,
 }
 
 impl Time {
+    /// The time t (s).
     pub fn of(t: f64) -> Self {
         let ns = (t.max(0.0) * 1e9).round() as u64;
         Self {
@@ -69,28 +82,41 @@ impl Time {
     }
 }
 
+/// `foxglove.Vector3`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Vector3 {
+    /// x.
     pub x: f64,
+    /// y.
     pub y: f64,
+    /// z.
     pub z: f64,
 }
 
+/// `foxglove.Quaternion`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Quaternion {
+    /// x.
     pub x: f64,
+    /// y.
     pub y: f64,
+    /// z.
     pub z: f64,
+    /// w.
     pub w: f64,
 }
 
+/// `foxglove.Pose`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Pose {
+    /// Translation.
     pub position: Vector3,
+    /// Rotation.
     pub orientation: Quaternion,
 }
 
 impl Pose {
+    /// No translation, no rotation.
     pub const IDENTITY: Pose = Pose {
         position: Vector3 {
             x: 0.0,
@@ -106,10 +132,14 @@ impl Pose {
     };
 }
 
+/// `foxglove.PackedElementField`: one field of a packed point.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PackedElementField {
+    /// Its name.
     pub name: String,
+    /// Its byte offset in the point.
     pub offset: u32,
+    /// Foxglove's NumericType (7 FLOAT32, 1 UINT8).
     #[serde(rename = "type")]
     pub numeric_type: u8,
 }
@@ -117,16 +147,22 @@ pub struct PackedElementField {
 /// `foxglove.PointCloud`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PointCloud {
+    /// The frame's time.
     pub timestamp: Time,
+    /// The coordinate frame, [`FRAME_ID`].
     pub frame_id: String,
+    /// Where the cloud sits in the frame: the identity.
     pub pose: Pose,
+    /// Bytes per point.
     pub point_stride: u32,
+    /// The layout of a point.
     pub fields: Vec<PackedElementField>,
     /// The packed points, base64.
     pub data: String,
 }
 
 impl PointCloud {
+    /// The cloud of `points` at time `time` (s), packed as [`POINT_FIELDS`] says.
     pub fn new(time: f64, points: &[CloudPoint]) -> Self {
         let mut bytes = Vec::with_capacity(points.len() * POINT_STRIDE as usize);
         for p in points {
@@ -156,31 +192,47 @@ impl PointCloud {
     }
 }
 
+/// `foxglove.Color`, components in [0, 1].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Color {
+    /// Red.
     pub r: f64,
+    /// Green.
     pub g: f64,
+    /// Blue.
     pub b: f64,
+    /// Opacity.
     pub a: f64,
 }
 
 /// `foxglove.LinePrimitive`, as a closed loop (type 1, LINE_LOOP) of one colour.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LinePrimitive {
+    /// Foxglove's LineType (1: a closed loop).
     #[serde(rename = "type")]
     pub line_type: u8,
+    /// Where the line sits: the identity.
     pub pose: Pose,
+    /// Thickness (pixels, being scale-invariant).
     pub thickness: f64,
+    /// Thickness in pixels rather than metres.
     pub scale_invariant: bool,
+    /// The loop's points (m).
     pub points: Vec<Vector3>,
+    /// Its colour.
     pub color: Color,
+    /// Per-point colours: none.
     pub colors: Vec<Color>,
+    /// Indices into the points: none, all in order.
     pub indices: Vec<u32>,
 }
 
+/// `foxglove.KeyValuePair`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct KeyValuePair {
+    /// The key.
     pub key: String,
+    /// The value.
     pub value: String,
 }
 
@@ -188,36 +240,54 @@ pub struct KeyValuePair {
 /// empty, because Foxglove reads every list of an entity.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SceneEntity {
+    /// When it is drawn.
     pub timestamp: Time,
+    /// The coordinate frame, [`FRAME_ID`].
     pub frame_id: String,
+    /// Its id: one per wall piece.
     pub id: String,
     /// Zero: shown until replaced or deleted.
     pub lifetime: Time,
+    /// Moves with its frame.
     pub frame_locked: bool,
+    /// Key-value metadata (the piece's kind).
     pub metadata: Vec<KeyValuePair>,
+    /// Its outlines.
     pub lines: Vec<LinePrimitive>,
+    /// None.
     pub arrows: [Value; 0],
+    /// None.
     pub cubes: [Value; 0],
+    /// None.
     pub spheres: [Value; 0],
+    /// None.
     pub cylinders: [Value; 0],
+    /// None.
     pub triangles: [Value; 0],
+    /// None.
     pub texts: [Value; 0],
+    /// None.
     pub models: [Value; 0],
 }
 
 /// `foxglove.SceneEntityDeletion` of one entity (type 0, MATCHING_ID).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SceneEntityDeletion {
+    /// When the entity goes.
     pub timestamp: Time,
+    /// Foxglove's deletion type (0: the entity of this id).
     #[serde(rename = "type")]
     pub deletion_type: u8,
+    /// The entity's id.
     pub id: String,
 }
 
 /// `foxglove.SceneUpdate`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SceneUpdate {
+    /// Entities taken away.
     pub deletions: Vec<SceneEntityDeletion>,
+    /// Entities added or replaced.
     pub entities: Vec<SceneEntity>,
 }
 
@@ -370,6 +440,7 @@ fn with_schema_header(mut schema: Value) -> String {
     schema.to_string()
 }
 
+/// The JSON schema of `foxglove.PointCloud`, as Foxglove publishes it.
 pub fn point_cloud_schema() -> String {
     let numeric_type = one_of(&[
         ("UNKNOWN", 0),
@@ -396,6 +467,7 @@ pub fn point_cloud_schema() -> String {
     ))
 }
 
+/// The JSON schema of `foxglove.SceneUpdate`, as Foxglove publishes it.
 pub fn scene_update_schema() -> String {
     let color = object(
         Some("foxglove.Color"),

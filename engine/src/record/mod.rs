@@ -16,23 +16,37 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+/// The particle frames' channel.
 pub const PARTICLES_TOPIC: &str = "/particles";
+/// The point gauges' channel.
 pub const GAUGES_TOPIC: &str = "/gauges";
+/// The line gauges' channel.
 pub const LINES_TOPIC: &str = "/lines";
+/// The diagnostics' channel.
 pub const DIAGNOSTICS_TOPIC: &str = "/diagnostics";
+/// The keyframes' channel.
 pub const KEYFRAMES_TOPIC: &str = "/keyframes";
 
 /// State of every fluid particle at one time.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ParticleFrame {
+    /// t (s).
     pub time: f64,
+    /// Steps taken.
     pub step: u64,
+    /// x of each column (m).
     pub x: Vec<f64>,
+    /// y of each column (m; 0 in 1-D).
     pub y: Vec<f64>,
+    /// Depth d = rho / rho_w (m).
     pub depth: Vec<f64>,
+    /// x velocity (m/s).
     pub vx: Vec<f64>,
+    /// y velocity (m/s).
     pub vy: Vec<f64>,
+    /// h (m).
     pub h: Vec<f64>,
+    /// Mass (kg).
     pub mass: Vec<f64>,
     /// Bed elevation b under each particle (E6); 0 on a flat bed. Surface = depth + bed.
     pub bed: Vec<f64>,
@@ -42,9 +56,13 @@ pub struct ParticleFrame {
 /// metadata.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GaugeSample {
+    /// t (s).
     pub time: f64,
+    /// Depth at each gauge (m).
     pub depth: Vec<f64>,
+    /// x velocity at each gauge (m/s).
     pub vx: Vec<f64>,
+    /// y velocity at each gauge (m/s).
     pub vy: Vec<f64>,
 }
 
@@ -53,13 +71,21 @@ pub struct GaugeSample {
 /// it is the bed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LineSample {
+    /// t (s).
     pub time: f64,
+    /// The line's index in the channel's `lines` metadata.
     pub line: u32,
+    /// x of each point (m).
     pub x: Vec<f64>,
+    /// y of each point (m).
     pub y: Vec<f64>,
+    /// Depth at each point (m).
     pub depth: Vec<f64>,
+    /// Water surface at each point (m).
     pub surface: Vec<f64>,
+    /// x velocity (m/s).
     pub vx: Vec<f64>,
+    /// y velocity (m/s).
     pub vy: Vec<f64>,
 }
 
@@ -71,16 +97,25 @@ pub struct LineSample {
 /// accelerations are made again by the next evaluation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Keyframe {
+    /// t (s).
     pub time: f64,
+    /// Steps taken.
     pub step: u64,
+    /// The last step's dt (s).
     pub dt: f64,
+    /// When the next frame is due (s).
     pub next_frame: f64,
+    /// When the next gauge sample is due (s).
     pub next_gauge: f64,
+    /// When the next keyframe is due (s).
     pub next_keyframe: f64,
+    /// Every fluid column, in table order.
     pub fluid: ParticleState,
+    /// Every wall particle, in table order.
     pub walls: ParticleState,
     /// Fluid only: the smoothing-length law (E3), scale and cap.
     pub law_scale: Vec<f64>,
+    /// Fluid only: the law's cap on h (m).
     pub law_max: Vec<f64>,
     /// Each plugin's state by its name. A keyframe of a swesph before the plugins kept
     /// their own has none: it reads back, but does not resume.
@@ -91,26 +126,42 @@ pub struct Keyframe {
 /// Per-particle state, one array per quantity.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct ParticleState {
+    /// x (m).
     pub x: Vec<f64>,
+    /// y (m).
     pub y: Vec<f64>,
+    /// x velocity (m/s).
     pub vx: Vec<f64>,
+    /// y velocity (m/s).
     pub vy: Vec<f64>,
+    /// Mass (kg).
     pub mass: Vec<f64>,
+    /// rho (kg/m^2).
     pub density: Vec<f64>,
+    /// h (m).
     pub h: Vec<f64>,
+    /// alpha (E4).
     pub alpha: Vec<f64>,
 }
 
 /// Conservation and solver figures at one time.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Diagnostics {
+    /// t (s).
     pub time: f64,
+    /// Steps taken.
     pub step: u64,
+    /// The last step's dt (s).
     pub dt: f64,
+    /// Fluid mass (kg).
     pub mass: f64,
+    /// Fluid momentum, x (kg m/s).
     pub momentum_x: f64,
+    /// Fluid momentum, y (kg m/s).
     pub momentum_y: f64,
+    /// The most Newton iterations a column took in the last step.
     pub newton_iterations_max: u32,
+    /// Columns at the cap on h.
     pub capped_particles: usize,
     /// Neighbour-list rebuilds forced by h outgrowing the lists' skin, since the start.
     pub forced_rebuilds: u64,
@@ -119,26 +170,43 @@ pub struct Diagnostics {
     pub energy: f64,
 }
 
+/// Why a log could not be written or read.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
+    /// The file could not be created, written or read.
     #[error("{path}")]
     Io {
+        /// The log.
         path: String,
+        /// The cause.
         source: std::io::Error,
     },
+    /// The MCAP layer failed.
     #[error("{path}")]
     Mcap {
+        /// The log.
         path: String,
+        /// The cause.
         source: mcap::McapError,
     },
+    /// A message could not be decoded.
     #[error("{path}: message {what} is not valid")]
     Json {
+        /// The log.
         path: String,
+        /// Which message.
         what: String,
+        /// The cause.
         source: serde_json::Error,
     },
+    /// The log is not laid out as a run log.
     #[error("{path}: {message}")]
-    Format { path: String, message: String },
+    Format {
+        /// The log.
+        path: String,
+        /// What is wrong with it.
+        message: String,
+    },
 }
 
 #[cfg(test)]

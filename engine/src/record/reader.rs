@@ -27,13 +27,21 @@ fn read_names(
 /// A run log read back into memory.
 #[derive(Default)]
 pub struct RunLog {
+    /// The log's path.
     pub path: String,
+    /// Particle frames, in time order.
     pub frames: Vec<ParticleFrame>,
+    /// The point gauges, in the order of each sample's arrays.
     pub gauge_names: Vec<String>,
+    /// Point gauge samples.
     pub gauges: Vec<GaugeSample>,
+    /// The line gauges, by index.
     pub line_names: Vec<String>,
+    /// Line gauge samples.
     pub lines: Vec<LineSample>,
+    /// Diagnostics, one per frame.
     pub diagnostics: Vec<Diagnostics>,
+    /// Keyframes, in time order.
     pub keyframes: Vec<Keyframe>,
     /// Metadata records by name.
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,

@@ -14,14 +14,20 @@ use super::*;
 
 /// What a log records about how it was made.
 pub struct RunInfo<'a> {
+    /// The scene file as written.
     pub scene_text: &'a str,
     /// The scene as run, overrides applied, and the folder its rasters are read from:
     /// what `swesph resume` rebuilds it from.
     pub scene_as_run: &'a str,
+    /// The folder the scene's rasters are read from.
     pub scene_folder: &'a str,
+    /// Program and version.
     pub program_version: &'a str,
+    /// The command line.
     pub command_line: &'a str,
+    /// The point gauges' names, in order.
     pub gauge_names: &'a [String],
+    /// The line gauges' names, in order.
     pub line_names: &'a [String],
 }
 
@@ -253,22 +259,27 @@ impl Recorder {
         }
     }
 
+    /// Queues a particle frame.
     pub fn write_frame(&mut self, frame: ParticleFrame) -> Result<(), RecordError> {
         self.write(self.particles, frame.time, frame)
     }
 
+    /// Queues a point gauge sample.
     pub fn write_gauges(&mut self, sample: GaugeSample) -> Result<(), RecordError> {
         self.write(self.gauges, sample.time, sample)
     }
 
+    /// Queues a line gauge sample.
     pub fn write_line(&mut self, sample: LineSample) -> Result<(), RecordError> {
         self.write(self.lines, sample.time, sample)
     }
 
+    /// Queues a keyframe.
     pub fn write_keyframe(&mut self, k: Keyframe) -> Result<(), RecordError> {
         self.write(self.keyframes, k.time, k)
     }
 
+    /// Queues diagnostics.
     pub fn write_diagnostics(&mut self, d: Diagnostics) -> Result<(), RecordError> {
         self.write(self.diagnostics, d.time, d)
     }
@@ -287,6 +298,7 @@ impl Recorder {
         self.write(self.bed, time, cloud)
     }
 
+    /// Queues the wall pieces' outlines.
     pub fn write_walls(
         &mut self,
         time: f64,

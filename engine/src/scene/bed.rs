@@ -13,8 +13,11 @@ const MAX_BED_PARTICLES: usize = 50_000_000;
 /// The bed particles of a scene, in grid order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BuiltBed {
+    /// Their layout.
     pub grid: BedGrid,
+    /// b of each (m).
     pub elevation: Vec<f64>,
+    /// Manning's n of each (0 without friction).
     pub manning: Vec<f64>,
 }
 

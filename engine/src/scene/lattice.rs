@@ -17,6 +17,7 @@ use crate::kernel::{SUPPORT, Wendland};
 /// world from spawning on, which every part that needs the spacing reads.
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct Discretisation {
+    /// The lattice.
     pub lattice: Lattice,
     /// dx (m).
     pub spacing: f64,
@@ -68,6 +69,7 @@ pub struct Lattice {
 }
 
 impl Lattice {
+    /// The lattice of spacing dx in `dimension` dimensions.
     pub fn new(dimension: usize, dx: f64) -> Self {
         let pitch = if dimension == 1 {
             dx

@@ -10,24 +10,37 @@ use super::schema::{Elevation, RasterFormat, Roughness, Scene};
 use super::validate::Check;
 use super::{compose, ron_tree};
 
+/// Why a scene cannot be read: each names the file, and the line or the field.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
+    /// The file cannot be read.
     #[error("{file}: cannot read scene")]
     Io {
+        /// The file.
         file: String,
+        /// The cause.
         source: std::io::Error,
     },
+    /// The text is not a scene.
     #[error("{file}:{line}:{col}: {message}")]
     Parse {
+        /// The file.
         file: String,
+        /// Line (from 1).
         line: usize,
+        /// Column (from 1).
         col: usize,
+        /// What is wrong.
         message: String,
     },
+    /// A value is out of bounds or inconsistent.
     #[error("{file}: {field}: {message}")]
     Invalid {
+        /// The file the field sits in.
         file: String,
+        /// The field, as `fluid[0].depth`.
         field: String,
+        /// What is wrong with it.
         message: String,
     },
 }

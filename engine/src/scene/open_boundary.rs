@@ -13,11 +13,13 @@ use serde::{Deserialize, Serialize};
 pub struct OpenBoundary {
     /// The segment's ends (m); in 1-D one point, `from` (give `to` equal or leave it out).
     pub from: DVec2,
+    /// The segment's other end (m); none in 1-D.
     #[serde(default)]
     pub to: Option<DVec2>,
     /// Towards the domain: the side of the segment the water is on. In 2-D only its part
     /// across the segment counts; in 1-D it is (1, 0) or (-1, 0).
     pub inward: DVec2,
+    /// What it imposes.
     pub condition: BoundaryCondition,
     /// A change of condition during the run, e.g. from an imposed level to a
     /// non-reflecting boundary once the incident record ends.
@@ -38,14 +40,19 @@ pub enum BoundaryCondition {
     Outflow,
     /// Non-reflecting: the incoming invariant is that of still water at `level` outside,
     /// the outgoing one comes from the interior.
-    NonReflecting { level: f64 },
+    NonReflecting {
+        /// The still water level outside (m).
+        level: f64,
+    },
 }
 
 /// From time `at` (s) on, the boundary imposes `to`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Switch {
+    /// When (s).
     pub at: f64,
+    /// The condition from then on.
     pub to: BoundaryCondition,
 }
 
@@ -58,11 +65,15 @@ pub enum Series {
     /// lines are skipped), its path relative to the scene file. `column` counts the
     /// value columns from 1; values are multiplied by `scale` (0.01 for centimetres).
     File {
+        /// The file.
         file: String,
+        /// The value column, from 1.
         #[serde(default = "first_column")]
         column: usize,
+        /// Factor on every value.
         #[serde(default = "unit_scale")]
         scale: f64,
+        /// The rows, read when the scene is loaded.
         #[serde(skip)]
         points: Option<Arc<Vec<(f64, f64)>>>,
     },
@@ -131,6 +142,7 @@ impl Series {
 }
 
 impl BoundaryCondition {
+    /// The time series a level or discharge follows.
     pub fn series(&self) -> Option<&Series> {
         match self {
             BoundaryCondition::Level(s) | BoundaryCondition::Discharge(s) => Some(s),
@@ -138,6 +150,7 @@ impl BoundaryCondition {
         }
     }
 
+    /// The same, to read its file into.
     pub fn series_mut(&mut self) -> Option<&mut Series> {
         match self {
             BoundaryCondition::Level(s) | BoundaryCondition::Discharge(s) => Some(s),
@@ -150,8 +163,11 @@ impl BoundaryCondition {
 /// and `normal` into the domain, and the depth of the buffer behind it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BoundaryFrame {
+    /// The segment's start (m).
     pub origin: DVec2,
+    /// Unit vector along the segment.
     pub along: DVec2,
+    /// Unit inward normal.
     pub normal: DVec2,
     /// Length of the segment (m); 0 in 1-D.
     pub length: f64,

@@ -10,10 +10,13 @@ use glam::DVec2;
 /// A raster held south row first; no-data cells are NaN.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Raster {
+    /// Columns (west to east).
     pub ncols: usize,
+    /// Rows (south to north).
     pub nrows: usize,
     /// Centre of the south-west cell.
     pub origin: DVec2,
+    /// Cell size (m).
     pub cell: f64,
     values: Vec<f64>,
 }
@@ -21,8 +24,11 @@ pub struct Raster {
 /// A no-data cell met while sampling: row counted from the top, as in the file.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NoData {
+    /// Row, counted from the top.
     pub row: usize,
+    /// Column.
     pub col: usize,
+    /// The cell's centre (m).
     pub centre: DVec2,
 }
 
@@ -144,6 +150,7 @@ impl Raster {
         Self::parse(&text)
     }
 
+    /// Parses ESRI ASCII grid text; errors say where.
     pub fn parse(text: &str) -> Result<Self, String> {
         let mut lines = text
             .lines()

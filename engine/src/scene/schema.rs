@@ -25,6 +25,7 @@ pub struct Scene {
     /// g (m/s^2).
     #[serde(default = "default_gravity")]
     pub gravity: f64,
+    /// Numerical parameters.
     pub numerics: NumericsSpec,
     /// Water at t = 0; where regions overlap, the first one wins.
     pub fluid: Vec<FluidRegion>,
@@ -46,6 +47,7 @@ pub struct Scene {
     pub bed: BedSpec,
     /// Simulated time to run (s).
     pub end_time: f64,
+    /// What the run records.
     #[serde(default)]
     pub outputs: Outputs,
 }
@@ -118,6 +120,7 @@ fn default_max_h_ratio() -> f64 {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FluidRegion {
+    /// Where the water is.
     pub shape: Shape,
     /// Water depth d above the bed (m); or give `level`.
     #[serde(default)]
@@ -153,9 +156,13 @@ pub enum Wave {
     /// along the heading, which is in degrees anticlockwise from +x (180: towards -x;
     /// in 1-D only 0 or 180).
     Solitary {
+        /// H (m).
         height: f64,
+        /// d (m).
         depth: f64,
+        /// Where the crest is at t = 0 (m).
         crest: DVec2,
+        /// Direction of travel (degrees anticlockwise from +x).
         heading: f64,
     },
     /// Any long-crested wave from a table: `points` are (s, eta, u), with s the distance
@@ -163,8 +170,11 @@ pub enum Wave {
     /// (m) and the velocity u (m/s, along the heading) are linear between them and zero
     /// outside them.
     Profile {
+        /// Where s = 0 (m).
         origin: DVec2,
+        /// Direction of travel (degrees anticlockwise from +x).
         heading: f64,
+        /// (s, eta, u): distance (m), surface (m), velocity (m/s).
         points: Vec<(f64, f64, f64)>,
     },
 }
@@ -236,11 +246,13 @@ impl FluidRegion {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BedSpec {
+    /// b(x); flat by default.
     #[serde(default)]
     pub elevation: Elevation,
     /// Manning's n (s/m^(1/3)); no friction when absent.
     #[serde(default)]
     pub manning: Option<Roughness>,
+    /// The bed-slope term of E5.
     #[serde(default)]
     pub model: BedModel,
     /// Spacing of the bed particles (m). Default: the particle spacing for an analytic
@@ -266,7 +278,9 @@ impl BedSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Extent {
+    /// Smallest x and y (m).
     pub min: DVec2,
+    /// Largest x and y (m).
     pub max: DVec2,
 }
 
@@ -280,13 +294,16 @@ pub enum Elevation {
     Shapes(Vec<BedShape>),
     /// A grid file, its path relative to the scene file.
     Raster {
+        /// The file.
         file: String,
+        /// ESRI ASCII or XYZ.
         #[serde(default)]
         format: RasterFormat,
         /// The file holds depths below the datum, positive down (as bathymetry often
         /// does): b = -value.
         #[serde(default)]
         positive_down: bool,
+        /// The raster, read when the scene is loaded.
         #[serde(skip)]
         grid: Option<Arc<Raster>>,
     },
@@ -306,10 +323,13 @@ pub enum RasterFormat {
 /// Manning's n.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Roughness {
+    /// One n everywhere.
     Uniform(f64),
     /// An ESRI ASCII grid of n, its path relative to the scene file.
     Raster {
+        /// The file.
         file: String,
+        /// The raster, read when the scene is loaded.
         #[serde(skip)]
         grid: Option<Arc<Raster>>,
     },
@@ -333,31 +353,48 @@ pub enum BedModel {
 #[serde(deny_unknown_fields)]
 pub enum BedShape {
     /// b = elevation + slope . x.
-    Plane { elevation: f64, slope: DVec2 },
+    Plane {
+        /// b at x = 0 (m).
+        elevation: f64,
+        /// grad b.
+        slope: DVec2,
+    },
     /// b = height (1 - r^2 / radius^2) for r < radius.
     ParabolicBump {
+        /// Centre (m).
         centre: DVec2,
+        /// Radius (m).
         radius: f64,
+        /// Height at the centre (m).
         height: f64,
     },
     /// b = height exp(-r^2 / (2 width^2)).
     GaussianBump {
+        /// Centre (m).
         centre: DVec2,
+        /// Width (m).
         width: f64,
+        /// Height at the centre (m).
         height: f64,
     },
     /// b = depth (r^2 / radius^2 - 1): Thacker's paraboloid, -depth at the centre and
     /// zero at r = radius.
     Bowl {
+        /// Centre (m).
         centre: DVec2,
+        /// Radius of the zero contour (m).
         radius: f64,
+        /// Depth at the centre (m).
         depth: f64,
     },
     /// b = height (1 - r / radius) for r < radius; a negative height is a V-shaped
     /// valley.
     Cone {
+        /// Centre (m).
         centre: DVec2,
+        /// Radius (m).
         radius: f64,
+        /// Height at the centre (m).
         height: f64,
     },
     /// A channel's cross-section extruded along its axis: `profile` is
@@ -365,7 +402,9 @@ pub enum BedShape {
     /// beyond the ends. The axis runs along x, turned by `angle` degrees
     /// anticlockwise; across is measured to its left (y when the angle is 0).
     CrossSection {
+        /// (across, elevation) points (m).
         profile: Vec<DVec2>,
+        /// Turn of the axis from +x (degrees).
         #[serde(default)]
         angle: f64,
     },
@@ -434,6 +473,7 @@ impl BedShape {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Gate {
+    /// Where the gate is.
     pub shape: Shape,
     /// Time the gate starts to open (s).
     pub opens_at: f64,
@@ -460,7 +500,9 @@ impl Gate {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MovingWall {
+    /// Where the wall is at rest.
     pub shape: Shape,
+    /// Its displacement in time.
     pub path: Path,
 }
 
@@ -529,7 +571,9 @@ pub struct Outputs {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunupZone {
+    /// The zone's name.
     pub name: String,
+    /// Its region.
     pub region: Shape,
 }
 
@@ -538,9 +582,13 @@ pub struct RunupZone {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunupLine {
+    /// The line's name.
     pub name: String,
+    /// Its seaward end (m).
     pub from: DVec2,
+    /// Its landward end (m).
     pub to: DVec2,
+    /// Half-width of its corridor (m).
     #[serde(default)]
     pub width: Option<f64>,
 }
@@ -564,7 +612,9 @@ impl Default for Outputs {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Gauge {
+    /// The gauge's name.
     pub name: String,
+    /// Where it is (m).
     pub position: DVec2,
 }
 
@@ -573,9 +623,13 @@ pub struct Gauge {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LineGauge {
+    /// The line's name.
     pub name: String,
+    /// Its start (m).
     pub from: DVec2,
+    /// Its end (m).
     pub to: DVec2,
+    /// Points along it.
     pub points: usize,
 }
 

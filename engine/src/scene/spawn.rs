@@ -34,8 +34,11 @@ const WALL_CLEARANCE: f64 = 1e-6;
 /// What was spawned.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpawnReport {
+    /// Fluid columns.
     pub fluid_particles: usize,
+    /// Wall particles.
     pub wall_particles: usize,
+    /// Bed particles.
     pub bed_particles: usize,
     /// Total fluid mass (kg).
     pub fluid_mass: f64,
