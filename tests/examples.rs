@@ -111,7 +111,7 @@ fn a_user_system_runs_to_a_log_and_resumes_to_the_same_bytes() {
     let text = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "{text}");
     assert!(
-        text.contains("plugin \"damping_zone\" that this run does not have"),
+        text.contains("the run was made with the plugins [\"damping_zone::DampingZonePlugin\"]"),
         "{text}"
     );
 }

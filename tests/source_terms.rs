@@ -63,3 +63,53 @@ fn constant_body_force_moves_the_centre_of_mass_exactly() {
     assert!(error < 1e-9, "centre of mass off by {error}");
     assert!(momentum_error < 1e-9, "momentum off by {momentum_error}");
 }
+
+/// A run made with a program's plugin, even one without state, resumes only with it: the
+/// log records the program's plugins by name, and a resume without them is refused
+/// rather than continued without the body force.
+#[test]
+fn a_run_with_a_plugin_resumes_only_with_it() {
+    use std::sync::Arc;
+    use swesph::run::{RunOptions, resume, run_scene};
+    use swesph_engine::schedule::{Plugin, add_systems};
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("plugin-resume");
+    let _ = std::fs::remove_dir_all(&dir);
+    let force: Arc<dyn Plugin> = Arc::new(|world: &mut World| {
+        add_systems(
+            world,
+            EvaluateForces,
+            add_body_force.in_set(ForceStage::SourceTerms),
+        )
+    });
+    let mut scene = common::with(common::scene("radial_dam_break.ron"), Some(0.04), Some(0.1));
+    scene.outputs.gauges.clear();
+    let options = |out: &str, plugins: Vec<Arc<dyn Plugin>>| RunOptions {
+        out: dir.join(out),
+        plugins,
+        ..RunOptions::default()
+    };
+    run_scene(scene.clone(), "", &options("first", vec![force.clone()])).unwrap();
+    let log = dir.join("first/run.mcap");
+    let refused = resume(
+        &log,
+        &RunOptions {
+            until: Some(0.2),
+            ..options("bare", vec![])
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        refused.contains("the run was made with the plugins [")
+            && refused.contains("this resume has []"),
+        "{refused}"
+    );
+    let resumed = resume(
+        &log,
+        &RunOptions {
+            until: Some(0.2),
+            ..options("again", vec![force])
+        },
+    );
+    assert_eq!(resumed.unwrap().simulated_time, 0.2);
+}

@@ -99,6 +99,12 @@ pub trait Plugin: Send + Sync {
     /// Adds the plugin's resources and systems to `world`.
     fn build(&self, world: &mut World);
 
+    /// The plugin's name, which a run's log records for the plugins a program added, so
+    /// that the run is resumed with the same ones; by default the name of its type.
+    fn name(&self) -> String {
+        std::any::type_name::<Self>().to_string()
+    }
+
     /// The plugin's own state between steps, kept in every keyframe so that a resumed
     /// run continues bit for bit; none (the default) for a plugin whose systems keep no
     /// state beyond the particles and the clock.

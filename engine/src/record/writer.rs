@@ -23,6 +23,8 @@ pub struct RunInfo<'a> {
     pub scene_folder: &'a str,
     /// Program and version.
     pub program_version: &'a str,
+    /// The names of the plugins the program added to the scene's, as a JSON list.
+    pub program_plugins: &'a str,
     /// The command line.
     pub command_line: &'a str,
     /// The point gauges' names, in order.
@@ -174,7 +176,13 @@ impl Recorder {
                     ("folder", info.scene_folder),
                 ],
             ),
-            ("program", vec![("version", info.program_version)]),
+            (
+                "program",
+                vec![
+                    ("version", info.program_version),
+                    ("plugins", info.program_plugins),
+                ],
+            ),
             ("command_line", vec![("args", info.command_line)]),
         ] {
             let metadata = (entries.into_iter())

@@ -64,6 +64,19 @@ pub fn resume(log: &Path, options: &RunOptions) -> Result<Summary> {
     let scene =
         swesph_engine::scene::parse_scene(&as_run, &folder.join("scene.ron").display().to_string())
             .with_context(|| format!("{}: the recorded scene", log.display()))?;
+    // A plugin's systems change the run, with state of their own or not: resume only
+    // with the ones the run was made with.
+    let made_with: Vec<String> = (recorded.metadata.get("program"))
+        .and_then(|m| m.get("plugins"))
+        .map_or(Ok(Vec::new()), |names| serde_json::from_str(names))
+        .with_context(|| format!("{}: the recorded plugins", log.display()))?;
+    let given: Vec<String> = options.plugins.iter().map(|p| p.name()).collect();
+    if made_with != given {
+        bail!(
+            "{}: the run was made with the plugins {made_with:?}, this resume has {given:?}; resume it from the program that made it, with the same plugins",
+            log.display()
+        );
+    }
     if options.until.is_some_and(|t| t <= keyframe.time) {
         bail!(
             "--until must be later than the keyframe at t = {} s",
@@ -272,6 +285,7 @@ pub fn create_recorder(
     let outputs = &sim.scene.outputs;
     let gauge_names: Vec<String> = outputs.gauges.iter().map(|g| g.name.clone()).collect();
     let line_names: Vec<String> = outputs.lines.iter().map(|l| l.name.clone()).collect();
+    let plugins = serde_json::to_string(&sim.program_plugins()).context("names serialise")?;
     Ok(Recorder::create(
         path,
         &RunInfo {
@@ -279,6 +293,7 @@ pub fn create_recorder(
             scene_as_run: &scene_as_run,
             scene_folder: &scene_folder.display().to_string(),
             program_version: concat!("swesph ", env!("CARGO_PKG_VERSION")),
+            program_plugins: &plugins,
             command_line,
             gauge_names: &gauge_names,
             line_names: &line_names,

@@ -26,6 +26,8 @@ pub struct Simulation {
     pub spawned: SpawnReport,
     /// The scene's plugins, then the program's, in the order they were installed.
     plugins: Vec<Arc<dyn Plugin>>,
+    /// How many of them are the scene's.
+    scene_plugins: usize,
     next_frame: f64,
     next_gauge: f64,
     next_keyframe: f64,
@@ -65,6 +67,7 @@ impl SimulationBuilder {
         let mut world = World::new();
         let spawned = spawn_scene(&mut world, &self.scene);
         let mut plugins = crate::plugins::plugins_for(&self.scene);
+        let scene_plugins = plugins.len();
         plugins.extend(self.extra);
         let mut names: Vec<&str> = plugins
             .iter()
@@ -80,6 +83,7 @@ impl SimulationBuilder {
             scene: self.scene,
             spawned,
             plugins,
+            scene_plugins,
             next_frame: 0.0,
             next_gauge: 0.0,
             next_keyframe: 0.0,
@@ -119,6 +123,14 @@ impl Simulation {
         systems: impl IntoScheduleConfigs<bevy_ecs::system::ScheduleSystem, M>,
     ) {
         swesph_engine::schedule::add_systems(&mut self.world, label, systems);
+    }
+
+    /// The names of the plugins the program added to the scene's ([`Plugin::name`]).
+    pub fn program_plugins(&self) -> Vec<String> {
+        self.plugins[self.scene_plugins..]
+            .iter()
+            .map(|p| p.name())
+            .collect()
     }
 
     /// The clock: time, step, dt.
