@@ -58,6 +58,24 @@ impl Drop for BusyWorkers {
     }
 }
 
+/// Runs `f` in a worker pool of `threads` threads (default one per core), with the other
+/// workers kept polling for work while it runs ([`BusyWorkers`]): every parallel loop of
+/// a run executes inside it.
+pub fn in_worker_pool<R: Send>(
+    threads: Option<usize>,
+    f: impl FnOnce() -> R + Send,
+) -> Result<R, rayon::ThreadPoolBuildError> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        builder = builder.num_threads(n);
+    }
+    let pool = builder.build()?;
+    Ok(pool.install(|| {
+        let _busy = BusyWorkers::start();
+        f()
+    }))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -114,22 +132,4 @@ mod tests {
         let busy = BusyWorkers::start();
         assert_eq!(Arc::strong_count(&busy.stop), 1);
     }
-}
-
-/// Runs `f` in a worker pool of `threads` threads (default one per core), with the other
-/// workers kept polling for work while it runs ([`BusyWorkers`]): every parallel loop of
-/// a run executes inside it.
-pub fn in_worker_pool<R: Send>(
-    threads: Option<usize>,
-    f: impl FnOnce() -> R + Send,
-) -> Result<R, rayon::ThreadPoolBuildError> {
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = threads {
-        builder = builder.num_threads(n);
-    }
-    let pool = builder.build()?;
-    Ok(pool.install(|| {
-        let _busy = BusyWorkers::start();
-        f()
-    }))
 }

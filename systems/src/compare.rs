@@ -17,7 +17,7 @@ pub struct Measured {
     pub names: Vec<String>,
     /// Times of the readings (s).
     pub time: Vec<f64>,
-    /// depth[g][i]: gauge g at time[i].
+    /// `depth[g][i]`: gauge g at `time[i]`.
     pub depth: Vec<Vec<f64>>,
 }
 

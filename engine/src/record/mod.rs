@@ -241,6 +241,7 @@ mod tests {
             scene_as_run: "Scene()",
             scene_folder: ".",
             program_version: "test",
+            program_plugins: "[]",
             command_line: "test",
             gauge_names: &[],
             line_names: &[],
