@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::cli::{ok, scratch, swesph, text};
+use common::cli::{ok, run_coarse_ritter, scratch, swesph, text};
 
 /// `compare` scores a run against a measured file, writes its figure once, and keeps it
 /// unless told to replace it; a bad measured file is an error naming its line.
@@ -11,14 +11,7 @@ use common::cli::{ok, scratch, swesph, text};
 fn compare_scores_a_run_against_measured_depths_and_keeps_its_figure() {
     let dir = scratch("compare");
     let run = dir.join("run");
-    ok(swesph(&[
-        "run",
-        "scenes/dam_break_dry_1d.ron",
-        "--dx",
-        "0.02",
-        "--out",
-        run.to_str().unwrap(),
-    ]));
+    run_coarse_ritter(&run, None);
     // Ritter's depth (dam at 5 m, d0 = 5 mm) as "measured" at the scene's gauges: x4,
     // reached by the rarefaction at 1 / c0 = 4.5 s, and x6, on the dry bed, reached by
     // the front at 1 / (2 c0) = 2.26 s.
@@ -94,16 +87,7 @@ fn compare_scores_a_run_against_measured_depths_and_keeps_its_figure() {
 fn info_describes_a_log_and_replay_plots_its_gauges() {
     let dir = scratch("info");
     let run = dir.join("run");
-    ok(swesph(&[
-        "run",
-        "scenes/dam_break_dry_1d.ron",
-        "--dx",
-        "0.02",
-        "--until",
-        "1",
-        "--out",
-        run.to_str().unwrap(),
-    ]));
+    run_coarse_ritter(&run, Some("1"));
     let log = run.join("run.mcap");
     let log = log.to_str().unwrap();
     let info = ok(swesph(&["info", log]));

@@ -5,23 +5,14 @@ mod common;
 
 use std::path::Path;
 
-use common::cli::{ok, scratch, swesph, text, variant};
+use common::cli::{ok, run_coarse_ritter, scratch, swesph, text, variant};
 
 #[test]
 fn run_writes_a_log_and_summary_and_refuses_to_overwrite() {
     let dir = scratch("run");
     let out = dir.join("dry");
     let o = out.to_str().unwrap();
-    ok(swesph(&[
-        "run",
-        "scenes/dam_break_dry_1d.ron",
-        "--dx",
-        "0.02",
-        "--until",
-        "1",
-        "--out",
-        o,
-    ]));
+    run_coarse_ritter(&out, Some("1"));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     for key in [

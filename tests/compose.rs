@@ -6,7 +6,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::cli::scratch;
+use common::cli::{ok, scratch};
 
 use swesph_engine::scene::{Roughness, Scene, load_scene, load_scene_with};
 
@@ -223,11 +223,7 @@ fn a_run_records_the_scene_as_resolved_and_a_parameter_study_is_a_loop() {
             .current_dir(&dir)
             .output()
             .unwrap();
-        assert!(
-            run.status.success(),
-            "{}",
-            String::from_utf8_lossy(&run.stderr)
-        );
+        ok(run);
         let log = swesph_engine::record::RunLog::read(&out.join("run.mcap")).unwrap();
         let text = &log.metadata["scene"]["text"];
         assert!(

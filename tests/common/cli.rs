@@ -41,3 +41,14 @@ pub fn variant(dir: &Path, name: &str, body: &str) -> String {
     std::fs::write(&path, body).unwrap();
     path.to_str().unwrap().to_string()
 }
+
+/// Runs Ritter's dam break at dx = 0.02 m (250 columns) into `out`, to its end time or
+/// to `until` (s), which must succeed.
+pub fn run_coarse_ritter(out: &Path, until: Option<&str>) -> String {
+    let mut args = vec!["run", "scenes/dam_break_dry_1d.ron", "--dx", "0.02"];
+    if let Some(t) = until {
+        args.extend(["--until", t]);
+    }
+    args.extend(["--out", out.to_str().unwrap()]);
+    ok(swesph(&args))
+}
