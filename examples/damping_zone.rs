@@ -26,7 +26,7 @@ use swesph::engine::scene::load_scene;
 use swesph::engine::schedule::{
     EvaluateForces, ForceStage, Plugin, PluginState, Step, StepStage, add_systems,
 };
-use swesph::run::{RunOptions, resume, run_scene, stop_on_ctrl_c};
+use swesph::run::{RunOptions, resume, run_scene, stop_on_signals};
 
 /// The zone: x from `from` to `to` (m), the relaxation rate at its far end (1/s).
 #[derive(Resource, Clone, Copy)]
@@ -132,7 +132,7 @@ fn main() -> Result<()> {
         // 1 cm columns: 500 of them, a few seconds of computing for 16 s of flow.
         dx: Some(0.01),
         command_line: std::env::args().collect::<Vec<_>>().join(" "),
-        stop: Some(stop_on_ctrl_c()?),
+        stop: Some(stop_on_signals()?),
         plugins: vec![Arc::new(DampingZonePlugin(DampingZone {
             from: 9.0,
             to: 10.0,

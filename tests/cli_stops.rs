@@ -56,16 +56,13 @@ fn a_killed_run_leaves_a_log_readable_to_its_last_chunk() {
     assert_eq!(rows, last.x.len() + 1);
 }
 
-/// Ctrl-C (SIGINT) stops a run after the step in hand: the log is closed with a last
-/// frame, summary.json says where it stopped, and the exit code is 130.
-#[test]
-fn ctrl_c_stops_a_run_and_closes_its_log() {
-    let dir = scratch("interrupted");
-    let out = dir.join("run");
+/// Starts the 2-D raster scene for far longer than it is let run, sends `signal` once
+/// its log has grown past 2 MB, and returns its exit code and what it printed.
+fn stopped_by(signal: &str, out: &Path) -> (Option<i32>, String) {
     let child = Command::new(env!("CARGO_BIN_EXE_swesph"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .args(["run", "scenes/dem_example.ron", "--until", "100", "--out"])
-        .arg(&out)
+        .arg(out)
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -80,7 +77,7 @@ fn ctrl_c_stops_a_run_and_closes_its_log() {
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
     let sent = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([&format!("-{signal}"), &child.id().to_string()])
         .status()
         .unwrap();
     assert!(sent.success());
@@ -90,25 +87,44 @@ fn ctrl_c_stops_a_run_and_closes_its_log() {
         String::from_utf8_lossy(&done.stdout),
         String::from_utf8_lossy(&done.stderr)
     );
-    assert_eq!(done.status.code(), Some(130), "{said}");
-    assert!(said.contains("interrupted at t = "), "{said}");
+    (done.status.code(), said)
+}
 
+/// A run stopped by a signal: exit code 130, the log closed with a last frame and a
+/// keyframe there, summary.json and the flood map written, the resume command printed.
+/// Returns the log and its last frame's time.
+fn check_stopped_run(signal: &str, out: &Path) -> (std::path::PathBuf, f64) {
+    let (code, said) = stopped_by(signal, out);
+    assert_eq!(code, Some(130), "{signal}: {said}");
+    assert!(said.contains("interrupted at t = "), "{signal}: {said}");
+    let log = out.join("run.mcap");
+    let resume = format!("continue it with: swesph resume {}", log.display());
+    assert!(said.contains(&resume), "{signal}: {said}");
     let info = ok(swesph(&["info", log.to_str().unwrap()]));
     assert!(
         info.contains("complete") && !info.contains("TRUNCATED"),
-        "{info}"
+        "{signal}: {info}"
     );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let status = summary["status"].as_str().unwrap();
     assert!(status.starts_with("interrupted at t = "), "{status}");
+    assert!(out.join("max_depth.asc").exists(), "{signal}: no flood map");
     let read = swesph_engine::record::RunLog::read(&log).unwrap();
     let last = read.frames.last().unwrap();
     assert_eq!(Some(last.time), summary["simulated_time"].as_f64());
     assert!(last.time < 100.0);
-    println!("Ctrl-C: {status}; {} frames", read.frames.len());
     assert_eq!(read.keyframes.last().map(|k| k.time), Some(last.time));
-    let until = (last.time + 0.1).to_string();
+    println!("{signal}: {status}; {} frames", read.frames.len());
+    (log, last.time)
+}
+
+/// Ctrl-C (SIGINT) stops a run after the step in hand, and the run resumes from there.
+#[test]
+fn ctrl_c_stops_a_run_and_closes_its_log() {
+    let dir = scratch("interrupted");
+    let (log, last) = check_stopped_run("INT", &dir.join("run"));
+    let until = (last + 0.1).to_string();
     let more = dir.join("more");
     ok(swesph(&[
         "resume",
@@ -118,6 +134,16 @@ fn ctrl_c_stops_a_run_and_closes_its_log() {
         "--out",
         more.to_str().unwrap(),
     ]));
+}
+
+/// SIGTERM (what `timeout`, batch schedulers and container stops send) and SIGHUP stop
+/// a run as Ctrl-C does.
+#[test]
+fn sigterm_and_sighup_stop_a_run_as_ctrl_c_does() {
+    let dir = scratch("terminated");
+    for signal in ["TERM", "HUP"] {
+        check_stopped_run(signal, &dir.join(signal));
+    }
 }
 
 /// The last frame of a run as CSV bytes.
@@ -175,6 +201,25 @@ fn resume_equals_the_uninterrupted_run_byte_for_byte() {
         whole == resume_to_1(&short, "short-resumed"),
         "resumed from the end of a run"
     );
+    // The resumed run's summary counts what it ran, from where it started.
+    let summary = |run: &str| -> serde_json::Value {
+        let text = std::fs::read_to_string(dir.join(run).join("summary.json")).unwrap();
+        serde_json::from_str(&text).unwrap()
+    };
+    let (whole_steps, short_steps) = (
+        summary("whole")["steps"].as_u64(),
+        summary("short")["steps"].as_u64(),
+    );
+    let resumed = summary("short-resumed");
+    assert_eq!(resumed["resumed_from"]["step"].as_u64(), short_steps);
+    assert_eq!(
+        resumed["steps"].as_u64(),
+        Some(whole_steps.unwrap() - short_steps.unwrap())
+    );
+    assert_eq!(
+        resumed["fluid_particles"],
+        summary("whole")["fluid_particles"]
+    );
 
     let killed = common::killed_run(&dir.join("killed"), 4_000_000);
     let keyframes = swesph_engine::record::RunLog::read(&killed)
@@ -200,4 +245,160 @@ fn resume_equals_the_uninterrupted_run_byte_for_byte() {
         !refused.status.success()
             && text(&refused).contains("--until must be later than the keyframe")
     );
+}
+
+/// A run killed outright (SIGKILL) with no keyframe interval in its scene still resumes,
+/// from its last wall-clock checkpoint, to the same bytes as a run made in one go.
+#[test]
+fn a_killed_run_resumes_from_its_last_checkpoint() {
+    let dir = scratch("checkpoint");
+    let out = dir.join("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_swesph"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["run", "scenes/radial_dam_break.ron", "--until", "3"])
+        .args(["--checkpoint-every", "0.3", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let log = out.join("run.mcap");
+    let started = std::time::Instant::now();
+    let keyframe = loop {
+        assert!(started.elapsed().as_secs() < 300, "no checkpoint written");
+        assert!(child.try_wait().unwrap().is_none(), "the run ended early");
+        let read = swesph_engine::record::RunLog::read_any(&log);
+        if let Some(k) = read.ok().and_then(|r| r.keyframes.last().cloned()) {
+            break k;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        keyframe.time < 0.3,
+        "the first checkpoint came at t = {} s",
+        keyframe.time
+    );
+    let whole = dir.join("whole");
+    ok(swesph(&[
+        "run",
+        "scenes/radial_dam_break.ron",
+        "--out",
+        whole.to_str().unwrap(),
+    ]));
+    let resumed = dir.join("resumed");
+    let said = ok(swesph(&[
+        "resume",
+        log.to_str().unwrap(),
+        "--until",
+        "0.3",
+        "--out",
+        resumed.to_str().unwrap(),
+    ]));
+    println!(
+        "killed at a checkpoint at t = {} s (step {}): {said}",
+        keyframe.time, keyframe.step
+    );
+    assert!(
+        final_csv(&dir, &whole.join("run.mcap"), 0.3)
+            == final_csv(&dir, &resumed.join("run.mcap"), 0.3),
+        "resumed from the checkpoint at t = {} s",
+        keyframe.time
+    );
+}
+
+/// A second run into a folder that a run is writing is refused, and leaves the first
+/// one's log alone even with --force.
+#[test]
+fn a_second_run_into_a_folder_in_use_is_refused() {
+    let dir = scratch("locked");
+    let out = dir.join("run");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_swesph"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["run", "scenes/dem_example.ron", "--until", "100", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let log = out.join("run.mcap");
+    while !log.exists() {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended early");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let second = swesph(&[
+        "run",
+        "scenes/radial_dam_break.ron",
+        "--force",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let said = text(&second);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    println!("{said}");
+    assert!(!second.status.success());
+    assert!(said.contains("another run is writing there"), "{said}");
+    let first = swesph_engine::record::RunLog::read(&log).unwrap();
+    assert!(
+        first.metadata["scene"]["text"].contains("dem_example"),
+        "the first run's log was replaced"
+    );
+}
+
+/// A log that cannot be written any further (here a file-size limit, the same write
+/// error a full disk gives) stops the run with a one-line error naming the log and the
+/// time; the log reads to its last complete chunk and resumes from its last keyframe;
+/// nothing else is written.
+#[test]
+fn a_full_disk_stops_the_run_with_its_log_readable() {
+    let dir = scratch("full");
+    let out = dir.join("run");
+    // SIGXFSZ ignored: a write past 3,000 KiB fails with EFBIG instead of killing.
+    let limited = format!(
+        "trap '' XFSZ; ulimit -f 3000; exec {} run scenes/dem_example.ron --out {}",
+        env!("CARGO_BIN_EXE_swesph"),
+        out.display()
+    );
+    let done = Command::new("bash")
+        .args(["-c", &limited])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let said = text(&done);
+    println!("{said}");
+    assert_eq!(done.status.code(), Some(1), "{said}");
+    assert_eq!(said.trim().lines().count(), 1, "{said}");
+    let log = out.join("run.mcap");
+    for expected in [
+        format!("error: {}", log.display()),
+        "File too large".into(),
+        "the run stopped at t = ".into(),
+        format!("continue it with: swesph resume {}", log.display()),
+    ] {
+        assert!(said.contains(&expected), "{expected}: {said}");
+    }
+    let files: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(files, ["run.mcap"], "only the log was written");
+    let read = swesph_engine::record::RunLog::read(&log).unwrap();
+    assert!(read.truncated.is_some());
+    let from = read
+        .keyframes
+        .last()
+        .expect("a keyframe before the limit")
+        .time;
+    let until = (from + 0.1).to_string();
+    let more = dir.join("more");
+    ok(swesph(&[
+        "resume",
+        log.to_str().unwrap(),
+        "--until",
+        &until,
+        "--out",
+        more.to_str().unwrap(),
+    ]));
 }

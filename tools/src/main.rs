@@ -31,6 +31,11 @@ struct Cli {
 const SET_HELP: &str = "Set a scene field, as PATH=VALUE in RON (numerics.cfl=0.15, \
     bed.manning=Uniform(0.02), fluid[0].depth=0.2); repeatable";
 
+/// The help of `--checkpoint-every`, which run and resume take.
+const CHECKPOINT_HELP: &str = "Wall-clock seconds between keyframes, so that a run killed \
+    outright resumes losing at most that much [default: the scene's \
+    outputs.checkpoint_every, else 300]";
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a scene: writes DIR/run.mcap and DIR/summary.json.
@@ -54,6 +59,8 @@ enum Command {
         /// Replace an existing run in the output folder.
         #[arg(long)]
         force: bool,
+        #[arg(long, value_name = "SECONDS", help = CHECKPOINT_HELP)]
+        checkpoint_every: Option<f64>,
     },
     /// Continue a recorded run from its last keyframe: writes DIR/run.mcap and
     /// DIR/summary.json [default DIR: the run's folder with -resumed].
@@ -69,6 +76,8 @@ enum Command {
         /// Replace an existing run in the output folder.
         #[arg(long)]
         force: bool,
+        #[arg(long, value_name = "SECONDS", help = CHECKPOINT_HELP)]
+        checkpoint_every: Option<f64>,
     },
     /// Validate a scene and print its particle counts.
     Check {
@@ -137,6 +146,7 @@ fn main() -> ExitCode {
             sets,
             threads,
             force,
+            checkpoint_every,
         }) => run::run(
             &scene,
             &sets,
@@ -146,6 +156,7 @@ fn main() -> ExitCode {
                 until,
                 threads,
                 force,
+                checkpoint_every,
                 command_line: command_line(),
                 ..Default::default()
             },
@@ -156,7 +167,19 @@ fn main() -> ExitCode {
             out,
             threads,
             force,
-        }) => run::resume(&run, out, until, threads, force),
+            checkpoint_every,
+        }) => run::resume(
+            &run,
+            out,
+            RunOptions {
+                until,
+                threads,
+                force,
+                checkpoint_every,
+                command_line: command_line(),
+                ..Default::default()
+            },
+        ),
         Some(Command::Check { scene, sets }) => run::check(&scene, &sets),
         Some(Command::Replay(args)) => replay::replay(&args),
         Some(Command::Info { run }) => {

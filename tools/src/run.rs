@@ -8,7 +8,7 @@ use anyhow::Result;
 use bevy_ecs::world::World;
 use indicatif::{ProgressBar, ProgressStyle};
 use swesph::engine::scene::{load_scene_with, parse_scene, spawn_scene};
-use swesph::run::{RunOptions, Summary, run_scene, stop_on_ctrl_c};
+use swesph::run::{Interrupted, LogWriteFailed, RunOptions, Summary, run_scene, stop_on_signals};
 use swesph::scenes::DEFAULT_SCENE;
 
 use crate::command_line;
@@ -30,11 +30,25 @@ fn attended(
         shown.set_length(ms(end));
         shown.set_position(ms(time));
     }));
-    options.stop = Some(stop_on_ctrl_c()?);
+    options.stop = Some(stop_on_signals()?);
     let summary = go(&options);
     bar.finish_and_clear();
-    print_summary(&options.out, &summary?);
-    Ok(())
+    let resume = format!(
+        "continue it with: swesph resume {}",
+        options.out.join("run.mcap").display()
+    );
+    match summary {
+        Ok(summary) => {
+            print_summary(&options.out, &summary);
+            Ok(())
+        }
+        Err(e) if e.is::<Interrupted>() => Err(Interrupted(format!("{e}; {resume}")).into()),
+        Err(e) if e.is::<LogWriteFailed>() => Err(LogWriteFailed(format!(
+            "{e}; once there is room, {resume} (from its last keyframe)"
+        ))
+        .into()),
+        Err(e) => Err(e),
+    }
 }
 
 /// `swesph run SCENE`: into `out`, by default `runs/<scene name>/`.
@@ -52,34 +66,24 @@ pub fn run(
 }
 
 /// `swesph resume RUN`: into `out`, by default the run's folder with `-resumed`.
-pub fn resume(
-    log: &Path,
-    out: Option<PathBuf>,
-    until: Option<f64>,
-    threads: Option<usize>,
-    force: bool,
-) -> Result<()> {
-    let out = out.unwrap_or_else(|| {
+pub fn resume(log: &Path, out: Option<PathBuf>, mut options: RunOptions) -> Result<()> {
+    options.out = out.unwrap_or_else(|| {
         let folder = log.parent().unwrap_or(Path::new("."));
         let name = folder
             .file_name()
             .map_or("run".into(), |n| n.to_string_lossy());
         folder.with_file_name(format!("{name}-resumed"))
     });
-    let options = RunOptions {
-        out: out.clone(),
-        until,
-        threads,
-        force,
-        command_line: command_line(),
-        ..Default::default()
-    };
     attended(options, |options| swesph::run::resume(log, options))
 }
 
 fn print_summary(out: &Path, s: &Summary) {
+    let from = match s.resumed_from {
+        Some(k) => format!(" from t = {} s (step {})", k.time, k.step),
+        None => String::new(),
+    };
     println!(
-        "{}: {} fluid particles, {} steps to t = {} s in {:.2} s ({:.3e} particle-steps/s); mass {} -> {} kg",
+        "{}: {} fluid particles, {} steps{from} to t = {} s in {:.2} s ({:.3e} particle-steps/s); mass {} -> {} kg",
         s.scene,
         s.fluid_particles,
         s.steps,

@@ -202,6 +202,11 @@ impl Recorder {
                 let mut writer = writer;
                 for (header, body) in messages {
                     writer.write_to_known_channel(&header, &body.json())?;
+                    // A keyframe ends its chunk, on disk: a run killed after it resumes
+                    // from it.
+                    if header.channel_id == keyframes {
+                        writer.flush()?;
+                    }
                 }
                 writer.finish().map(|_summary| ())
             })

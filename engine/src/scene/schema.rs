@@ -549,9 +549,14 @@ pub struct Outputs {
     #[serde(default)]
     pub lines: Vec<LineGauge>,
     /// Interval of keyframes, the full state that `swesph resume` continues from (s);
-    /// none: a keyframe at the end (or at Ctrl-C) only.
+    /// none: a keyframe at the end (or at a stop by a signal) only.
     #[serde(default)]
     pub keyframe_interval: Option<f64>,
+    /// Wall-clock seconds between checkpoints: keyframes taken whatever the simulated
+    /// time, so that a run killed outright (SIGKILL, a crash) resumes losing at most
+    /// this much of its computing; default [`DEFAULT_CHECKPOINT_EVERY`].
+    #[serde(default)]
+    pub checkpoint_every: Option<f64>,
     /// Run-up zones: the highest bed elevation that water reaches inside each, over every
     /// step of the run, with where and when (in `summary.json`).
     #[serde(default)]
@@ -593,6 +598,9 @@ pub struct RunupLine {
     pub width: Option<f64>,
 }
 
+/// Wall-clock seconds between checkpoints where a scene names none.
+pub const DEFAULT_CHECKPOINT_EVERY: f64 = 300.0;
+
 impl Default for Outputs {
     fn default() -> Self {
         Self {
@@ -601,6 +609,7 @@ impl Default for Outputs {
             gauges: Vec::new(),
             lines: Vec::new(),
             keyframe_interval: None,
+            checkpoint_every: None,
             runup: Vec::new(),
             runup_lines: Vec::new(),
             max_depth_map: false,

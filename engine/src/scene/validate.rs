@@ -259,6 +259,9 @@ impl Scene {
         if let Some(g) = o.gauge_interval {
             positive(g, "outputs.gauge_interval")?;
         }
+        if let Some(k) = o.checkpoint_every {
+            positive(k, "outputs.checkpoint_every")?;
+        }
         if let Some(k) = o.keyframe_interval {
             positive(k, "outputs.keyframe_interval")?;
         }

@@ -1,17 +1,17 @@
 //! A run to its end: a scene (and any extra plugins) to `DIR/run.mcap`, `DIR/summary.json`
-//! and the maps and tables the scene asks for, stopped cleanly by a flag (Ctrl-C) and
-//! resumable from its keyframes.
+//! and the maps and tables the scene asks for, stopped cleanly by a flag (Ctrl-C,
+//! SIGTERM, SIGHUP), checkpointed on the wall clock, and resumable from its keyframes.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
 use swesph_engine::record::{Keyframe, Recorder, RunInfo, RunLog};
 use swesph_engine::resources::MassBudget;
-use swesph_engine::scene::{Scene, SpawnReport};
+use swesph_engine::scene::{DEFAULT_CHECKPOINT_EVERY, Scene, SpawnReport};
 use swesph_engine::schedule::Plugin;
 
 use crate::inundation::Inundation;
@@ -40,8 +40,12 @@ pub struct RunOptions {
     pub plugins: Vec<Arc<dyn Plugin>>,
     /// The command line, recorded in the log.
     pub command_line: String,
-    /// Once set (by Ctrl-C), the run stops after the step in hand and closes its log.
+    /// Once set (by Ctrl-C, SIGTERM or SIGHUP), the run stops after the step in hand and
+    /// closes its log.
     pub stop: Option<Arc<AtomicBool>>,
+    /// Overrides the scene's `outputs.checkpoint_every`: wall-clock seconds between
+    /// keyframes.
+    pub checkpoint_every: Option<f64>,
     /// The folder the scene's rasters are read from, recorded for `resume`.
     pub scene_folder: PathBuf,
     /// Continue from this keyframe of an earlier run of the same scene.
@@ -105,8 +109,10 @@ enum Ending {
 #[error("{0}")]
 pub struct Interrupted(pub String);
 
-/// A flag that Ctrl-C sets; a second Ctrl-C ends the process at once (exit code 130).
-pub fn stop_on_ctrl_c() -> Result<Arc<AtomicBool>> {
+/// A flag that Ctrl-C (SIGINT), SIGTERM (sent by `timeout`, batch schedulers and
+/// container stops) and SIGHUP set; a second signal ends the process at once (exit code
+/// 130).
+pub fn stop_on_signals() -> Result<Arc<AtomicBool>> {
     let flag = Arc::new(AtomicBool::new(false));
     let set = Arc::clone(&flag);
     ctrlc::set_handler(move || {
@@ -114,7 +120,7 @@ pub fn stop_on_ctrl_c() -> Result<Arc<AtomicBool>> {
             std::process::exit(130);
         }
     })
-    .context("cannot catch Ctrl-C")?;
+    .context("cannot catch Ctrl-C, SIGTERM and SIGHUP")?;
     Ok(flag)
 }
 
@@ -127,19 +133,24 @@ pub struct Summary {
     pub dimension: usize,
     /// dx (m).
     pub particle_spacing: f64,
-    /// Fluid columns at the start.
+    /// Fluid columns at the start of this run (of a resumed run: at its keyframe).
     pub fluid_particles: usize,
+    /// Fluid columns at the end.
+    pub fluid_particles_final: usize,
     /// Wall particles at the start.
     pub wall_particles: usize,
-    /// Steps run.
+    /// Steps this run made (a resumed run: since its keyframe).
     pub steps: u64,
+    /// Of a resumed run, the keyframe it continued from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resumed_from: Option<ResumedFrom>,
     /// Time reached (s).
     pub simulated_time: f64,
     /// The scene's end time (s).
     pub end_time: f64,
     /// Wall time of the run (s).
     pub wall_seconds: f64,
-    /// Fluid columns times steps over the wall time.
+    /// The fluid columns of each step, summed over this run's steps, over its wall time.
     pub particle_steps_per_second: f64,
     /// Fluid mass at the start (kg).
     pub mass_initial: f64,
@@ -160,6 +171,15 @@ pub struct Summary {
     /// The mass through the open boundaries, when the scene has any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass_budget: Option<MassBudgetReport>,
+}
+
+/// Where a resumed run started: its keyframe's time and step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ResumedFrom {
+    /// Simulated time (s).
+    pub time: f64,
+    /// The step count of the run it continues.
+    pub step: u64,
 }
 
 /// Fluid mass that came in and went out through the open boundaries over the run (a
@@ -246,9 +266,50 @@ fn refuse_existing_run(out: &Path, force: bool) -> Result<()> {
     Ok(())
 }
 
-/// Creates the output folder and removes the run being replaced (`--force`).
+/// The output folder, held by one run at a time: a second run into it is refused while
+/// the first writes there (an advisory lock on the folder itself, released when the
+/// process ends however it ends). A folder the run created stays only if it wrote there.
+struct OutputLock {
+    folder: PathBuf,
+    created: bool,
+    _held: std::fs::File,
+}
+
+impl OutputLock {
+    fn take(out: &Path) -> Result<Self> {
+        let created = !out.exists();
+        std::fs::create_dir_all(out)
+            .with_context(|| format!("{}: cannot create", out.display()))?;
+        let lock = Self {
+            folder: out.to_path_buf(),
+            created,
+            _held: std::fs::File::open(out)
+                .with_context(|| format!("{}: cannot open", out.display()))?,
+        };
+        match lock._held.try_lock() {
+            Ok(()) => Ok(lock),
+            Err(std::fs::TryLockError::WouldBlock) => bail!(
+                "{}: another run is writing there; wait for it to end or pass --out to write elsewhere",
+                out.display()
+            ),
+            Err(std::fs::TryLockError::Error(e)) => {
+                Err(e).with_context(|| format!("{}: cannot lock", out.display()))
+            }
+        }
+    }
+}
+
+impl Drop for OutputLock {
+    fn drop(&mut self) {
+        if self.created {
+            // Only an empty folder goes: a run refused before it wrote anything.
+            let _ = std::fs::remove_dir(&self.folder);
+        }
+    }
+}
+
+/// Removes the run being replaced (`--force`) from the output folder.
 fn prepare_out_dir(out: &Path) -> Result<()> {
-    std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
     for name in RUN_FILES {
         let path = out.join(name);
         if path.exists() {
@@ -264,6 +325,13 @@ fn prepare_out_dir(out: &Path) -> Result<()> {
 /// error.
 pub fn run_scene(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<Summary> {
     let scene = apply_overrides(scene, options.dx, options.until)?;
+    if let Some(every) = options.checkpoint_every {
+        ensure!(
+            every.is_finite() && every > 0.0,
+            "--checkpoint-every must be a positive number of seconds, got {every}"
+        );
+    }
+    let _lock = OutputLock::take(&options.out)?;
     refuse_existing_run(&options.out, options.force)?;
     swesph_engine::parallel::in_worker_pool(options.threads, || {
         run_in_pool(scene, scene_text, options)
@@ -332,9 +400,75 @@ fn write_frame(recorder: &mut Recorder, sim: &mut Simulation) -> Result<()> {
     Ok(())
 }
 
+/// The steps of a run and what they record, to the end, an instability or a stop; the
+/// error of a log that cannot be written.
+struct Recording<'a> {
+    recorder: Recorder,
+    inundation: Inundation,
+    options: &'a RunOptions,
+    checkpoint_every: Duration,
+    /// The fluid columns of each step, summed.
+    particle_steps: u64,
+}
+
+impl Recording<'_> {
+    fn steps(&mut self, sim: &mut Simulation) -> Result<Ending> {
+        let recorder = &mut self.recorder;
+        let mut last_keyframe = Instant::now();
+        loop {
+            let mut due = sim.due_outputs();
+            // A checkpoint: a keyframe the wall clock asks for.
+            due.keyframe |= last_keyframe.elapsed() >= self.checkpoint_every;
+            if due.keyframe {
+                last_keyframe = Instant::now();
+            }
+            write_due_outputs(recorder, sim, due)?;
+            if due.gauges {
+                sim.observe_reach(&mut self.inundation.reach, true);
+            }
+            if sim.finished() {
+                return Ok(Ending::Completed);
+            }
+            self.particle_steps += sim.fluid_count() as u64;
+            if let Err(message) = sim.step() {
+                write_frame(recorder, sim)?;
+                return Ok(Ending::Unstable(message));
+            }
+            self.inundation.observe(sim);
+            if (self.options.stop.as_ref()).is_some_and(|f| f.load(Ordering::SeqCst)) {
+                // A frame and a keyframe, so that the run can be resumed from here.
+                let last = Due {
+                    frame: true,
+                    gauges: false,
+                    keyframe: true,
+                };
+                write_due_outputs(recorder, sim, last)?;
+                let clock = sim.clock();
+                return Ok(Ending::Interrupted(format!(
+                    "interrupted at t = {} s (step {})",
+                    clock.time, clock.step
+                )));
+            }
+            if let Some(progress) = &self.options.progress {
+                progress(sim.clock().time, sim.end_time());
+            }
+        }
+    }
+}
+
+/// The error of a run whose log could not be written (a full disk): the log is readable
+/// up to its last complete chunk and resumes from the last keyframe there; nothing else
+/// was written.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct LogWriteFailed(pub String);
+
 /// The run itself, inside its worker pool.
 fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<Summary> {
     let started = Instant::now();
+    let checkpoint_every = (options.checkpoint_every)
+        .or(scene.outputs.checkpoint_every)
+        .unwrap_or(DEFAULT_CHECKPOINT_EVERY);
     let mut sim = Simulation::builder(scene)
         .plugins(options.plugins.iter().cloned())
         .build();
@@ -357,49 +491,32 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
         recorder.write_bed(sim.clock().time, bed)?;
     }
     let (mass_initial, _) = sim.totals();
+    let (start, fluid_start) = (sim.clock(), sim.fluid_count());
     let budget_start = sim.world.get_resource::<MassBudget>().copied();
     let mut inundation = Inundation::of(&sim);
     inundation.observe(&mut sim);
-    let mut ending = Ending::Completed;
-    loop {
-        let due = sim.due_outputs();
-        write_due_outputs(&mut recorder, &mut sim, due)?;
-        if due.gauges {
-            sim.observe_reach(&mut inundation.reach, true);
-        }
-        if sim.finished() {
-            break;
-        }
-        if let Err(message) = sim.step() {
-            write_frame(&mut recorder, &mut sim)?;
-            ending = Ending::Unstable(message);
-            break;
-        }
-        inundation.observe(&mut sim);
-        if options
-            .stop
-            .as_ref()
-            .is_some_and(|f| f.load(Ordering::SeqCst))
-        {
-            // A frame and a keyframe, so that the run can be resumed from here.
-            let last = Due {
-                frame: true,
-                gauges: false,
-                keyframe: true,
-            };
-            write_due_outputs(&mut recorder, &mut sim, last)?;
-            let clock = sim.clock();
-            ending = Ending::Interrupted(format!(
-                "interrupted at t = {} s (step {})",
-                clock.time, clock.step
-            ));
-            break;
-        }
-        if let Some(progress) = &options.progress {
-            progress(sim.clock().time, sim.end_time());
-        }
-    }
-    recorder.finish()?;
+    let mut recording = Recording {
+        recorder,
+        inundation,
+        options,
+        checkpoint_every: Duration::from_secs_f64(checkpoint_every),
+        particle_steps: 0,
+    };
+    let ending = recording.steps(&mut sim);
+    let Recording {
+        recorder,
+        inundation,
+        particle_steps,
+        ..
+    } = recording;
+    let lost = |e: anyhow::Error, clock: swesph_engine::resources::SimClock| {
+        LogWriteFailed(format!(
+            "{e:#}; the run stopped at t = {} s (step {}), its log readable up to its last complete chunk",
+            clock.time, clock.step
+        ))
+    };
+    let ending = ending.map_err(|e| lost(e, sim.clock()))?;
+    recorder.finish().map_err(|e| lost(e.into(), sim.clock()))?;
     if let Some(map) = &inundation.max_depth {
         let path = options.out.join("max_depth.asc");
         std::fs::write(&path, map.raster().to_text())
@@ -417,14 +534,18 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
         scene: sim.scene.name.clone(),
         dimension: sim.scene.dimension,
         particle_spacing: sim.scene.numerics.particle_spacing,
-        fluid_particles: sim.spawned.fluid_particles,
+        fluid_particles: fluid_start,
+        fluid_particles_final: sim.fluid_count(),
         wall_particles: sim.spawned.wall_particles,
-        steps: clock.step,
+        steps: clock.step - start.step,
+        resumed_from: options.start.as_ref().map(|_| ResumedFrom {
+            time: start.time,
+            step: start.step,
+        }),
         simulated_time: clock.time,
         end_time: sim.scene.end_time,
         wall_seconds,
-        particle_steps_per_second: (sim.spawned.fluid_particles as f64 * clock.step as f64)
-            / wall_seconds,
+        particle_steps_per_second: particle_steps as f64 / wall_seconds,
         mass_initial,
         mass_final,
         momentum_final: [momentum.x, momentum.y],

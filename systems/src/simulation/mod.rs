@@ -206,6 +206,12 @@ impl Simulation {
         }
     }
 
+    /// The fluid columns now.
+    pub fn fluid_count(&mut self) -> usize {
+        let mut q = self.world.query_filtered::<(), With<FluidColumn>>();
+        q.iter(&self.world).len()
+    }
+
     /// Total fluid mass and momentum, summed in particle order.
     pub fn totals(&mut self) -> (f64, DVec2) {
         let mut q = self
