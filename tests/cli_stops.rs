@@ -366,7 +366,7 @@ fn a_full_disk_stops_the_run_with_its_log_readable() {
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap();
-    let said = text(&done);
+    let said = String::from_utf8_lossy(&done.stderr).to_string();
     println!("{said}");
     assert_eq!(done.status.code(), Some(1), "{said}");
     assert_eq!(said.trim().lines().count(), 1, "{said}");

@@ -47,6 +47,11 @@ pub enum Shape {
     },
 }
 
+/// A point as a scene writes it: "(1.5, -0.2)".
+pub fn format_point(p: DVec2) -> String {
+    format!("({}, {})", p.x, p.y)
+}
+
 /// The point of a segment nearest to p.
 fn nearest_on_segment(p: DVec2, a: DVec2, b: DVec2) -> DVec2 {
     let ab = b - a;
@@ -165,6 +170,31 @@ impl Shape {
             } => hull(&rectangle_corners(*centre, *size, *angle), 0.0),
             Shape::Polygon { points } => hull(points, 0.0),
             Shape::Polyline { points, thickness } => hull(points, 0.5 * thickness),
+        }
+    }
+
+    /// Its area (m^2), or in 1-D the length of its x interval (m).
+    pub fn measure(&self, dimension: usize) -> f64 {
+        if dimension == 1 {
+            let (lo, hi) = self.bounds();
+            return hi.x - lo.x;
+        }
+        let shoelace = |points: &[DVec2]| {
+            let n = points.len();
+            0.5 * (0..n)
+                .map(|i| points[i].perp_dot(points[(i + 1) % n]))
+                .sum::<f64>()
+                .abs()
+        };
+        match self {
+            Shape::Box { min, max } => (max.x - min.x) * (max.y - min.y),
+            Shape::Circle { radius, .. } => std::f64::consts::PI * radius * radius,
+            Shape::Rectangle { size, .. } => size.x * size.y,
+            Shape::Polygon { points } => shoelace(points),
+            Shape::Polyline { points, thickness } => {
+                let length: f64 = points.windows(2).map(|w| w[0].distance(w[1])).sum();
+                length * thickness + std::f64::consts::FRAC_PI_4 * thickness * thickness
+            }
         }
     }
 

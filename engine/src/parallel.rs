@@ -58,6 +58,25 @@ impl Drop for BusyWorkers {
     }
 }
 
+/// Threads per core beyond which a worker pool is refused: each worker polls while a
+/// run lasts ([`BusyWorkers`]), so a pool far beyond the cores spends its time yielding
+/// (100,000 threads on 2 cores never finished starting).
+pub const MAX_THREADS_PER_CORE: usize = 8;
+
+/// A worker count that this machine can serve: 1 to [`MAX_THREADS_PER_CORE`] per core;
+/// the error says what it allows.
+pub fn check_threads(n: usize) -> Result<usize, String> {
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let most = MAX_THREADS_PER_CORE * cores;
+    if (1..=most).contains(&n) {
+        Ok(n)
+    } else {
+        Err(format!(
+            "{n} threads: this machine has {cores} cores; give 1 to {most} ({MAX_THREADS_PER_CORE} per core)"
+        ))
+    }
+}
+
 /// Runs `f` in a worker pool of `threads` threads (default one per core), with the other
 /// workers kept polling for work while it runs ([`BusyWorkers`]): every parallel loop of
 /// a run executes inside it.

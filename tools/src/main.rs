@@ -36,6 +36,16 @@ const CHECKPOINT_HELP: &str = "Wall-clock seconds between keyframes, so that a r
     outright resumes losing at most that much [default: the scene's \
     outputs.checkpoint_every, else 300]";
 
+/// The help of `--no-size-check`, which run, resume and check take.
+const SIZE_HELP: &str = "Go on where the estimate says the run needs more memory (or, \
+    for its log, more disk) than there is";
+
+/// `--threads`: 1 to 8 per core.
+fn threads(text: &str) -> Result<usize, String> {
+    let n = text.parse::<usize>().map_err(|e| e.to_string())?;
+    swesph::engine::parallel::check_threads(n)
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a scene: writes DIR/run.mcap and DIR/summary.json.
@@ -54,13 +64,15 @@ enum Command {
         #[arg(long = "set", value_name = "PATH=VALUE", help = SET_HELP)]
         sets: Vec<String>,
         /// Worker threads [default: one per core].
-        #[arg(long)]
+        #[arg(long, value_parser = threads)]
         threads: Option<usize>,
         /// Replace an existing run in the output folder.
         #[arg(long)]
         force: bool,
         #[arg(long, value_name = "SECONDS", help = CHECKPOINT_HELP)]
         checkpoint_every: Option<f64>,
+        #[arg(long, help = SIZE_HELP)]
+        no_size_check: bool,
     },
     /// Continue a recorded run from its last keyframe: writes DIR/run.mcap and
     /// DIR/summary.json [default DIR: the run's folder with -resumed].
@@ -71,19 +83,27 @@ enum Command {
         until: Option<f64>,
         #[arg(long)]
         out: Option<PathBuf>,
-        #[arg(long)]
+        #[arg(long, value_parser = threads)]
         threads: Option<usize>,
         /// Replace an existing run in the output folder.
         #[arg(long)]
         force: bool,
         #[arg(long, value_name = "SECONDS", help = CHECKPOINT_HELP)]
         checkpoint_every: Option<f64>,
+        #[arg(long, help = SIZE_HELP)]
+        no_size_check: bool,
     },
-    /// Validate a scene and print its particle counts.
+    /// Validate a scene and print its particle counts, with what it will cost (particles,
+    /// memory, log size) first.
     Check {
         scene: PathBuf,
+        /// Override the particle spacing (m), as `run --dx` does.
+        #[arg(long)]
+        dx: Option<f64>,
         #[arg(long = "set", value_name = "PATH=VALUE", help = SET_HELP)]
         sets: Vec<String>,
+        #[arg(long, help = SIZE_HELP)]
+        no_size_check: bool,
     },
     /// Export a recorded run as CSV, or its gauges as a figure.
     Replay(ReplayArgs),
@@ -110,7 +130,7 @@ enum Command {
         /// Steps to time.
         #[arg(long, default_value_t = 100)]
         steps: u64,
-        #[arg(long)]
+        #[arg(long, value_parser = threads)]
         threads: Option<usize>,
         /// Run the validation cases at 3-4 resolutions instead; writes
         /// DIR/validation.md, DIR/validation.json and DIR/validation.png (error against
@@ -147,6 +167,7 @@ fn main() -> ExitCode {
             threads,
             force,
             checkpoint_every,
+            no_size_check,
         }) => run::run(
             &scene,
             &sets,
@@ -157,6 +178,7 @@ fn main() -> ExitCode {
                 threads,
                 force,
                 checkpoint_every,
+                no_size_check,
                 command_line: command_line(),
                 ..Default::default()
             },
@@ -168,6 +190,7 @@ fn main() -> ExitCode {
             threads,
             force,
             checkpoint_every,
+            no_size_check,
         }) => run::resume(
             &run,
             out,
@@ -176,11 +199,17 @@ fn main() -> ExitCode {
                 threads,
                 force,
                 checkpoint_every,
+                no_size_check,
                 command_line: command_line(),
                 ..Default::default()
             },
         ),
-        Some(Command::Check { scene, sets }) => run::check(&scene, &sets),
+        Some(Command::Check {
+            scene,
+            dx,
+            sets,
+            no_size_check,
+        }) => run::check(&scene, &sets, dx, no_size_check),
         Some(Command::Replay(args)) => replay::replay(&args),
         Some(Command::Info { run }) => {
             swesph::info::LogInfo::read(&run).map(|info| print!("{info}"))

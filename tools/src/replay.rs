@@ -13,8 +13,10 @@ use swesph::export::{frame_csv, gauges_csv, lines_csv};
 use crate::plan_view::{View, frame_image};
 use crate::plot::{Panel, Series, panels_png};
 
-/// What `swesph replay` writes.
+/// What `swesph replay` writes: at least one of its outputs.
 #[derive(Args)]
+#[command(group(clap::ArgGroup::new("output").required(true).multiple(true)
+    .args(["csv", "png", "gauges", "lines", "plot", "runup", "frames", "gif"])))]
 pub struct ReplayArgs {
     run: PathBuf,
     /// Time of the frame to export (the nearest recorded one is taken).
@@ -71,6 +73,16 @@ pub struct ReplayArgs {
 /// Writes each output the arguments ask for.
 pub fn replay(args: &ReplayArgs) -> Result<()> {
     let log = RunLog::read(&args.run)?;
+    // Refused before anything is written: outputs the run has nothing for.
+    let run = args.run.display();
+    if (args.gauges.is_some() || args.plot.is_some()) && log.gauge_names.is_empty() {
+        bail!(
+            "{run}: the run has no point gauges (outputs.gauges): --gauges and --plot have nothing to write"
+        );
+    }
+    if args.lines.is_some() && log.line_names.is_empty() {
+        bail!("{run}: the run has no line gauges (outputs.lines): --lines has nothing to write");
+    }
     if let (Some(t), Some(path)) = (args.at, &args.csv) {
         let frame = log.frame_nearest(t);
         write_new(path, frame_csv(frame), args.force)?;

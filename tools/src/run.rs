@@ -8,7 +8,10 @@ use anyhow::Result;
 use bevy_ecs::world::World;
 use indicatif::{ProgressBar, ProgressStyle};
 use swesph::engine::scene::{load_scene_with, parse_scene, spawn_scene};
-use swesph::run::{Interrupted, LogWriteFailed, RunOptions, Summary, run_scene, stop_on_signals};
+use swesph::run::{
+    Interrupted, LogWriteFailed, RunOptions, Summary, apply_overrides, check_capacity, describe,
+    run_scene, stop_on_signals,
+};
 use swesph::scenes::DEFAULT_SCENE;
 
 use crate::command_line;
@@ -31,6 +34,10 @@ fn attended(
         shown.set_position(ms(time));
     }));
     options.stop = Some(stop_on_signals()?);
+    let above = bar.clone();
+    options.warn = Some(Arc::new(move |w| {
+        above.suspend(|| eprintln!("warning: {w}"))
+    }));
     let summary = go(&options);
     bar.finish_and_clear();
     let resume = format!(
@@ -60,6 +67,9 @@ pub fn run(
 ) -> Result<()> {
     let (scene, text) = load_scene_with(scene_path, sets)?;
     options.out = out.unwrap_or_else(|| Path::new("runs").join(&scene.name));
+    let sized = apply_overrides(scene.clone(), options.dx, options.until)?;
+    let estimate = check_capacity(&sized, &options.out, options.no_size_check)?;
+    println!("{}: {}", sized.name, describe(&estimate));
     let folder = scene_path.parent().unwrap_or(Path::new(""));
     options.scene_folder = std::fs::canonicalize(folder).unwrap_or(folder.to_path_buf());
     attended(options, |options| run_scene(scene, &text, options))
@@ -148,7 +158,10 @@ pub fn run_default() -> Result<()> {
         })
         .find(|dir| !dir.join("run.mcap").exists())
         .expect("some folder is free");
-    println!("running the built-in scene {path} (Ritter's dam break)");
+    println!(
+        "swesph with no command runs the built-in scene {path} (Ritter's dam break) into {}/; `swesph --help` lists the commands",
+        out.display()
+    );
     let options = RunOptions {
         out: out.clone(),
         command_line: command_line(),
@@ -162,12 +175,20 @@ pub fn run_default() -> Result<()> {
     Ok(())
 }
 
-/// `swesph check SCENE`: the scene's particle counts, or what is wrong with it.
-pub fn check(path: &Path, sets: &[String]) -> Result<()> {
+/// `swesph check SCENE`: what the scene will cost and its particle counts, or what is
+/// wrong with it.
+pub fn check(path: &Path, sets: &[String], dx: Option<f64>, no_size_check: bool) -> Result<()> {
     let (scene, _) = load_scene_with(path, sets)?;
+    let scene = apply_overrides(scene, dx, None)?;
+    let out = Path::new("runs").join(&scene.name);
+    let estimate = check_capacity(&scene, &out, no_size_check)?;
+    println!("{}: {}", path.display(), describe(&estimate));
     let mut world = World::new();
     let report = spawn_scene(&mut world, &scene);
     swesph::run::require_fluid(&report, &scene.name)?;
+    for w in swesph::run::warnings(&scene, &report) {
+        println!("warning: {w}");
+    }
     println!(
         "{}: valid; {}-D, dx = {} m, {} fluid particles, {} wall particles, {} bed particles, {} gauges, end time {} s",
         path.display(),

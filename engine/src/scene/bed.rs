@@ -141,9 +141,9 @@ fn check_coverage(scene: &Scene, domain: (DVec2, DVec2)) -> Result<(), Problem> 
     Ok(())
 }
 
-/// The bed particles of `scene`, or None when its bed needs none (flat, and no roughness
-/// map). The error names the field and what is wrong.
-pub fn build_bed(scene: &Scene) -> Result<Option<BuiltBed>, Problem> {
+/// Where the bed particles of `scene` go, or None when its bed needs none (flat, and no
+/// roughness map), without sampling it.
+pub fn bed_grid(scene: &Scene) -> Result<Option<BedGrid>, Problem> {
     let bed = &scene.bed;
     if !bed.has_particles() {
         return Ok(None);
@@ -179,6 +179,23 @@ pub fn build_bed(scene: &Scene) -> Result<Option<BuiltBed>, Problem> {
     } else {
         count(origin.y, hi.y)
     };
+    Ok(Some(BedGrid {
+        origin,
+        spacing,
+        nx,
+        ny,
+        h,
+        kernel: Wendland::new(scene.dimension),
+    }))
+}
+
+/// The bed particles of `scene`, or None when its bed needs none (flat, and no roughness
+/// map). The error names the field and what is wrong.
+pub fn build_bed(scene: &Scene) -> Result<Option<BuiltBed>, Problem> {
+    let Some(grid) = bed_grid(scene)? else {
+        return Ok(None);
+    };
+    let (nx, ny, spacing) = (grid.nx, grid.ny, grid.spacing);
     if nx.saturating_mul(ny) > MAX_BED_PARTICLES {
         return Err((
             "bed".into(),
@@ -187,14 +204,6 @@ pub fn build_bed(scene: &Scene) -> Result<Option<BuiltBed>, Problem> {
             ),
         ));
     }
-    let grid = BedGrid {
-        origin,
-        spacing,
-        nx,
-        ny,
-        h,
-        kernel: Wendland::new(scene.dimension),
-    };
     let mut elevation = Vec::with_capacity(grid.len());
     let mut manning = Vec::with_capacity(grid.len());
     for k in 0..grid.len() {

@@ -1,10 +1,12 @@
 //! The scene format: a versioned RON schema in SI units. `schema` is what a file says,
 //! `load` reads it (with `compose`: bases, includes and `--set`, on the RON tree of
 //! `ron_tree`), `validate` checks it, `spawn` fills the world with the particles it
-//! describes.
+//! describes, `estimate` tells what that will cost before it does, `warnings` what a valid scene may
+//! still get wrong.
 
 mod bed;
 mod compose;
+mod estimate;
 mod lattice;
 mod load;
 mod open_boundary;
@@ -13,12 +15,14 @@ mod ron_tree;
 mod schema;
 mod spawn;
 mod validate;
+mod warnings;
 
 pub use crate::geometry::Shape;
-pub use bed::{BuiltBed, bed_elevation_at, build_bed, domain};
+pub use bed::{BuiltBed, bed_elevation_at, bed_grid, build_bed, domain};
+pub use estimate::{Estimate, human_bytes};
 pub use lattice::{Discretisation, Lattice};
 pub use load::{SceneError, load_scene, load_scene_with, parse_scene, parse_scene_layout};
 pub use open_boundary::*;
 pub use raster::{NoData, Raster};
 pub use schema::*;
-pub use spawn::{ColumnExtras, SpawnReport, spawn_fluid_columns, spawn_scene};
+pub use spawn::{ColumnExtras, RegionReport, SpawnReport, spawn_fluid_columns, spawn_scene};

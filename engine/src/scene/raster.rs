@@ -35,6 +35,23 @@ pub struct NoData {
 /// The no-data value a written raster uses.
 const NODATA: f64 = -9999.0;
 
+/// The text of a raster file that should be `format`; a binary file (a GeoTIFF, say) is
+/// named as such.
+fn read_text(path: &Path, format: &str) -> Result<String, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read: {e}"))?;
+    if bytes.starts_with(b"II*\0") || bytes.starts_with(b"MM\0*") {
+        return Err(format!(
+            "is a TIFF (GeoTIFF) file, not {format}: convert it with gdal_translate -of AAIGrid"
+        ));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        format!(
+            "is not a text file ({format}): byte {} is not UTF-8",
+            e.utf8_error().valid_up_to()
+        )
+    })
+}
+
 impl Raster {
     /// A raster of `values`, south row first, NaN where there is no data; `origin` is the
     /// centre of the south-west cell.
@@ -82,8 +99,7 @@ impl Raster {
 
     /// Reads an `x y z` grid file (see [`Raster::parse_xyz`]).
     pub fn read_xyz(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read: {e}"))?;
-        Self::parse_xyz(&text)
+        Self::parse_xyz(&read_text(path, "an x y z grid")?)
     }
 
     /// Rows of `x y z` (spaces, tabs or commas) that cover a regular grid of one spacing
@@ -146,8 +162,7 @@ impl Raster {
 
     /// Reads `path`; the error says which line is wrong and why.
     pub fn read(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read: {e}"))?;
-        Self::parse(&text)
+        Self::parse(&read_text(path, "an ESRI ASCII grid")?)
     }
 
     /// Parses ESRI ASCII grid text; errors say where.

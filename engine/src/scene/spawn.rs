@@ -31,8 +31,55 @@ const LIST_SKIN: f64 = 0.3;
 /// at least this far outside.
 const WALL_CLEARANCE: f64 = 1e-6;
 
+/// What became of a fluid region's lattice sites: each is placed or left out for the
+/// first reason that applies, in this order.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RegionReport {
+    /// Sites of the region's lattice inside its shape.
+    pub sites: usize,
+    /// Sites an earlier region holds.
+    pub claimed: usize,
+    /// Sites inside a wall, gate or moving wall.
+    pub in_walls: usize,
+    /// Sites in an open boundary's buffer.
+    pub in_buffers: usize,
+    /// Sites where the water would be no deep: a level at or below the bed.
+    pub dry: usize,
+    /// Fluid columns placed.
+    pub placed: usize,
+}
+
+impl RegionReport {
+    /// Why a region placed no water, as a sentence; None where it placed some.
+    pub fn why_empty(&self) -> Option<String> {
+        if self.placed > 0 {
+            return None;
+        }
+        let reasons: Vec<String> = [
+            (self.claimed, "lie in an earlier region"),
+            (self.in_walls, "lie inside walls"),
+            (self.in_buffers, "lie in an open boundary's buffer"),
+            (
+                self.dry,
+                "lie where the water has no depth (its level at or below the bed)",
+            ),
+        ]
+        .into_iter()
+        .filter(|(n, _)| *n > 0)
+        .map(|(n, why)| format!("{n} {why}"))
+        .collect();
+        Some(match self.sites {
+            0 => "holds no lattice site: it is narrower than its particle spacing".into(),
+            n => format!(
+                "places no water: of its {n} lattice sites, {}",
+                reasons.join(", ")
+            ),
+        })
+    }
+}
+
 /// What was spawned.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SpawnReport {
     /// Fluid columns.
     pub fluid_particles: usize,
@@ -42,6 +89,8 @@ pub struct SpawnReport {
     pub bed_particles: usize,
     /// Total fluid mass (kg).
     pub fluid_mass: f64,
+    /// Each fluid region's sites, placed and left out.
+    pub regions: Vec<RegionReport>,
 }
 
 /// Spawns the particles of `scene` into `world` and inserts the run's resources. The scene
@@ -74,18 +123,33 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     let mut fluid = Vec::new();
     let mut fluid_mass = 0.0;
     let mut fastest_wave: f64 = 0.0;
+    let mut regions = vec![RegionReport::default(); scene.fluid.len()];
     for (r, region) in scene.fluid.iter().enumerate() {
+        let report = &mut regions[r];
         let own = match region.spacing {
             Some(spacing) => Discretisation::at(d, spacing, n.h_over_dx, &physics.kernel),
             None => grid,
         };
         let h0 = own.h0;
         for p in own.lattice.points_in(&region.shape) {
-            let claimed = scene.fluid[..r].iter().any(|e| e.shape.contains(p, d));
+            report.sites += 1;
             let still = region.depth_at(p, bed_at(p));
-            if claimed || inside_wall(p) || in_buffer(p) || still <= 0.0 {
+            let left_out = if scene.fluid[..r].iter().any(|e| e.shape.contains(p, d)) {
+                Some(&mut report.claimed)
+            } else if inside_wall(p) {
+                Some(&mut report.in_walls)
+            } else if in_buffer(p) {
+                Some(&mut report.in_buffers)
+            } else if still <= 0.0 {
+                Some(&mut report.dry)
+            } else {
+                None
+            };
+            if let Some(count) = left_out {
+                *count += 1;
                 continue;
             }
+            report.placed += 1;
             let (eta, wave_velocity) =
                 (region.wave.as_ref()).map_or((0.0, DVec2::ZERO), |w| w.at(p, scene.gravity, d));
             let (depth, velocity) = (still + eta, region.velocity + wave_velocity);
@@ -120,6 +184,7 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
         wall_particles: walls.len(),
         bed_particles: bed.as_ref().map_or(0, |b| b.grid.len()),
         fluid_mass,
+        regions,
     };
     world.insert_resource(ColumnExtras {
         bed_sample: scene.bed.elevation != Elevation::Flat,

@@ -3,7 +3,7 @@
 
 use super::open_boundary::{BoundaryCondition, OpenBoundary, Series};
 use super::schema::{BedShape, Elevation, Roughness, SCENE_VERSION, Scene, Wave};
-use crate::geometry::Shape;
+use crate::geometry::{Shape, format_point as point};
 
 /// A check's failure: the field and what is wrong with it.
 pub(super) type Check = Result<(), (String, String)>;
@@ -25,7 +25,11 @@ fn positive(value: f64, field: &str) -> Check {
 }
 
 fn finite2(v: glam::DVec2, field: &str) -> Check {
-    require(v.is_finite(), field, format!("must be finite, got {v:?}"))
+    require(
+        v.is_finite(),
+        field,
+        format!("must be finite, got {}", point(v)),
+    )
 }
 
 fn points_finite(points: &[glam::DVec2], field: &str) -> Check {
@@ -335,7 +339,11 @@ impl Scene {
             require(
                 e.max.x > e.min.x && (self.dimension == 1 || e.max.y > e.min.y),
                 "bed.extent",
-                format!("max must exceed min, got min {:?} max {:?}", e.min, e.max),
+                format!(
+                    "max must exceed min, got min {} max {}",
+                    point(e.min),
+                    point(e.max)
+                ),
             )?;
         }
         super::bed::build_bed(self).map(|_| ())
@@ -349,7 +357,11 @@ impl Scene {
                 require(
                     max.x > min.x && (self.dimension == 1 || max.y > min.y),
                     field,
-                    format!("max must exceed min, got min {min:?} max {max:?}"),
+                    format!(
+                        "max must exceed min, got min {} max {}",
+                        point(*min),
+                        point(*max)
+                    ),
                 )
             }
             Shape::Circle { centre, radius } => {
@@ -400,8 +412,9 @@ impl Scene {
                 b.inward.y == 0.0 && b.inward.x != 0.0 && b.from.y == 0.0,
                 format!("{field}.inward"),
                 format!(
-                    "in 1-D a boundary is a point on x and faces +x or -x: got from {:?}, inward {:?}",
-                    b.from, b.inward
+                    "in 1-D a boundary is a point on x and faces +x or -x: got from {}, inward {}",
+                    point(b.from),
+                    point(b.inward)
                 ),
             )?;
         } else {
@@ -417,8 +430,8 @@ impl Scene {
                 n != glam::DVec2::ZERO,
                 format!("{field}.inward"),
                 format!(
-                    "must point off the segment, into the domain: got {:?}",
-                    b.inward
+                    "must point off the segment, into the domain: got {}",
+                    point(b.inward)
                 ),
             )?;
         }

@@ -14,11 +14,18 @@ use swesph_engine::resources::MassBudget;
 use swesph_engine::scene::{DEFAULT_CHECKPOINT_EVERY, Scene, SpawnReport};
 use swesph_engine::schedule::Plugin;
 
+mod capacity;
+
+pub use capacity::{available_disk, available_memory, check_capacity, describe};
+
 use crate::inundation::Inundation;
 use crate::simulation::{Due, Simulation};
 
 /// Told the simulated time and the end time after each step.
 pub type Progress = Arc<dyn Fn(f64, f64) + Send + Sync>;
+
+/// Told a warning about the scene, one line.
+pub type Warn = Arc<dyn Fn(&str) + Send + Sync>;
 
 /// How a run is made.
 #[derive(Clone, Default)]
@@ -50,6 +57,10 @@ pub struct RunOptions {
     pub scene_folder: PathBuf,
     /// Continue from this keyframe of an earlier run of the same scene.
     pub start: Option<Arc<Keyframe>>,
+    /// Run even where the estimate says the run needs more memory or disk than there is.
+    pub no_size_check: bool,
+    /// Told each of the scene's [`warnings`] before the first step.
+    pub warn: Option<Warn>,
 }
 
 /// Continues the run recorded in `log` from its last keyframe, as `options` say (`until`
@@ -168,6 +179,9 @@ pub struct Summary {
     /// The furthest reach along each run-up line (over this run's steps).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub reach: Vec<crate::inundation::Reach>,
+    /// What the scene may get wrong though valid, one line each.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
     /// The mass through the open boundaries, when the scene has any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass_budget: Option<MassBudgetReport>,
@@ -235,14 +249,28 @@ pub fn apply_overrides(mut scene: Scene, dx: Option<f64>, until: Option<f64>) ->
     Ok(scene)
 }
 
-/// A scene must put some water in the world.
+/// Each fluid region that placed no water, and why.
+fn empty_regions(spawned: &SpawnReport) -> impl Iterator<Item = String> + '_ {
+    (spawned.regions.iter().enumerate())
+        .filter_map(|(i, r)| r.why_empty().map(|why| format!("fluid[{i}] {why}")))
+}
+
+/// A scene must put some water in the world; the error says what became of each
+/// region.
 pub fn require_fluid(spawned: &SpawnReport, scene: &str) -> Result<()> {
     if spawned.fluid_particles == 0 {
-        bail!(
-            "scene {scene}: no fluid particle: every fluid region lies inside a wall or is narrower than the particle spacing"
-        );
+        let why: Vec<String> = empty_regions(spawned).collect();
+        bail!("scene {scene}: no fluid particle: {}", why.join("; "));
     }
     Ok(())
+}
+
+/// What the scene may get wrong though valid ([`Scene::warnings`]), and the fluid
+/// regions that placed no water, one line each.
+pub fn warnings(scene: &Scene, spawned: &SpawnReport) -> Vec<String> {
+    let mut lines = scene.warnings();
+    lines.extend(empty_regions(spawned));
+    lines
 }
 
 const RUN_FILES: [&str; 4] = [
@@ -331,6 +359,10 @@ pub fn run_scene(scene: Scene, scene_text: &str, options: &RunOptions) -> Result
             "--checkpoint-every must be a positive number of seconds, got {every}"
         );
     }
+    if let Some(n) = options.threads {
+        swesph_engine::parallel::check_threads(n).map_err(anyhow::Error::msg)?;
+    }
+    check_capacity(&scene, &options.out, options.no_size_check)?;
     let _lock = OutputLock::take(&options.out)?;
     refuse_existing_run(&options.out, options.force)?;
     swesph_engine::parallel::in_worker_pool(options.threads, || {
@@ -473,6 +505,10 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
         .plugins(options.plugins.iter().cloned())
         .build();
     require_fluid(&sim.spawned, &sim.scene.name)?;
+    let warnings = warnings(&sim.scene, &sim.spawned);
+    if let Some(warn) = &options.warn {
+        warnings.iter().for_each(|w| warn(w));
+    }
     if let Some(k) = &options.start {
         sim.restore(k)
             .map_err(|e| anyhow::anyhow!("cannot resume: {e}"))?;
@@ -555,6 +591,7 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
             Ending::Unstable(why) | Ending::Interrupted(why) => why.clone(),
         },
         runup: inundation.runup.runup(),
+        warnings,
         reach: inundation.reach.reach(),
         mass_budget: (budget_start.zip(sim.world.get_resource::<MassBudget>()))
             .map(|(start, end)| MassBudgetReport::of(&start, end, mass_initial, mass_final)),
