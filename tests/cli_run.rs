@@ -99,15 +99,16 @@ fn results_do_not_depend_on_the_thread_count() {
         ("scenes/dam_break_wet_1d.ron", "0.01", "1"),
         ("scenes/dem_example.ron", "0.04", "0.5"),
         ("scenes/open_channel_level_2d.ron", "0.04", "2"),
+        ("scenes/soares_frazao_2007_obstacle.ron", "0.1", "2"),
     ] {
-        let mut csvs = Vec::new();
+        let (mut csvs, mut safeguards) = (Vec::new(), Vec::new());
         for threads in ["1", "2"] {
             let out = dir.join(format!(
                 "{}-{threads}",
                 Path::new(scene).file_stem().unwrap().to_str().unwrap()
             ));
             let o = out.to_str().unwrap();
-            ok(swesph(&[
+            let said = ok(swesph(&[
                 "run",
                 scene,
                 "--dx",
@@ -129,12 +130,24 @@ fn results_do_not_depend_on_the_thread_count() {
                 csv.to_str().unwrap(),
             ]));
             csvs.push(std::fs::read(&csv).unwrap());
+            // The obstacle's dam-break bore strikes its walls: the contact acts, and says so.
+            assert_eq!(
+                said.contains("safeguards: wall contact"),
+                scene.contains("soares"),
+                "{said}"
+            );
+            let summary: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                    .unwrap();
+            safeguards.push(summary["safeguards"].to_string());
         }
+        assert!(safeguards[0] == safeguards[1], "{scene}: {safeguards:?}");
         assert!(csvs[0].len() > 1000);
         assert!(csvs[0] == csvs[1], "{scene}: 1 and 2 threads differ");
         println!(
-            "{scene}: 1 and 2 threads give identical CSV ({} bytes)",
-            csvs[0].len()
+            "{scene}: 1 and 2 threads give identical CSV ({} bytes) and safeguard counts {}",
+            csvs[0].len(),
+            safeguards[0]
         );
     }
 }

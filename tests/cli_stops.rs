@@ -323,7 +323,8 @@ fn a_second_run_into_a_folder_in_use_is_refused() {
         .spawn()
         .unwrap();
     let log = out.join("run.mcap");
-    while !log.exists() {
+    // Its first chunks on disk, so that its log reads back after the kill.
+    while std::fs::metadata(&log).map_or(0, |m| m.len()) < 1_000_000 {
         assert!(child.try_wait().unwrap().is_none(), "the run ended early");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
@@ -340,7 +341,7 @@ fn a_second_run_into_a_folder_in_use_is_refused() {
     println!("{said}");
     assert!(!second.status.success());
     assert!(said.contains("another run is writing there"), "{said}");
-    let first = swesph_engine::record::RunLog::read(&log).unwrap();
+    let first = swesph_engine::record::RunLog::read_any(&log).unwrap();
     assert!(
         first.metadata["scene"]["text"].contains("dem_example"),
         "the first run's log was replaced"

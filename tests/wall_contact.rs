@@ -4,12 +4,13 @@
 mod common;
 
 use swesph::simulation::Simulation;
+use swesph_engine::resources::Safeguards;
 use swesph_engine::scene::parse_scene;
 
 /// Steps `sim` to its end, checking after every step that no particle is inside a wall
 /// (deeper than the contact's tolerance of 1e-6 dx: a particle on a face is not inside);
-/// returns the steps taken and the largest speed seen.
-fn run_checking_walls(mut sim: Simulation, label: &str) -> (u64, f64) {
+/// returns the steps taken, the largest speed seen and what the safeguards did.
+fn run_checking_walls(mut sim: Simulation, label: &str) -> (u64, f64, Safeguards) {
     let mut fastest: f64 = 0.0;
     let mut where_fastest = (0.0, glam::DVec2::ZERO, 0.0);
     while !sim.finished() {
@@ -49,7 +50,12 @@ fn run_checking_walls(mut sim: Simulation, label: &str) -> (u64, f64) {
         where_fastest.2
     );
     assert!(change < 1e-12);
-    (sim.clock().step, fastest)
+    let safeguards = *sim.world.resource::<Safeguards>();
+    println!(
+        "{label}: safeguards: {}",
+        swesph::safeguards::describe(&safeguards).unwrap_or("none acted".into())
+    );
+    (sim.clock().step, fastest, safeguards)
 }
 
 /// A jet 0.2 m wide and 5 cm deep at 3 m/s (Froude number 4.3) straight at a wall three particles thick, and
@@ -69,7 +75,18 @@ fn a_fast_jet_never_enters_a_thin_wall() {
         "jet",
     )
     .unwrap();
-    let (_, fastest) = run_checking_walls(Simulation::new(scene), "jet at a thin wall");
+    let (_, fastest, acted) = run_checking_walls(Simulation::new(scene), "jet at a thin wall");
+    // The contact acts, on the columns that strike the walls, and takes little of the
+    // jet's 18 J: measured 5315 pushes on 242 columns removing 2.85 J; within 3x of that.
+    let contact = acted.wall_contact;
+    assert!((80..=730).contains(&contact.columns), "{contact:?}");
+    assert!((1_700..=16_000).contains(&contact.times), "{contact:?}");
+    assert!(
+        (0.95..8.5).contains(&acted.contact_energy_removed),
+        "{acted:?}"
+    );
+    assert_eq!(acted.wall_contact_reset.times, 0, "{acted:?}");
+    assert_eq!(acted.density_unconverged.times, 0, "{acted:?}");
     // The impact throws a few splash particles back at up to 12 m/s for a moment (README,
     // Known limits); a blow-up is orders of magnitude faster.
     assert!(
@@ -87,5 +104,10 @@ fn a_dam_break_tip_stays_in_its_channel() {
         Some(0.01),
         Some(20.0),
     );
-    run_checking_walls(Simulation::new(scene), "Ritter to 20 s");
+    let (_, _, acted) = run_checking_walls(Simulation::new(scene), "Ritter to 20 s");
+    // Only the tip's column meets the end wall hard enough (measured: 4 pushes, 1
+    // column, 8.2 mJ); pressure from the wall particles holds the rest.
+    assert!(acted.wall_contact.columns <= 3, "{acted:?}");
+    assert!(acted.contact_energy_removed < 0.025, "{acted:?}");
+    assert_eq!(acted.wall_contact_reset.times, 0, "{acted:?}");
 }

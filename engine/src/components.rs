@@ -117,6 +117,44 @@ pub struct Manning(pub f64);
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct BedSample(pub crate::bed::BedPoint);
 
+/// Which safeguards have acted on a fluid column, one bit each
+/// ([`crate::resources::Safeguards`] counts them).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Safeguarded(pub u8);
+
+impl Safeguarded {
+    /// The wall contact pushed it out of a wall.
+    pub const WALL_CONTACT: u8 = 1;
+    /// The wall contact put it back at its start, at rest.
+    pub const WALL_CONTACT_RESET: u8 = 1 << 1;
+    /// Its density solve stopped at the factor-2 limit.
+    pub const DENSITY_LIMIT: u8 = 1 << 2;
+    /// Its density solve did not converge.
+    pub const DENSITY_UNCONVERGED: u8 = 1 << 3;
+    /// Its warm start was held to 10 %.
+    pub const WARM_START_LIMIT: u8 = 1 << 4;
+    /// Its h sat at the cap.
+    pub const H_CAP: u8 = 1 << 5;
+    /// It had no neighbour inside its support.
+    pub const ISOLATED: u8 = 1 << 6;
+
+    /// Where the safeguard `bit` `acted`, marks it: the tally (times, new columns) is
+    /// (1, 1) the first time, (1, 0) after, (0, 0) where it did not act.
+    pub fn mark(&mut self, acted: bool, bit: u8) -> (u64, u64) {
+        if !acted {
+            return (0, 0);
+        }
+        let new = self.0 & bit == 0;
+        self.0 |= bit;
+        (1, new as u64)
+    }
+}
+
+/// Adds two (times, new columns) tallies of [`Safeguarded::mark`].
+pub fn tally(a: (u64, u64), b: (u64, u64)) -> (u64, u64) {
+    (a.0 + b.0, a.1 + b.1)
+}
+
 /// The archetype of a fluid column.
 pub type FluidBundle = (
     FluidColumn,
@@ -130,6 +168,7 @@ pub type FluidBundle = (
     DensityRate,
     SmoothingLaw,
     StepStart,
+    Safeguarded,
 );
 
 /// The archetype of a wall boundary particle.
@@ -169,6 +208,7 @@ pub fn fluid_column(
         DensityRate::default(),
         law,
         StepStart { position, velocity },
+        Safeguarded::default(),
     )
 }
 

@@ -76,6 +76,69 @@ pub struct StepStats {
     pub newton_iterations_total: u64,
 }
 
+/// How often one safeguard acted: the times (column-steps, or column-solves for the
+/// density solve, which runs twice a step) and on how many distinct columns.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SafeguardCount {
+    /// Times it acted.
+    pub times: u64,
+    /// Columns it acted on at least once.
+    pub columns: u64,
+}
+
+impl SafeguardCount {
+    /// Adds `times` actions, `new` of them on columns it had not acted on before.
+    pub fn add(&mut self, (times, new): (u64, u64)) {
+        self.times += times;
+        self.columns += new;
+    }
+}
+
+/// Every safeguard that changes the physics where it acts, counted over the run (a
+/// resumed run: since it resumed). Each column carries which have acted on it
+/// ([`crate::components::Safeguarded`]), for the distinct counts.
+#[derive(
+    Resource, Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize,
+)]
+pub struct Safeguards {
+    /// The wall contact put a column back outside a wall it had entered and removed its
+    /// velocity into the wall.
+    pub wall_contact: SafeguardCount,
+    /// The contact's last resort: a column still inside after four faces went back to
+    /// its start-of-step position, at rest.
+    pub wall_contact_reset: SafeguardCount,
+    /// Momentum the contact removed, sum of m |v - v'| (kg m/s).
+    pub contact_momentum_removed: f64,
+    /// Kinetic energy the contact removed, sum of m (|v|^2 - |v'|^2) / 2 (J).
+    pub contact_energy_removed: f64,
+    /// The density solve stopped at its limit of a factor 2 from its warm start, where
+    /// E2 does not hold.
+    pub density_limit: SafeguardCount,
+    /// The density solve used up its iterations without meeting its tolerance.
+    pub density_unconverged: SafeguardCount,
+    /// The warm start's change over a half-step was held to 10 %.
+    pub warm_start_limit: SafeguardCount,
+    /// h sat at its cap (max_h_ratio h0) with alpha = 1.
+    pub h_cap: SafeguardCount,
+    /// alpha = 1 where no other particle lay inside the support (a zero radial sum).
+    pub isolated: SafeguardCount,
+}
+
+impl Safeguards {
+    /// Each count by its name in `summary.json`, in the order of the fields.
+    pub fn counts(&self) -> [(&'static str, SafeguardCount); 7] {
+        [
+            ("wall_contact", self.wall_contact),
+            ("wall_contact_reset", self.wall_contact_reset),
+            ("density_limit", self.density_limit),
+            ("density_unconverged", self.density_unconverged),
+            ("warm_start_limit", self.warm_start_limit),
+            ("h_cap", self.h_cap),
+            ("isolated", self.isolated),
+        ]
+    }
+}
+
 /// Fluid mass that open boundaries let in and out (kg), all run long, summed in the order
 /// the particles crossed: mass now = mass at the start + created - removed.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]

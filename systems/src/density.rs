@@ -11,12 +11,13 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use rayon::prelude::*;
 use swesph_engine::components::{
-    Alpha, Density, FluidColumn, Mass, Position, SmoothingLaw, SmoothingLength, WallParticle,
+    Alpha, Density, FluidColumn, Mass, Position, Safeguarded, SmoothingLaw, SmoothingLength,
+    WallParticle, tally,
 };
 use swesph_engine::grid::NeighbourGrid;
 use swesph_engine::kernel::{KernelAt, sum_lanes};
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
-use swesph_engine::resources::{Numerics, Physics, StepStats};
+use swesph_engine::resources::{Numerics, Physics, Safeguards, StepStats};
 use swesph_engine::tables::one_table;
 use wide::f64x4;
 
@@ -40,8 +41,15 @@ pub struct ColumnSolve {
     pub alpha: f64,
     /// Kernel-sum loops the solve took.
     pub iterations: u32,
-    /// h sits at the law's cap.
+    /// h sits at the law's cap (alpha = 1).
     pub capped: bool,
+    /// rho stopped at the limit of a factor 2 from the warm start, where E2 does not
+    /// hold.
+    pub limited: bool,
+    /// rho met the tolerance, within the limit.
+    pub converged: bool,
+    /// No other particle lay inside the support (a zero radial sum): alpha = 1.
+    pub isolated: bool,
     /// The largest h the solve took kernel sums at, or its result if larger: the solve
     /// is exact only where the neighbour lists hold every pair up to it.
     pub h_reached: f64,
@@ -73,7 +81,7 @@ pub fn solve_column(
         }
     };
     let mut rho = rho_start;
-    let mut alpha = 1.0;
+    let (mut alpha, mut limited, mut isolated) = (1.0, false, false);
     let mut h_reached: f64 = 0.0;
     for iteration in 1..=max_iterations {
         let h = h_of(rho);
@@ -84,16 +92,16 @@ pub fn solve_column(
                 alpha: 1.0,
                 iterations: iteration,
                 capped: true,
+                limited: false,
+                converged: true,
+                isolated: false,
                 h_reached: law.max,
             };
         }
         h_reached = h_reached.max(h);
         let s = sums(h);
-        alpha = if s.radial == 0.0 {
-            1.0
-        } else {
-            -s.radial / (d * rho)
-        };
+        isolated = s.radial == 0.0;
+        alpha = if isolated { 1.0 } else { -s.radial / (d * rho) };
         let slope = 1.0 - s.density / rho + alpha;
         let step = rho - s.density;
         let next = if slope > 1e-2 {
@@ -101,10 +109,12 @@ pub fn solve_column(
         } else {
             s.density
         };
-        let next = next.clamp(0.5 * rho_start, 2.0 * rho_start);
-        let converged = (next - rho).abs() <= tolerance * rho;
-        rho = next;
-        if converged {
+        let held = next.clamp(0.5 * rho_start, 2.0 * rho_start);
+        limited = held != next;
+        // Held at the limit twice running, the solve stops there, unconverged.
+        let settled = (held - rho).abs() <= tolerance * rho;
+        rho = held;
+        if settled {
             let h = h_of(rho).min(law.max);
             return ColumnSolve {
                 rho,
@@ -112,6 +122,9 @@ pub fn solve_column(
                 alpha,
                 iterations: iteration,
                 capped: false,
+                limited,
+                converged: !limited,
+                isolated,
                 h_reached: h_reached.max(h),
             };
         }
@@ -123,6 +136,9 @@ pub fn solve_column(
         alpha,
         iterations: max_iterations,
         capped: false,
+        limited,
+        converged: false,
+        isolated,
         h_reached: h_reached.max(h),
     }
 }
@@ -196,6 +212,7 @@ pub type FluidDensityQuery<'w, 's> = Query<
         &'static mut Density,
         &'static mut SmoothingLength,
         &'static mut Alpha,
+        &'static mut Safeguarded,
     ),
     With<FluidColumn>,
 >;
@@ -215,8 +232,39 @@ pub struct Kept {
     start: f64,
     iterations: u32,
     capped: bool,
+    limited: bool,
+    converged: bool,
+    isolated: bool,
     /// The solve took sums at an h beyond what the column's lists hold.
     outgrown: bool,
+}
+
+/// What the solve counts: its iterations and rebuilds, and the safeguards that act.
+#[derive(bevy_ecs::system::SystemParam)]
+pub struct Tallies<'w> {
+    stats: ResMut<'w, StepStats>,
+    safeguards: ResMut<'w, Safeguards>,
+}
+
+/// Counts the safeguards that acted in the columns' last solves ([`Safeguards`]).
+fn count_safeguards(kept: &[Kept], marks: &mut [Safeguarded], safeguards: &mut Safeguards) {
+    let none = || [(0, 0); 4];
+    let [limited, unconverged, capped, isolated] = (kept, marks)
+        .into_par_iter()
+        .with_min_len(MIN_PARALLEL_LEN)
+        .map(|(k, mark)| {
+            [
+                mark.mark(k.limited, Safeguarded::DENSITY_LIMIT),
+                mark.mark(!k.converged && !k.limited, Safeguarded::DENSITY_UNCONVERGED),
+                mark.mark(k.capped, Safeguarded::H_CAP),
+                mark.mark(k.isolated && !k.capped, Safeguarded::ISOLATED),
+            ]
+        })
+        .reduce(none, |a, b| std::array::from_fn(|n| tally(a[n], b[n])));
+    safeguards.density_limit.add(limited);
+    safeguards.density_unconverged.add(unconverged);
+    safeguards.h_cap.add(capped);
+    safeguards.isolated.add(isolated);
 }
 
 /// Solves E2-E4 for every fluid column. Where a solve took its sums at an h beyond what
@@ -227,12 +275,12 @@ pub fn solve_density(
     physics: Res<Physics>,
     numerics: Res<Numerics>,
     mut grid: ResMut<NeighbourGrid>,
-    mut stats: ResMut<StepStats>,
+    mut tallies: Tallies,
     mut fluid: FluidDensityQuery,
     walls: WallMassQuery,
     mut kept: Local<Vec<Kept>>,
 ) {
-    let Some((x, m, law, mut rho, mut h, mut alpha)) =
+    let Some((x, m, law, mut rho, mut h, mut alpha, mut marks)) =
         one_table(fluid.contiguous_iter_mut().expect("dense query"))
     else {
         return;
@@ -280,6 +328,9 @@ pub fn solve_density(
                 *kept = Kept {
                     iterations: solved.iterations,
                     capped: solved.capped,
+                    limited: solved.limited,
+                    converged: solved.converged,
+                    isolated: solved.isolated,
                     outgrown: solved.h_reached > grid_ref.h_limit(i),
                     ..*kept
                 };
@@ -294,10 +345,13 @@ pub fn solve_density(
                 || (0, 0, 0, false),
                 |a, b| (a.0.max(b.0), a.1 + b.1, a.2 + b.2, a.3 || b.3),
             );
+        let stats = &mut tallies.stats;
         stats.newton_iterations_max = iterations;
         stats.newton_iterations_total += total;
         stats.capped_particles = capped;
         if !outgrown {
+            let marks = marks.bypass_change_detection();
+            count_safeguards(&kept, marks, &mut tallies.safeguards);
             return;
         }
         // The lists for the new h, then the outgrown columns' solves again.
@@ -395,11 +449,15 @@ mod tests {
         let squeezed = lattice(kernel, 0.2 * dx, m);
         let first = solve_column(law, 1, rho0, 1e-10, 20, &squeezed);
         assert!(first.rho <= 2.0 * rho0 + 1e-12, "{first:?}");
+        // Held at the limit, E2 does not hold: the solve says so.
+        assert!(first.limited && !first.converged, "{first:?}");
         let mut rho = first.rho;
         for _ in 0..10 {
             rho = solve_column(law, 1, rho, 1e-10, 20, &squeezed).rho;
         }
         assert!((rho / (5.0 * rho0) - 1.0).abs() < 1e-9, "rho = {rho}");
+        let last = solve_column(law, 1, rho, 1e-10, 20, &squeezed);
+        assert!(!last.limited && last.converged, "{last:?}");
     }
 
     #[test]
@@ -417,6 +475,7 @@ mod tests {
         for _ in 0..40 {
             let s = solve_column(law, 2, rho, 1e-3, 3, lone);
             assert_eq!(s.alpha, 1.0);
+            assert!(s.isolated || s.capped, "{s:?}");
             rho = s.rho;
             if s.capped {
                 assert_eq!(s.h, 0.05);

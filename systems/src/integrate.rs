@@ -6,10 +6,11 @@
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use swesph_engine::components::{
-    Acceleration, Density, DensityRate, FluidColumn, Position, SmoothingLength, StepStart, Velocity,
+    Acceleration, Density, DensityRate, FluidColumn, Position, Safeguarded, SmoothingLength,
+    StepStart, Velocity, tally,
 };
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
-use swesph_engine::resources::{Numerics, Physics, SimClock};
+use swesph_engine::resources::{Numerics, Physics, Safeguards, SimClock};
 use swesph_engine::tables::one_table;
 
 /// The step size that lands on `stop` from `time`: the whole remainder when dt reaches
@@ -134,19 +135,33 @@ pub fn correct_full_step(mut clock: ResMut<SimClock>, mut fluid: KickQuery) {
 /// corrects it. A change is held within 10 %: a CFL-limited half-step changes rho by far
 /// less where the rate is to be trusted, and a column struck against a wall, whose rate
 /// is not, kept a factor 2 and was thrown out of the splash at 17 m/s.
+/// Each time the 10 % holds is counted in [`Safeguards`].
 pub fn extrapolate_density(
     clock: Res<SimClock>,
-    mut fluid: Query<(&DensityRate, &mut Density), With<FluidColumn>>,
+    mut safeguards: ResMut<Safeguards>,
+    mut fluid: Query<(&DensityRate, &mut Density, &mut Safeguarded), With<FluidColumn>>,
 ) {
     let half = 0.5 * clock.dt;
-    if let Some((rate, mut rho)) = one_table(fluid.contiguous_iter_mut().expect("dense query")) {
-        (rate, rho.bypass_change_detection())
-            .into_par_iter()
-            .with_min_len(MIN_PARALLEL_LEN)
-            .for_each(|(rate, rho)| {
-                rho.0 += (half * rate.0).clamp(-0.1 * rho.0, 0.1 * rho.0);
-            });
-    }
+    let Some((rate, mut rho, mut marks)) =
+        one_table(fluid.contiguous_iter_mut().expect("dense query"))
+    else {
+        return;
+    };
+    let held = (
+        rate,
+        rho.bypass_change_detection(),
+        marks.bypass_change_detection(),
+    )
+        .into_par_iter()
+        .with_min_len(MIN_PARALLEL_LEN)
+        .map(|(rate, rho, mark)| {
+            let change = half * rate.0;
+            let limit = 0.1 * rho.0;
+            rho.0 += change.clamp(-limit, limit);
+            mark.mark(change.abs() > limit, Safeguarded::WARM_START_LIMIT)
+        })
+        .reduce(|| (0, 0), tally);
+    safeguards.warm_start_limit.add(held);
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@
 //!   ([`plugins`]). A scene gets only the plugins it needs.
 //! - The run driver: a [`Simulation`] built from a scene and any extra plugins
 //!   ([`SimulationBuilder`]), stepped by hand or run to a recorded log with its outputs,
-//!   keyframes and resume ([`run`]).
+//!   keyframes and resume ([`run`]), and what its safeguards did ([`safeguards`]).
 //! - Reading results back: recorded runs ([`engine::record::RunLog`]), their export
 //!   ([`export`], [`info`]), gauge scores against measured data ([`compare`]) and the
 //!   validation cases ([`validation`], against [`analytic`] solutions).
@@ -34,6 +34,7 @@ pub mod neighbours;
 pub mod open_boundaries;
 pub mod plugins;
 pub mod run;
+pub mod safeguards;
 pub mod scenes;
 pub mod simulation;
 pub mod stability;

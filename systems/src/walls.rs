@@ -13,12 +13,12 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use rayon::prelude::*;
 use swesph_engine::components::{
-    Alpha, Density, FluidColumn, Mass, Position, SphState, StepStart, Velocity, Volume,
-    WallParticle,
+    Alpha, Density, FluidColumn, Mass, Position, Safeguarded, SphState, StepStart, Velocity,
+    Volume, WallParticle, tally,
 };
 use swesph_engine::grid::NeighbourGrid;
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
-use swesph_engine::resources::{Physics, WallGeometry};
+use swesph_engine::resources::{Physics, Safeguards, WallGeometry};
 use swesph_engine::tables::one_table;
 
 /// What E8 reads of each column.
@@ -93,11 +93,17 @@ pub type ContactQuery<'w, 's> = Query<
     's,
     (
         &'static StepStart,
+        &'static Mass,
         &'static mut Position,
         &'static mut Velocity,
+        &'static mut Safeguarded,
     ),
     With<FluidColumn>,
 >;
+
+/// What the contact did to one column in one step: m |v - v'| (kg m/s) and
+/// m (|v|^2 - |v'|^2) / 2 (J), summed afterwards in column order.
+type Removed = (f64, f64);
 
 /// Keeps fluid out of walls: a column found inside a wall is put back outside the face
 /// it crossed, as far from that face as it was at the start of the step (at least a small
@@ -110,41 +116,89 @@ pub type ContactQuery<'w, 's> = Query<
 /// fluid away by the pressure of the depth they mirror, which a thin, fast sheet does not
 /// have: without this, dam-break tips went through 0.1 m walls. A column still inside
 /// after a few faces (a corner between walls) goes back to where the step started, at
-/// rest.
-pub fn keep_fluid_out_of_walls(walls: Res<WallGeometry>, mut fluid: ContactQuery) {
-    let Some((start, mut x, mut v)) = one_table(fluid.contiguous_iter_mut().expect("dense query"))
+/// rest. Both are counted in [`Safeguards`], with the momentum and kinetic energy they
+/// removed (summed in column order, so that the figure does not depend on the threads).
+pub fn keep_fluid_out_of_walls(
+    walls: Res<WallGeometry>,
+    mut fluid: ContactQuery,
+    mut safeguards: ResMut<Safeguards>,
+    mut removed: Local<Vec<Removed>>,
+) {
+    let Some((start, m, mut x, mut v, mut marks)) =
+        one_table(fluid.contiguous_iter_mut().expect("dense query"))
     else {
         return;
     };
-    (
+    removed.clear();
+    removed.resize(start.len(), (0.0, 0.0));
+    let ((pushes, new_pushed), (resets, new_reset)) = (
         start,
+        m,
         x.bypass_change_detection(),
         v.bypass_change_detection(),
+        marks.bypass_change_detection(),
+        &mut *removed,
     )
         .into_par_iter()
         .with_min_len(MIN_PARALLEL_LEN)
-        .for_each(|(start, x, v)| {
-            for _ in 0..4 {
-                if walls.containing(x.0).is_none() {
-                    return;
-                }
-                let entry = entry_point(&walls, start.position, x.0);
-                let Some(wall) = walls.containing(entry) else {
-                    return;
-                };
-                let (face, normal) = walls.nearest_exit(wall, entry);
-                let gap = (start.position - face).dot(normal).max(walls.clearance);
-                x.0 += ((face - x.0).dot(normal) + gap) * normal;
-                let into = (v.0 - walls.velocity(wall)).dot(normal);
-                if into < 0.0 {
-                    v.0 -= into * normal;
-                }
-            }
-            if walls.containing(x.0).is_some() {
-                x.0 = start.position;
-                v.0 = DVec2::ZERO;
-            }
-        });
+        .map(|(start, m, x, v, mark, removed)| {
+            let before = v.0;
+            let (pushed, reset) = push_out_of_walls(&walls, start, x, v);
+            *removed = (
+                m.0 * (before - v.0).length(),
+                0.5 * m.0 * (before.length_squared() - v.0.length_squared()),
+            );
+            (
+                mark.mark(pushed, Safeguarded::WALL_CONTACT),
+                mark.mark(reset, Safeguarded::WALL_CONTACT_RESET),
+            )
+        })
+        .reduce(
+            || ((0, 0), (0, 0)),
+            |a, b| (tally(a.0, b.0), tally(a.1, b.1)),
+        );
+    safeguards.wall_contact.add((pushes, new_pushed));
+    safeguards.wall_contact_reset.add((resets, new_reset));
+    if pushes + resets > 0 {
+        for (momentum, energy) in removed.iter() {
+            safeguards.contact_momentum_removed += momentum;
+            safeguards.contact_energy_removed += energy;
+        }
+    }
+}
+
+/// The contact on one column, as [`keep_fluid_out_of_walls`] describes it: whether it
+/// pushed the column out, and whether it had to put it back at its start, at rest.
+fn push_out_of_walls(
+    walls: &WallGeometry,
+    start: &StepStart,
+    x: &mut Position,
+    v: &mut Velocity,
+) -> (bool, bool) {
+    let mut pushed = false;
+    for _ in 0..4 {
+        if walls.containing(x.0).is_none() {
+            return (pushed, false);
+        }
+        let entry = entry_point(walls, start.position, x.0);
+        let Some(wall) = walls.containing(entry) else {
+            return (pushed, false);
+        };
+        pushed = true;
+        let (face, normal) = walls.nearest_exit(wall, entry);
+        let gap = (start.position - face).dot(normal).max(walls.clearance);
+        x.0 += ((face - x.0).dot(normal) + gap) * normal;
+        let into = (v.0 - walls.velocity(wall)).dot(normal);
+        if into < 0.0 {
+            v.0 -= into * normal;
+        }
+    }
+    if walls.containing(x.0).is_some() {
+        x.0 = start.position;
+        v.0 = DVec2::ZERO;
+        return (pushed, true);
+    }
+    (pushed, false)
 }
 
 /// The first point inside a wall on the segment from `from` to `to` (inside a wall), to

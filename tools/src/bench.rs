@@ -14,7 +14,7 @@ use swesph::engine::components::{FluidColumn, Position, SmoothingLength};
 use swesph::engine::grid::NeighbourGrid;
 use swesph::engine::kernel::SUPPORT;
 use swesph::engine::parallel::in_worker_pool;
-use swesph::engine::resources::StepStats;
+use swesph::engine::resources::{Safeguards, StepStats};
 use swesph::engine::scene::{Scene, load_scene_with, parse_scene};
 use swesph::engine::timing::{STAGES, StageTimes, install_stage_timers};
 use swesph::neighbours::refresh_neighbour_lists;
@@ -45,6 +45,8 @@ pub struct BenchResult {
     pub neighbours_per_particle: f64,
     /// Newton iterations per column and density solve, on average.
     pub newton_iterations_mean: f64,
+    /// The safeguards that acted over the timed steps.
+    pub safeguards: Safeguards,
 }
 
 /// The radial dam break at about `particles` particles.
@@ -112,6 +114,7 @@ pub fn bench_scene(scene: Scene, steps: u64, threads: Option<usize>) -> Result<B
             neighbours_per_particle: neighbours as f64 / n.max(1) as f64,
             // At least two solves a step; forced rebuilds repeat one.
             newton_iterations_mean: iterations as f64 / (2 * steps * n.max(1) as u64) as f64,
+            safeguards: *sim.world.resource::<Safeguards>(),
         })
     })?
 }
@@ -214,6 +217,10 @@ pub fn print(r: &BenchResult) -> Result<()> {
         r.pairs_per_particle,
         r.neighbours_per_particle,
         r.newton_iterations_mean
+    );
+    println!(
+        "  safeguards: {}",
+        swesph::safeguards::describe(&r.safeguards).unwrap_or("none acted".into())
     );
     println!("{}", serde_json::to_string(&r)?);
     Ok(())

@@ -103,6 +103,12 @@ fn print_summary(out: &Path, s: &Summary) {
         s.mass_initial,
         s.mass_final
     );
+    if let Some(acted) = swesph::safeguards::describe(&s.safeguards) {
+        println!("safeguards: {acted}");
+    }
+    for line in swesph::safeguards::notable(&s.safeguards, s.fluid_particles) {
+        println!("warning: {line}");
+    }
     if let Some(b) = &s.mass_budget {
         println!(
             "open boundaries: {} kg in ({} particles), {} kg out ({} particles); unaccounted {:.3e} kg",

@@ -161,7 +161,7 @@ pub fn validation_plot(rows: &[CaseResult], threads: usize) -> Result<Vec<u8>> {
 /// The table as Markdown.
 pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
     let mut md = format!(
-        "| case | dx (m) | fluid particles | steps | error | measure | other figures | wall time ({threads} threads) | particle-steps/s |\n|---|---|---|---|---|---|---|---|---|\n"
+        "| case | dx (m) | fluid particles | steps | error | measure | other figures | safeguards (times/columns) | wall time ({threads} threads) | particle-steps/s |\n|---|---|---|---|---|---|---|---|---|---|\n"
     );
     for r in rows {
         let extra: Vec<String> = r
@@ -179,7 +179,7 @@ pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
             number(r.error)
         };
         md.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {:.2} s | {:.2e} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} s | {:.2e} |\n",
             r.case,
             r.particle_spacing,
             r.fluid_particles,
@@ -187,6 +187,7 @@ pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
             error,
             r.error_measure.name.replace('|', "\\|"),
             extra.join("; ").replace('|', "\\|"),
+            swesph::safeguards::cell(&r.safeguards),
             r.wall_seconds,
             r.particle_steps_per_second
         ));
@@ -252,6 +253,7 @@ mod tests {
                 relative,
             },
             mass_change: 0.0,
+            safeguards: Default::default(),
             figures: Vec::new(),
         }
     }
@@ -260,11 +262,13 @@ mod tests {
     fn the_validation_table_gives_each_case_its_particle_steps_per_second() {
         let md = validation_markdown(&[row("a", true, 0.5, 0.01)], 2);
         let lines: Vec<&str> = md.lines().collect();
-        assert!(lines[0].ends_with("| wall time (2 threads) | particle-steps/s |"));
+        assert!(lines[0].ends_with(
+            "| safeguards (times/columns) | wall time (2 threads) | particle-steps/s |"
+        ));
         // 100 particles x 10 steps in 0.5 s.
         assert_eq!(
             lines[2],
-            "| a | 0.01 | 100 | 10 | 1.000 % | test |  | 0.50 s | 2.00e3 |"
+            "| a | 0.01 | 100 | 10 | 1.000 % | test |  | none | 0.50 s | 2.00e3 |"
         );
     }
 

@@ -14,7 +14,9 @@ use crate::components::{
     fluid_column, wall_particle,
 };
 use crate::grid::NeighbourGrid;
-use crate::resources::{Instability, Numerics, Physics, SimClock, StepStats, WallGeometry};
+use crate::resources::{
+    Instability, Numerics, Physics, Safeguards, SimClock, StepStats, WallGeometry,
+};
 
 /// Relative skin of the neighbour lists at and below the median h: they are built at
 /// radius 2 h (1 + skin) and kept while h growth plus displacement (in units of h) stay
@@ -223,6 +225,7 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
         ..Default::default()
     });
     world.init_resource::<StepStats>();
+    world.init_resource::<Safeguards>();
     world.init_resource::<Instability>();
     if !wall_shapes.is_empty() {
         world.insert_resource(WallGeometry::new(

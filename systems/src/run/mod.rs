@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
 use swesph_engine::record::{Keyframe, Recorder, RunInfo, RunLog};
-use swesph_engine::resources::MassBudget;
+use swesph_engine::resources::{MassBudget, Safeguards};
 use swesph_engine::scene::{DEFAULT_CHECKPOINT_EVERY, Scene, SpawnReport};
 use swesph_engine::schedule::Plugin;
 
@@ -179,6 +179,9 @@ pub struct Summary {
     /// The furthest reach along each run-up line (over this run's steps).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub reach: Vec<crate::inundation::Reach>,
+    /// Every safeguard that changed the physics where it acted, with how often and on
+    /// how many columns (over this run's steps).
+    pub safeguards: Safeguards,
     /// What the scene may get wrong though valid, one line each.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
@@ -591,6 +594,7 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
             Ending::Unstable(why) | Ending::Interrupted(why) => why.clone(),
         },
         runup: inundation.runup.runup(),
+        safeguards: *sim.world.resource::<Safeguards>(),
         warnings,
         reach: inundation.reach.reach(),
         mass_budget: (budget_start.zip(sim.world.get_resource::<MassBudget>()))

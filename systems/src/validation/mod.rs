@@ -54,6 +54,8 @@ pub struct CaseResult {
     pub error_measure: Measure,
     /// Relative change of the total mass.
     pub mass_change: f64,
+    /// The safeguards that acted over the run.
+    pub safeguards: swesph_engine::resources::Safeguards,
     /// Further figures of the case.
     pub figures: Vec<Figure>,
 }
@@ -149,6 +151,7 @@ impl TimedRun {
             error,
             error_measure,
             mass_change: (mass - initial).abs() / initial,
+            safeguards: *self.sim.world.resource(),
             figures,
         }
     }
