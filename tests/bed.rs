@@ -9,8 +9,9 @@ use swesph_engine::scene::{BedShape, Elevation, Extent, build_bed};
 fn lake(file: &str, label: &str) {
     let r = lake_at_rest(common::scene(file), 0.025).unwrap();
     let speed = r.figure("max |v|").unwrap();
+    let fitted = r.figure("on the fitted bed, deeper than 1 mm").unwrap();
     println!(
-        "{label}: dx = {} m, {} particles, {} steps to 50 s: max |v| = {speed:.2e} m/s, max |surface - level| = {:.2e} m over the wet particles (at x = {:.3} m), mass change {:.1e}",
+        "{label}: dx = {} m, {} particles, {} steps to 50 s: max |v| = {speed:.2e} m/s, max |d + b - level| = {:.2e} m over every column on the analytic bed (at x = {:.3} m), {fitted:.2e} m over those deeper than 1 mm on the fitted bed, mass change {:.1e}",
         r.particle_spacing,
         r.fluid_particles,
         r.steps,
@@ -18,13 +19,15 @@ fn lake(file: &str, label: &str) {
         r.figure("worst surface at x").unwrap(),
         r.mass_change
     );
-    assert!(speed <= 1e-4, "{label}: max |v| = {speed} m/s");
-    // At h/dx 1.2 both lakes held only 7.5e-4 m at this spacing.
+    // Measured: 2.1e-5 and 2.8e-5 m/s; 1.3e-4 m on the analytic bed, 3.9e-4 m on the
+    // fitted one (at h/dx 1.2, 7.5e-4 m).
+    assert!(speed <= 8e-5, "{label}: max |v| = {speed} m/s");
     assert!(
-        r.error <= 5e-4,
+        r.error <= 4e-4,
         "{label}: surface off level by {} m",
         r.error
     );
+    assert!(fitted <= 5e-4, "{label}: {fitted} m on the fitted bed");
     assert!(r.mass_change < 1e-12);
 }
 

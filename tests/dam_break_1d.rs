@@ -13,48 +13,83 @@ use swesph::validation::dam_break;
 const RITTER_TARGET: f64 = 0.0005;
 const STOKER_TARGET: f64 = 0.0007;
 
+/// What a case gives at 20, 10 and 5 mm.
+struct Convergence {
+    /// Relative L1 over the channel and over the moving region.
+    errors: Vec<f64>,
+    moving: Vec<f64>,
+    /// The front (dry bed).
+    fronts: Vec<f64>,
+}
+
 /// Runs the case at 20, 10 and 5 mm, prints the figures and checks mass, monotone
-/// convergence and `bound` at 5 mm; returns the front (dry bed) at 5 mm.
-fn convergence(scene_file: &str, label: &str, bound: f64) -> f64 {
-    let mut errors = Vec::new();
-    let mut front = 0.0;
+/// convergence of both L1 figures and `bound` on the channel's at 5 mm.
+fn convergence(scene_file: &str, label: &str, bound: f64) -> Convergence {
+    let mut c = Convergence {
+        errors: Vec::new(),
+        moving: Vec::new(),
+        fronts: Vec::new(),
+    };
     for dx in [0.02, 0.01, 0.005] {
         let r = dam_break(common::scene(scene_file), dx).unwrap();
+        let moving = r.figure("L1 over the moving region").unwrap();
         println!(
-            "{label}: dx = {:>4.1} mm  relative L1 = {:.4} %  front = {:?} m  mass change {:.1e}",
+            "{label}: dx = {:>4.1} mm  relative L1 = {:.4} % (moving region {:.4} %)  front = {:?} m  mass change {:.1e}",
             dx * 1e3,
             r.error * 100.0,
+            moving * 100.0,
             r.figure("front"),
             r.mass_change
         );
         assert!(r.mass_change < 1e-12, "mass changed by {}", r.mass_change);
-        errors.push(r.error);
-        front = r.figure("front").unwrap_or(f64::NAN);
+        c.errors.push(r.error);
+        c.moving.push(moving);
+        c.fronts.extend(r.figure("front"));
     }
-    println!("{label}: observed orders {:.2?}", common::orders(&errors));
-    assert!(
-        errors.windows(2).all(|w| w[1] < w[0]),
-        "{label} not converging: {errors:?}"
+    println!(
+        "{label}: observed orders {:.2?}, over the moving region {:.2?}",
+        common::orders(&c.errors),
+        common::orders(&c.moving)
     );
+    for errors in [&c.errors, &c.moving] {
+        assert!(
+            errors.windows(2).all(|w| w[1] < w[0]),
+            "{label} not converging: {errors:?}"
+        );
+    }
     assert!(
-        errors[2] <= bound,
+        c.errors[2] <= bound,
         "{label}: relative L1 {:.4} % at 5 mm",
-        errors[2] * 100.0
+        c.errors[2] * 100.0
     );
-    front
+    c
 }
 
 #[test]
 fn ritter_dry_dam_break() {
-    let front = convergence("dam_break_dry_1d.ron", "Ritter", 0.001);
+    let c = convergence("dam_break_dry_1d.ron", "Ritter", 0.001);
     let exact_front = DamBreak::new(9.81, 5.0, 0.005, 0.0).front(6.0);
-    println!("Ritter: front {front:.3} m, exact {exact_front:.3} m");
-    assert!((front - exact_front).abs() <= 0.55, "front at {front} m");
+    let lags: Vec<f64> = c.fronts.iter().map(|f| exact_front - f).collect();
+    let orders = common::orders(&lags);
+    println!(
+        "Ritter: fronts {:.3?} m, exact {exact_front:.3} m: lag {lags:.3?} m, order {orders:.2?}",
+        c.fronts
+    );
+    // Measured at 5 mm: L1 0.084 % over the channel, 0.31 % over the moving region; the
+    // front 0.51 m behind, its lag shrinking at order 0.33 (README, Known limits).
+    assert!(c.moving[2] <= 8e-3, "moving region L1 {}", c.moving[2]);
+    assert!((lags[2] - 0.51).abs() <= 0.05, "front lag {} m", lags[2]);
+    assert!(
+        orders.iter().all(|o| (0.2..0.6).contains(o)),
+        "front lag orders {orders:?}"
+    );
 }
 
 #[test]
 fn stoker_wet_dam_break() {
-    convergence("dam_break_wet_1d.ron", "Stoker", STOKER_TARGET);
+    let c = convergence("dam_break_wet_1d.ron", "Stoker", STOKER_TARGET);
+    // Measured at 5 mm: 0.15 % over the moving region.
+    assert!(c.moving[2] <= 4e-3, "moving region L1 {}", c.moving[2]);
 }
 
 #[test]

@@ -32,7 +32,11 @@ fn gauge_at_the_dam_site_reads_ritters_critical_state() {
         u_error * 100.0,
         sample.vy[0]
     );
-    assert!(depth_error < 0.01 && u_error < 0.01);
+    // Measured: 0.01 % each (the 4 decimals printed round it).
+    assert!(
+        depth_error < 3e-4 && u_error < 3e-4,
+        "{depth_error:e}, {u_error:e}"
+    );
     assert_eq!(sample.vy[0], 0.0);
 }
 

@@ -60,14 +60,25 @@ fn the_monai_tsunami_follows_the_measured_gauges_and_runs_up_the_gully() {
     let scores = score(&log, &measured, &scoring).unwrap();
     print!("{}", table(&scores));
     assert_eq!(scores.len(), 3);
-    for s in &scores {
-        // Vacondio's SWE-SPH scores 0.28-0.33 at these gauges; the issue aims below 0.25.
-        assert!(s.p_s < 0.4, "{}: P_s = {}", s.gauge, s.p_s);
-        assert!((s.a_s - 1.0).abs() < 0.35, "{}: A_s = {}", s.gauge, s.a_s);
+    // Measured at dx = 0.04 m (gauge, A_s, P_s, peak error); Vacondio's SWE-SPH scores
+    // P_s 0.28-0.33 at these gauges. Each bound is the figure plus a small margin, so
+    // that a change for the worse fails and one for the better passes.
+    let measured = [
+        ("g5", 1.121, 0.327, 0.010),
+        ("g7", 1.141, 0.299, 0.047),
+        ("g9", 1.271, 0.342, 0.002),
+    ];
+    for (s, (gauge, a_s, p_s, peak)) in scores.iter().zip(measured) {
+        assert_eq!(s.gauge, gauge);
+        assert!(s.p_s <= p_s + 0.03, "{gauge}: P_s = {}", s.p_s);
         assert!(
-            s.peak_error().abs() < 0.15,
-            "{}: peak {}",
-            s.gauge,
+            (s.a_s - 1.0).abs() <= a_s - 1.0 + 0.03,
+            "{gauge}: A_s = {}",
+            s.a_s
+        );
+        assert!(
+            s.peak_error().abs() <= peak + 0.02,
+            "{gauge}: peak {}",
             s.peak_error()
         );
     }

@@ -20,8 +20,9 @@ fn velocity_reaches_mannings_formula() {
         r.figure("depth").unwrap(),
         r.mass_change
     );
+    // Measured: 0.076 %.
     assert!(
-        r.error <= 0.02,
+        r.error <= 2.5e-3,
         "velocity off Manning's by {:.3} %",
         r.error * 100.0
     );

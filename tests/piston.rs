@@ -24,20 +24,20 @@ fn a_piston_makes_the_bore_of_the_shock_relations() {
         let speed_error = r.figure("bore speed error").unwrap();
         let height_error = r.figure("bore height error").unwrap();
         println!(
-            "piston U = {u} m/s, t = {t_end} s, dx = 0.02 m: h1 = {h1:.5} m (exact {h1_exact:.5}), \
-             height above h0 off by {:+.3} %, bore speed {:.4} m/s ({:+.3} %), {} steps",
-            100.0 * height_error,
+            "piston U = {u} m/s, t = {t_end} s, dx = 0.02 m: h1 = {h1:.6} m (exact {h1_exact:.6}), \
+             height above h0 off by {:+.2e}, bore speed {:.4} m/s ({:+.3} %), {} steps",
+            height_error,
             r.figure("bore speed").unwrap(),
             100.0 * speed_error,
             r.steps
         );
+        // The error is |h1 - h1*| / (h1* - h0): relative to the bore's height.
+        assert!((r.error - height_error.abs()).abs() < 1e-12);
+        // Measured: 1.4e-6 (U = 0.5 m/s) and 2e-5 (1.5 m/s).
+        assert!(r.error < 5e-5, "bore height off by {:.2e}", r.error);
+        // Measured: -0.032 % and -0.135 %.
         assert!(
-            r.error < 0.05,
-            "bore height off by {:.2} %",
-            100.0 * r.error
-        );
-        assert!(
-            speed_error.abs() < 0.05,
+            speed_error.abs() < 4e-3,
             "bore speed off by {:.2} %",
             100.0 * speed_error
         );

@@ -67,7 +67,8 @@ fn radial_dam_break_matches_the_references_and_stays_symmetric() {
         spread * 1e3,
         momentum.length() / scale
     );
-    assert!(spread < 0.01, "sectors differ by {spread} m");
+    // Measured: 2.7 mm.
+    assert!(spread < 0.008, "sectors differ by {spread} m");
     assert!(momentum.length() / scale < 1e-10);
     assert!(
         converged.iter().all(|&c| c < 0.03),
@@ -78,4 +79,57 @@ fn radial_dam_break_matches_the_references_and_stays_symmetric() {
         "relative L1 {:.2} % at t = 0.3 s",
         digitised[2] * 100.0
     );
+}
+
+/// The finite-volume reference converges with its grid (750 to 6,000 cells on 3 m): the
+/// change between successive grids halves with each (order 1 over the whole profile,
+/// limited by the front and the rarefaction's kinks), and the 3,000 cells the validation
+/// uses are 0.07 % from 6,000, a twentieth of the SPH error. Its front
+/// runs at the dry-front speed u + 2c that its fluxes give beside a dry cell.
+#[test]
+fn the_finite_volume_reference_converges_with_its_grid() {
+    use swesph::analytic::radial_dam_break_reference;
+    let times = [0.05, 0.3];
+    let grids = [750, 1500, 3000, 6000];
+    let profiles: Vec<_> = (grids.iter())
+        .map(|&n| radial_dam_break_reference(9.81, 0.5, 1.0, 3.0, n, &times))
+        .collect();
+    // Relative L1 of one profile against another, on a 0.5 mm grid of r.
+    let gap = |a: &swesph::analytic::RadialProfile, b: &swesph::analytic::RadialProfile, k| {
+        let (mut diff, mut total) = (0.0, 0.0);
+        for s in 0..6000 {
+            let r = (s as f64 + 0.5) * 5e-4;
+            diff += (a.depth(k, r) - b.depth(k, r)).abs() * r;
+            total += b.depth(k, r) * r;
+        }
+        diff / total
+    };
+    let finest = &profiles[3];
+    let steps: Vec<f64> = (0..3)
+        .map(|i| gap(&profiles[i], &profiles[i + 1], 1))
+        .collect();
+    let orders = common::orders(&steps);
+    let used = gap(&profiles[2], finest, 1);
+    // The front: the furthest cell holding 1 mm of water, at t = 0.05 s.
+    let front = |p: &swesph::analytic::RadialProfile| {
+        let wet = (p.depths[0].iter()).rposition(|&h| h > 1e-3).unwrap();
+        (wet as f64 + 0.5) * p.dr
+    };
+    let fronts: Vec<f64> = profiles.iter().map(front).collect();
+    let dry_front = 0.5 + 2.0 * 9.81f64.sqrt() * 0.05;
+    println!(
+        "radial reference at t = 0.3 s: relative L1 between successive grids (750 to 6000 cells) {:.3?} %, orders {orders:.2?}; 3000 cells against 6000: {:.3} %; front at t = 0.05 s {fronts:.4?} m, 2 c0 t past the rim {dry_front:.4} m",
+        steps.iter().map(|s| s * 100.0).collect::<Vec<_>>(),
+        used * 100.0
+    );
+    assert!(steps.windows(2).all(|w| w[1] < w[0]), "{steps:?}");
+    assert!(orders.iter().all(|o| (0.5..1.5).contains(o)), "{orders:?}");
+    // The SPH run at dx = 0.01 m is 1.33 % off the reference at t = 0.3 s.
+    assert!(used < 0.002, "3000 cells are {used} off 6000");
+    // The 1 mm contour closes in on the dry front from behind as the grid refines, never
+    // past it (the radial spreading slows the front a little below 2 c0, and the contour
+    // trails the front: 1.5 cm in Ritter's 1-D solution at this time). Measured 0.784 m
+    // at 6,000 cells; with u + c beside dry cells the first-order scheme had 0.768 m.
+    assert!(fronts.windows(2).all(|w| w[1] > w[0]), "{fronts:?}");
+    assert!((0.0..0.04).contains(&(dry_front - fronts[3])), "{fronts:?}");
 }

@@ -60,19 +60,26 @@ fn the_obstacle_dam_break_follows_the_measured_gauges() {
         table(&scores)
     );
     assert_eq!(scores.len(), 6);
-    for s in &scores {
-        let arrival = s.arrival_error().expect("the wave reaches every gauge");
-        // The reservoir gauge follows the drawdown closely; downstream, the shape of
-        // the wave (and its arrival, about 0.5 s late at this resolution).
-        let (a_s, p_s) = if s.gauge == "G6" {
-            (0.02, 0.03)
-        } else {
-            (0.3, 0.45)
-        };
+    // Measured at this resolution (gauge, A_s, P_s, arrival error in s): the reservoir
+    // gauge G6 follows the drawdown closely; downstream the wave is 0.5-0.6 s late.
+    // Each bound is the figure plus a small margin, so that a change for the worse
+    // fails and one for the better passes.
+    let measured = [
+        ("G1", 0.988, 0.277, 0.46),
+        ("G2", 1.019, 0.342, 0.50),
+        ("G3", 1.275, 0.350, 0.55),
+        ("G4", 1.127, 0.316, 0.64),
+        ("G5", 1.211, 0.353, 0.54),
+        ("G6", 1.008, 0.014, 0.00),
+    ];
+    for (s, (gauge, a_s, p_s, arrival)) in scores.iter().zip(measured) {
+        assert_eq!(s.gauge, gauge);
+        let late = s.arrival_error().expect("the wave reaches every gauge");
         assert!(
-            (s.a_s - 1.0).abs() < a_s && s.p_s < p_s && arrival.abs() < 0.8,
-            "{}: A_s {:.3}, P_s {:.3}, arrival {arrival:+.2} s",
-            s.gauge,
+            (s.a_s - 1.0).abs() <= (a_s - 1.0f64).abs() + 0.03
+                && s.p_s <= p_s + 0.03
+                && late.abs() <= arrival + 0.1,
+            "{gauge}: A_s {:.3}, P_s {:.3}, arrival {late:+.2} s",
             s.a_s,
             s.p_s
         );

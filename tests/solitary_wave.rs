@@ -67,7 +67,8 @@ fn a_non_breaking_solitary_wave_runs_up_as_the_law_says() {
             &[30, 40, 50, 60, 70],
             "0_0185",
         );
-        assert!(r.error.abs() < 0.1, "R off the law by {:+.3}", r.error);
+        // Measured: -2.8 % (dx 0.02 m) and +0.4 % (0.01 m).
+        assert!(r.error.abs() < 0.08, "R off the law by {:+.3}", r.error);
         assert!(
             worst_profile(&r) < 0.25,
             "profile error {}",
@@ -89,7 +90,8 @@ fn on_the_lab_beds_friction_the_run_up_is_the_labs() {
         let r = run(scene, dx, LAB_RUNUP_0185, &[30, 70], "0_0185");
         let against_lab = r.figure("R against the lab").unwrap();
         assert!(
-            against_lab.abs() < 0.1,
+            // Measured: +0.2 % (dx 0.02 m) and +2.7 % (0.01 m).
+            against_lab.abs() < 0.08,
             "R off the lab by {against_lab:+.3}"
         );
         assert!(r.error < 0.0, "friction lowers R below the law");

@@ -36,8 +36,9 @@ fn period_ratio(r: &CaseResult) -> f64 {
 fn thacker_1d_classical() {
     let r = thacker(common::scene("thacker_1d.ron"), 0.005, 1).unwrap();
     report("Thacker 1-D, classical", &r);
-    assert!(r.error <= 0.01, "depth L1 {:.4} %", r.error * 100.0);
-    assert!(r.figure("shoreline error").unwrap() < 0.02);
+    // Measured: L1 0.0066 %, shoreline 3.9 mm.
+    assert!(r.error <= 2e-4, "depth L1 {:.4} %", r.error * 100.0);
+    assert!(r.figure("shoreline error").unwrap() < 0.012);
     assert!(r.mass_change < 1e-12);
 }
 
@@ -45,8 +46,9 @@ fn thacker_1d_classical() {
 fn thacker_2d_classical() {
     let r = thacker(common::scene("thacker_2d.ron"), 0.03, 1).unwrap();
     report("Thacker 2-D, classical", &r);
+    // Measured: L1 1.76 %, shoreline 28 mm.
     assert!(r.error <= 0.03, "depth L1 {:.4} %", r.error * 100.0);
-    assert!(r.figure("shoreline error").unwrap() < 0.1);
+    assert!(r.figure("shoreline error").unwrap() < 0.085);
     assert!(r.mass_change < 1e-12);
 }
 
@@ -79,18 +81,21 @@ fn bed_models_agree_on_a_mild_bowl_and_part_on_a_steep_one() {
         mild_gap * 100.0,
         steep_gap * 100.0
     );
-    assert!(classical.error < 0.01 && following.error < 0.02);
+    // Measured: L1 0.022 % (classical) and 0.45 % (following the bed) on the mild bowl;
+    // the classical period within 4e-7 of the exact one on the steep bowl; the models'
+    // periods 0.16 % apart on the mild bowl and 11.2 % on the steep one.
+    assert!(classical.error < 7e-4 && following.error < 0.013);
     let steep_period = period_ratio(&steep_classical);
     assert!(
-        (steep_period - 1.0).abs() < 2e-3,
+        (steep_period - 1.0).abs() < 1.2e-6,
         "classical period ratio {steep_period}"
     );
     assert!(
-        mild_gap.abs() < 0.01,
+        mild_gap.abs() < 5e-3,
         "mild bowl: periods differ by {mild_gap}"
     );
     assert!(
-        steep_gap > 0.05,
-        "steep bowl: periods differ by only {steep_gap}"
+        (0.04..0.33).contains(&steep_gap),
+        "steep bowl: periods differ by {steep_gap}"
     );
 }

@@ -64,6 +64,15 @@ impl DamBreak {
         }
     }
 
+    /// The part of the channel the dam break has set moving at time t: from the
+    /// rarefaction's head, x0 - sqrt(g left) t, to the front.
+    pub fn moving_region(&self, t: f64) -> (f64, f64) {
+        (
+            self.x0 - (self.gravity * self.left).sqrt() * t,
+            self.front(t),
+        )
+    }
+
     /// Position of the dry front (Ritter) or the shock (Stoker) at time t.
     pub fn front(&self, t: f64) -> f64 {
         let c0 = (self.gravity * self.left).sqrt();
@@ -130,8 +139,11 @@ mod tests {
 
 /// A converged reference for the radial dam break: the axisymmetric shallow-water
 /// equations d(rh)/dt + d(rhu)/dr = 0, d(rhu)/dt + d(r(hu^2 + gh^2/2))/dr = gh^2/2,
-/// solved by a first-order finite-volume scheme with HLL fluxes on `cells` cells of
-/// [0, r_max] (reflective axis). Returns the cell-centre depths at each of `times`.
+/// solved by a second-order finite-volume scheme (MUSCL: h and u reconstructed with the
+/// minmod limiter, HLL fluxes, Heun's two-stage step) on `cells` cells of [0, r_max]
+/// (the axis carries no flux, the outer edge lets water out). Beside a dry cell the HLL
+/// speeds are those of the wet/dry Riemann problem: the dry front runs at u + 2c (Ritter),
+/// not u + c. Returns the cell-centre depths at each of `times`.
 pub fn radial_dam_break_reference(
     gravity: f64,
     radius: f64,
@@ -147,48 +159,27 @@ pub fn radial_dam_break_reference(
         .map(|i| if centre(i) < radius { depth } else { 0.0 })
         .collect();
     let mut q = vec![0.0; cells];
-    let speed = |h: f64, q: f64| if h > 1e-12 { q / h } else { 0.0 };
-    let hll = |hl: f64, ql: f64, hr: f64, qr: f64| {
-        let (ul, ur) = (speed(hl, ql), speed(hr, qr));
-        let (cl, cr) = ((g * hl).sqrt(), (g * hr).sqrt());
-        let (sl, sr) = ((ul - cl).min(ur - cr), (ul + cl).max(ur + cr));
-        let fl = (ql, ql * ul + 0.5 * g * hl * hl);
-        let fr = (qr, qr * ur + 0.5 * g * hr * hr);
-        if sl >= 0.0 {
-            fl
-        } else if sr <= 0.0 {
-            fr
-        } else {
-            (
-                (sr * fl.0 - sl * fr.0 + sl * sr * (hr - hl)) / (sr - sl),
-                (sr * fl.1 - sl * fr.1 + sl * sr * (qr - ql)) / (sr - sl),
-            )
-        }
-    };
-    let mut flux = vec![(0.0, 0.0); cells + 1];
     let mut t = 0.0;
     let mut profiles = Vec::new();
+    let mut rate = (vec![0.0; cells], vec![0.0; cells]);
     for &target in times {
         while t < target - 1e-12 {
             let fastest = (0..cells)
-                .map(|i| speed(h[i], q[i]).abs() + (g * h[i]).sqrt())
+                .map(|i| velocity(h[i], q[i]).abs() + 2.0 * (g * h[i]).sqrt())
                 .fold(0.0, f64::max);
             let dt = (0.4 * dr / fastest).min(target - t);
-            flux[0] = (0.0, 0.5 * g * h[0] * h[0]);
-            for i in 1..cells {
-                flux[i] = hll(h[i - 1], q[i - 1], h[i], q[i]);
-            }
-            flux[cells] = hll(h[cells - 1], q[cells - 1], h[cells - 1], q[cells - 1]);
+            // Heun: a full step from the rates now, then the mean of the two rates.
+            radial_rates(g, dr, &h, &q, &mut rate);
+            let h1: Vec<f64> = (0..cells).map(|i| h[i] + dt * rate.0[i]).collect();
+            let q1: Vec<f64> = (0..cells).map(|i| q[i] + dt * rate.1[i]).collect();
+            let (h1, q1) = dry_below_zero(h1, q1);
+            let (dh0, dq0) = (rate.0.clone(), rate.1.clone());
+            radial_rates(g, dr, &h1, &q1, &mut rate);
             for i in 0..cells {
-                let (rl, rr, rc) = (i as f64 * dr, (i + 1) as f64 * dr, centre(i));
-                let source = 0.5 * g * h[i] * h[i] / rc;
-                h[i] -= dt / (rc * dr) * (rr * flux[i + 1].0 - rl * flux[i].0);
-                q[i] += -dt / (rc * dr) * (rr * flux[i + 1].1 - rl * flux[i].1) + dt * source;
-                if h[i] < 1e-12 {
-                    h[i] = 0.0;
-                    q[i] = 0.0;
-                }
+                h[i] += 0.5 * dt * (dh0[i] + rate.0[i]);
+                q[i] += 0.5 * dt * (dq0[i] + rate.1[i]);
             }
+            (h, q) = dry_below_zero(h, q);
             t += dt;
         }
         profiles.push(h.clone());
@@ -196,6 +187,93 @@ pub fn radial_dam_break_reference(
     RadialProfile {
         dr,
         depths: profiles,
+    }
+}
+
+/// u = q / h, 0 in a dry cell.
+fn velocity(h: f64, q: f64) -> f64 {
+    if h > 1e-12 { q / h } else { 0.0 }
+}
+
+/// A cell left with no water (or, by round-off at the front, less than none) is dry.
+fn dry_below_zero(mut h: Vec<f64>, mut q: Vec<f64>) -> (Vec<f64>, Vec<f64>) {
+    for (h, q) in h.iter_mut().zip(q.iter_mut()) {
+        if *h < 1e-12 {
+            (*h, *q) = (0.0, 0.0);
+        }
+    }
+    (h, q)
+}
+
+/// The HLL flux (of h and hu) between a left and a right state (h, u).
+fn hll(g: f64, (hl, ul): (f64, f64), (hr, ur): (f64, f64)) -> (f64, f64) {
+    let (cl, cr) = ((g * hl).sqrt(), (g * hr).sqrt());
+    let (sl, sr) = if hr == 0.0 {
+        (ul - cl, ul + 2.0 * cl)
+    } else if hl == 0.0 {
+        (ur - 2.0 * cr, ur + cr)
+    } else {
+        ((ul - cl).min(ur - cr), (ul + cl).max(ur + cr))
+    };
+    let (ql, qr) = (hl * ul, hr * ur);
+    let fl = (ql, ql * ul + 0.5 * g * hl * hl);
+    let fr = (qr, qr * ur + 0.5 * g * hr * hr);
+    if sl >= 0.0 {
+        fl
+    } else if sr <= 0.0 {
+        fr
+    } else {
+        (
+            (sr * fl.0 - sl * fr.0 + sl * sr * (hr - hl)) / (sr - sl),
+            (sr * fl.1 - sl * fr.1 + sl * sr * (qr - ql)) / (sr - sl),
+        )
+    }
+}
+
+/// dh/dt and dq/dt of every cell: the r-weighted flux differences and the geometric
+/// source g h^2 / (2 r), with h and u reconstructed to the faces (minmod).
+fn radial_rates(g: f64, dr: f64, h: &[f64], q: &[f64], (dh, dq): &mut (Vec<f64>, Vec<f64>)) {
+    let n = h.len();
+    let u: Vec<f64> = (0..n).map(|i| velocity(h[i], q[i])).collect();
+    let minmod = |a: f64, b: f64| {
+        if a * b <= 0.0 {
+            0.0
+        } else if a.abs() < b.abs() {
+            a
+        } else {
+            b
+        }
+    };
+    // One-sided at both ends: the axis face carries no flux (r = 0), the outer one
+    // lets the water out.
+    let slope = |v: &[f64], i: usize| {
+        if i == 0 || i + 1 == n {
+            0.0
+        } else {
+            minmod(v[i] - v[i - 1], v[i + 1] - v[i])
+        }
+    };
+    let (sh, su): (Vec<f64>, Vec<f64>) = (0..n).map(|i| (slope(h, i), slope(&u, i))).unzip();
+    let face = |i: usize, side: f64| {
+        let hf = h[i] + side * 0.5 * sh[i];
+        if hf > 1e-12 {
+            (hf, u[i] + side * 0.5 * su[i])
+        } else {
+            (0.0, 0.0)
+        }
+    };
+    // flux[i] is across the face at r = i dr; the axis's is multiplied by r = 0.
+    let flux: Vec<(f64, f64)> = (0..=n)
+        .map(|i| match i {
+            0 => (0.0, 0.0),
+            _ if i == n => hll(g, face(n - 1, 1.0), face(n - 1, 1.0)),
+            _ => hll(g, face(i - 1, 1.0), face(i, -1.0)),
+        })
+        .collect();
+    for i in 0..n {
+        let (rl, rr, rc) = (i as f64 * dr, (i + 1) as f64 * dr, (i as f64 + 0.5) * dr);
+        dh[i] = -(rr * flux[i + 1].0 - rl * flux[i].0) / (rc * dr);
+        dq[i] = -(rr * flux[i + 1].1 - rl * flux[i].1) / (rc * dr) + 0.5 * g * h[i] * h[i] / rc;
     }
 }
 

@@ -59,11 +59,12 @@ pub fn piston(scene: Scene, dx: f64) -> Result<CaseResult> {
         frame,
         wall_seconds,
     };
+    // Relative to the bore's height above the still water: h1 itself is mostly h0.
     Ok(run.result(
-        (h1 - h1_exact).abs(),
+        (h1 - h1_exact).abs() / (h1_exact - h0),
         Measure {
-            name: "|h1 - h1 of the shock relations| (m)",
-            relative: false,
+            name: "|h1 - h1*| / (h1* - h0), h1* of the shock relations",
+            relative: true,
         },
         vec![
             figure("bore height error", (h1 - h0) / (h1_exact - h0) - 1.0, ""),
