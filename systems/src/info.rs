@@ -48,11 +48,17 @@ impl LogInfo {
     pub fn read(path: &Path) -> Result<Self> {
         let p = path.display().to_string();
         let bytes = std::fs::read(path).with_context(|| format!("{p}: cannot read"))?;
+        Self::parse(&bytes, &p)
+    }
+
+    /// The same from the bytes of a log named `p`.
+    pub fn parse(bytes: &[u8], p: &str) -> Result<Self> {
+        let p = p.to_string();
         if !bytes.starts_with(mcap::MAGIC) {
             bail!("{p}: not an MCAP file");
         }
-        let Ok(Some(summary)) = mcap::Summary::read(&bytes) else {
-            return Self::scanned(path, bytes.len());
+        let Ok(Some(summary)) = mcap::Summary::read(bytes) else {
+            return Self::scanned(bytes, &p);
         };
         let stats = summary
             .stats
@@ -96,7 +102,7 @@ impl LogInfo {
             truncated: None,
         };
         for index in &summary.metadata_indexes {
-            let record = mcap::read::metadata(&bytes, index)
+            let record = mcap::read::metadata(bytes, index)
                 .with_context(|| format!("{p}: metadata {}", index.name))?;
             let value = |key: &str| record.metadata.get(key).cloned();
             match record.name.as_str() {
@@ -113,12 +119,12 @@ impl LogInfo {
 impl LogInfo {
     /// A log without a summary (its run was killed): what its complete chunks hold,
     /// message by message.
-    fn scanned(path: &Path, bytes: usize) -> Result<Self> {
-        let log = swesph_engine::record::RunLog::read_any(path)?;
+    fn scanned(bytes: &[u8], p: &str) -> Result<Self> {
+        let log = swesph_engine::record::RunLog::parse(bytes, p)?;
         let meta = |name: &str, key: &str| log.metadata.get(name).and_then(|m| m.get(key)).cloned();
         Ok(LogInfo {
             path: log.path.clone(),
-            bytes,
+            bytes: bytes.len(),
             scene: meta("scene", "text").map(|text| scene_name(&text)),
             program: meta("program", "version"),
             command_line: meta("command_line", "args"),

@@ -209,6 +209,91 @@ pub enum RecordError {
     },
 }
 
+/// Arrays of one message that must be of one length: the message's name and time, or
+/// what differs.
+fn one_length(what: &str, time: f64, arrays: &[&[f64]]) -> Result<(), String> {
+    match arrays
+        .iter()
+        .map(|a| a.len())
+        .collect::<Vec<_>>()
+        .as_slice()
+    {
+        [first, rest @ ..] if rest.iter().any(|n| n != first) => Err(format!(
+            "the {what} at t = {time} s has arrays of different lengths {:?}",
+            arrays.iter().map(|a| a.len()).collect::<Vec<_>>()
+        )),
+        _ => Ok(()),
+    }
+}
+
+impl ParticleFrame {
+    /// Its arrays are one per particle: the error says which message is ragged.
+    pub fn check(&self) -> Result<(), String> {
+        let arrays = [
+            &self.x,
+            &self.y,
+            &self.depth,
+            &self.vx,
+            &self.vy,
+            &self.h,
+            &self.mass,
+            &self.bed,
+        ];
+        one_length("particle frame", self.time, &arrays.map(|a| a.as_slice()))
+    }
+}
+
+impl GaugeSample {
+    /// Its arrays are one per gauge, of the `gauges` the log names.
+    pub fn check(&self, gauges: usize) -> Result<(), String> {
+        one_length(
+            "gauge sample",
+            self.time,
+            &[&self.depth, &self.vx, &self.vy],
+        )?;
+        if self.depth.len() != gauges {
+            return Err(format!(
+                "the gauge sample at t = {} s holds {} gauges, the log names {gauges}",
+                self.time,
+                self.depth.len()
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl LineSample {
+    /// Its arrays are one per point of the line.
+    pub fn check(&self) -> Result<(), String> {
+        let arrays = [
+            &self.x,
+            &self.y,
+            &self.depth,
+            &self.surface,
+            &self.vx,
+            &self.vy,
+        ];
+        one_length("line sample", self.time, &arrays.map(|a| a.as_slice()))
+    }
+}
+
+impl Keyframe {
+    /// Its arrays are one per particle, fluid and walls apart, the law's with the fluid.
+    pub fn check(&self) -> Result<(), String> {
+        fn state(s: &ParticleState) -> [&[f64]; 8] {
+            [
+                &s.x, &s.y, &s.vx, &s.vy, &s.mass, &s.density, &s.h, &s.alpha,
+            ]
+            .map(|a| a.as_slice())
+        }
+        let fluid = state(&self.fluid);
+        let mut with_law = fluid.to_vec();
+        with_law.extend([self.law_scale.as_slice(), self.law_max.as_slice()]);
+        one_length("keyframe's fluid", self.time, &with_law)?;
+        one_length("keyframe's walls", self.time, &state(&self.walls))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

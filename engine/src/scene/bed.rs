@@ -170,15 +170,25 @@ pub fn bed_grid(scene: &Scene) -> Result<Option<BedGrid>, Problem> {
         Some(r) if bed.spacing.is_none() => r.origin + r.cell * ((lo - r.origin) / r.cell).floor(),
         _ => lo,
     };
-    // Enough particles to reach hi, and no extra one for round-off in (hi - lo) / spacing.
-    let count = |lo: f64, hi: f64| ((hi - lo) / spacing - 1e-9).ceil().max(0.0) as usize + 1;
+    // Enough particles to reach hi, and no extra one for round-off in (hi - lo) / spacing;
+    // counted in floating point, so that a vast extent is refused, not wrapped round.
+    let count = |lo: f64, hi: f64| ((hi - lo) / spacing - 1e-9).ceil().max(0.0) + 1.0;
     let nx = count(origin.x, hi.x);
     let ny = if scene.dimension == 1 {
         origin.y = 0.0;
-        1
+        1.0
     } else {
         count(origin.y, hi.y)
     };
+    if !(nx * ny <= MAX_BED_PARTICLES as f64) {
+        return Err((
+            "bed".into(),
+            format!(
+                "{nx} x {ny} bed particles at spacing {spacing} m: more than {MAX_BED_PARTICLES}; give a coarser bed.spacing or a smaller bed.extent"
+            ),
+        ));
+    }
+    let (nx, ny) = (nx as usize, ny as usize);
     Ok(Some(BedGrid {
         origin,
         spacing,
@@ -195,15 +205,6 @@ pub fn build_bed(scene: &Scene) -> Result<Option<BuiltBed>, Problem> {
     let Some(grid) = bed_grid(scene)? else {
         return Ok(None);
     };
-    let (nx, ny, spacing) = (grid.nx, grid.ny, grid.spacing);
-    if nx.saturating_mul(ny) > MAX_BED_PARTICLES {
-        return Err((
-            "bed".into(),
-            format!(
-                "{nx} x {ny} bed particles at spacing {spacing} m: more than {MAX_BED_PARTICLES}; give a coarser bed.spacing or a smaller bed.extent"
-            ),
-        ));
-    }
     let mut elevation = Vec::with_capacity(grid.len());
     let mut manning = Vec::with_capacity(grid.len());
     for k in 0..grid.len() {

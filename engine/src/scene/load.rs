@@ -254,7 +254,7 @@ mod tests {
         };
         assert_eq!(
             with("(from: (0.0, 0.0), inward: (0.0, 1.0), condition: Outflow)"),
-            "t.ron: open_boundaries[0].inward: in 1-D a boundary is a point on x and faces +x or -x: got from DVec2(0.0, 0.0), inward DVec2(0.0, 1.0)"
+            "t.ron: open_boundaries[0].inward: in 1-D a boundary is a point on x and faces +x or -x: got from (0, 0), inward (0, 1)"
         );
         assert_eq!(
             with(
@@ -281,7 +281,7 @@ mod tests {
         );
         assert_eq!(
             parse_scene(&plan, "t.ron").unwrap_err().to_string(),
-            "t.ron: open_boundaries[0].inward: must point off the segment, into the domain: got DVec2(0.0, 2.0)"
+            "t.ron: open_boundaries[0].inward: must point off the segment, into the domain: got (0, 2)"
         );
     }
 

@@ -215,7 +215,16 @@ impl Raster {
         };
         let origin = DVec2::new(corner("x")?, corner("y")?);
         let nodata = get("nodata_value");
-        let mut values = vec![f64::NAN; ncols * nrows];
+        // Each value takes two bytes at least: a header that promises more than the text
+        // can hold is wrong, and must not be allocated for.
+        let size = (ncols.checked_mul(nrows)).filter(|&n| n <= text.len() / 2 + 1);
+        let Some(size) = size else {
+            return Err(format!(
+                "ncols = {ncols} by nrows = {nrows} is more values than the file's {} bytes hold",
+                text.len()
+            ));
+        };
+        let mut values = vec![f64::NAN; size];
         let mut row = 0;
         for (n, line) in first_data.into_iter().chain(lines) {
             if row == nrows {
@@ -377,5 +386,17 @@ mod tests {
         );
         let missing = GRID.replace("yllcorner 10\n", "");
         assert!(Raster::parse(&missing).unwrap_err().contains("yllcorner"));
+        // Found by tests/fuzz.rs: a header promising 1e9 columns was allocated for (32 GB)
+        // and aborted the process.
+        let huge = GRID.replace("ncols 3", "ncols 1e9");
+        assert!(
+            Raster::parse(&huge)
+                .unwrap_err()
+                .contains("more values than the file"),
+            "{:?}",
+            Raster::parse(&huge)
+        );
+        let overflowing = GRID.replace("ncols 3", "ncols 1e300");
+        assert!(Raster::parse(&overflowing).is_err());
     }
 }
