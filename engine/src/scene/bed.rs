@@ -180,7 +180,7 @@ pub fn bed_grid(scene: &Scene) -> Result<Option<BedGrid>, Problem> {
     } else {
         count(origin.y, hi.y)
     };
-    if !(nx * ny <= MAX_BED_PARTICLES as f64) {
+    if (nx * ny).is_nan() || nx * ny > MAX_BED_PARTICLES as f64 {
         return Err((
             "bed".into(),
             format!(
