@@ -196,8 +196,14 @@ fn likely_mistakes_are_warned_about_naming_the_field() {
         assert_eq!(warnings.len(), 1, "{said}");
         assert!(warnings[0].starts_with(expected), "{expected}: {said}");
     }
-    let clean = ok(swesph(&["check", channel]));
-    assert!(!clean.contains("warning"), "{clean}");
+    // None of the built-in scenes is warned about.
+    for entry in std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "ron") {
+            let clean = ok(swesph(&["check", path.to_str().unwrap()]));
+            assert!(!clean.contains("warning"), "{clean}");
+        }
+    }
     let dir = scratch("warned");
     let out = dir.join("run");
     let said = ok(swesph(&[

@@ -159,6 +159,12 @@ fn check_prints_particle_counts() {
         out.contains("7854 fluid particles, 0 wall particles"),
         "{out}"
     );
+    // The lattice calibration's share (docs/method.md, "The initial lattice"): the
+    // disc's 0.7854 m^3 placed, 1.46 % less carried.
+    assert!(
+        out.contains("water: the scene places 0.785400 m^3 by its depths, its columns carry 0.773898 m^3 (-1.46 %)"),
+        "{out}"
+    );
     let out = ok(swesph(&["check", "scenes/dam_break_wet_1d.ron"]));
     assert!(
         out.contains("1500 fluid particles, 40 wall particles"),

@@ -206,6 +206,13 @@ pub fn check(path: &Path, sets: &[String], dx: Option<f64>, no_size_check: bool)
         scene.outputs.gauges.len(),
         scene.end_time
     );
+    let carried = report.fluid_mass / 1000.0;
+    let unit = if scene.dimension == 1 { "m^2" } else { "m^3" };
+    println!(
+        "water: the scene places {:.6} {unit} by its depths, its columns carry {carried:.6} {unit} ({:+.2} %)",
+        report.nominal_volume,
+        100.0 * (carried / report.nominal_volume - 1.0)
+    );
     if !scene.open_boundaries.is_empty() {
         println!(
             "open boundaries: {}, each with a buffer {} m deep behind it",

@@ -91,6 +91,10 @@ pub struct SpawnReport {
     pub bed_particles: usize,
     /// Total fluid mass (kg).
     pub fluid_mass: f64,
+    /// The water the scene places, by its own depths: the depth at each lattice site
+    /// times the site's area (its length in 1-D), summed (m^3, m^2 in 1-D). The
+    /// particles carry the lattice calibration's share of it (docs/method.md).
+    pub nominal_volume: f64,
     /// Each fluid region's sites, placed and left out.
     pub regions: Vec<RegionReport>,
 }
@@ -123,7 +127,7 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
     };
 
     let mut fluid = Vec::new();
-    let mut fluid_mass = 0.0;
+    let (mut fluid_mass, mut nominal_volume) = (0.0, 0.0);
     let mut fastest_wave: f64 = 0.0;
     let mut regions = vec![RegionReport::default(); scene.fluid.len()];
     for (r, region) in scene.fluid.iter().enumerate() {
@@ -164,6 +168,7 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
             fastest_wave = fastest_wave.max((scene.gravity * depth).sqrt() + velocity.length());
             fluid.push(fluid_column(p, velocity, mass, rho0, h0, law));
             fluid_mass += mass;
+            nominal_volume += depth * own.lattice.cell();
         }
     }
     let mut walls = Vec::new();
@@ -186,6 +191,7 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
         wall_particles: walls.len(),
         bed_particles: bed.as_ref().map_or(0, |b| b.grid.len()),
         fluid_mass,
+        nominal_volume,
         regions,
     };
     world.insert_resource(ColumnExtras {

@@ -19,20 +19,27 @@ impl Scene {
         warnings
     }
 
-    /// The scene's extent: its fluid, walls and gates, and its open boundaries' segments.
-    fn extent(&self) -> (DVec2, DVec2) {
-        let (mut lo, mut hi) = domain(self);
-        for b in &self.open_boundaries {
-            for p in [b.from, b.to.unwrap_or(b.from)] {
-                (lo, hi) = (lo.min(p), hi.max(p));
-            }
+    /// Where water can go, for a scene that bounds it: its walls, gates and fluid, its
+    /// open boundaries' segments and its bed's extent. None for a scene without walls
+    /// or a bed extent, whose water may spread anywhere (the radial dam break).
+    fn extent(&self) -> Option<(DVec2, DVec2)> {
+        if self.wall_pieces().is_empty() && self.bed.extent.is_none() {
+            return None;
         }
-        (lo, hi)
+        let (mut lo, mut hi) = domain(self);
+        let segments = (self.open_boundaries.iter()).flat_map(|b| [b.from, b.to.unwrap_or(b.from)]);
+        let bed = (self.bed.extent.iter()).flat_map(|e| [e.min, e.max]);
+        for p in segments.chain(bed) {
+            (lo, hi) = (lo.min(p), hi.max(p));
+        }
+        Some((lo, hi))
     }
 
     /// Point gauges and line gauges' ends outside the extent (by more than dx).
     fn gauges_outside(&self) -> Vec<String> {
-        let (lo, hi) = self.extent();
+        let Some((lo, hi)) = self.extent() else {
+            return Vec::new();
+        };
         let dx = self.numerics.particle_spacing;
         let outside = |p: DVec2| {
             p.x < lo.x - dx

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
 use swesph_engine::record::{Keyframe, Recorder, RunInfo, RunLog};
-use swesph_engine::resources::{MassBudget, Safeguards};
+use swesph_engine::resources::{MassBudget, Physics, Safeguards};
 use swesph_engine::scene::{DEFAULT_CHECKPOINT_EVERY, Scene, SpawnReport};
 use swesph_engine::schedule::Plugin;
 
@@ -167,6 +167,12 @@ pub struct Summary {
     pub mass_initial: f64,
     /// Fluid mass at the end (kg).
     pub mass_final: f64,
+    /// The water the scene places by its own depths (m^3; m^2 in 1-D), beside the
+    /// volume its columns carry at the start, mass_initial / rho_w (a resumed run: the
+    /// scene's, not the keyframe's).
+    pub volume_nominal: f64,
+    /// mass_initial / rho_w (m^3; m^2 in 1-D).
+    pub volume_particles: f64,
     /// Total momentum at the end (kg m/s).
     pub momentum_final: [f64; 2],
     /// Worker threads.
@@ -587,6 +593,8 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
         particle_steps_per_second: particle_steps as f64 / wall_seconds,
         mass_initial,
         mass_final,
+        volume_nominal: sim.spawned.nominal_volume,
+        volume_particles: mass_initial / sim.world.resource::<Physics>().water_density,
         momentum_final: [momentum.x, momentum.y],
         threads: rayon::current_num_threads(),
         status: match &ending {
