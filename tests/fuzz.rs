@@ -455,6 +455,18 @@ fn regressions() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("bed: inf x 1 bed particles"), "{err}");
+    // A line gauge of 1.1e9 points (a log's recorded scene with a byte flipped, resumed)
+    // was allocated for at its first sample, 54 GB; a density solve could be given 4e9
+    // iterations. Both are bounded now.
+    for (field, value) in [
+        ("outputs.lines[0].points", "1100000000"),
+        ("numerics.newton_max_iterations", "4000000000"),
+    ] {
+        let set = [format!("{field}={value}")];
+        let obstacle = root().join("scenes/soares_frazao_2007_obstacle.ron");
+        let err = swesph::engine::scene::load_scene_with(&obstacle, &set).unwrap_err();
+        assert!(err.to_string().contains(field), "{err}");
+    }
     // The raster header of 1e9 columns and the logs whose lengths made the reader
     // allocate petabytes are unit tests of their readers (engine/src/scene/raster.rs,
     // engine/src/record/reader.rs).

@@ -8,6 +8,12 @@ use crate::geometry::{Shape, format_point as point};
 /// A check's failure: the field and what is wrong with it.
 pub(super) type Check = Result<(), (String, String)>;
 
+/// The most points a line gauge may have.
+const MAX_LINE_POINTS: usize = 100_000;
+
+/// The most Newton iterations a density solve may be given.
+const MAX_NEWTON_ITERATIONS: u32 = 1_000;
+
 fn require(ok: bool, field: impl Into<String>, message: impl Into<String>) -> Check {
     if ok {
         Ok(())
@@ -134,9 +140,12 @@ impl Scene {
             format!("must be in (0, 1), got {}", n.newton_tolerance),
         )?;
         require(
-            n.newton_max_iterations >= 1,
+            (1..=MAX_NEWTON_ITERATIONS).contains(&n.newton_max_iterations),
             "numerics.newton_max_iterations",
-            "must be at least 1",
+            format!(
+                "must be 1 to {MAX_NEWTON_ITERATIONS} (a solve that does not converge runs them all, for every column), got {}",
+                n.newton_max_iterations
+            ),
         )?;
         require(
             n.max_h_ratio.is_finite() && n.max_h_ratio >= 1.0,
@@ -281,10 +290,15 @@ impl Scene {
             check_gauge_name(&line.name, earlier, &format!("{field}.name"))?;
             finite2(line.from, &format!("{field}.from"))?;
             finite2(line.to, &format!("{field}.to"))?;
+            // Each sample holds every point; a billion of them (a digit too many) would
+            // be allocated at the first sample.
             require(
-                line.points >= 2,
+                (2..=MAX_LINE_POINTS).contains(&line.points),
                 format!("{field}.points"),
-                format!("must be at least 2 (both ends), got {}", line.points),
+                format!(
+                    "must be 2 (both ends) to {MAX_LINE_POINTS}, got {}",
+                    line.points
+                ),
             )?;
         }
         for (i, zone) in o.runup.iter().enumerate() {
