@@ -455,6 +455,16 @@ fn regressions() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("bed: inf x 1 bed particles"), "{err}");
+    // A bed spacing of 1e308 m left one bed particle, whose fit found no neighbour and
+    // panicked (scenes/monai_valley.ron, mutated).
+    let monai = root().join("scenes/monai_valley.ron");
+    let set = ["bed.spacing=1e308".to_string()];
+    let err = swesph::engine::scene::load_scene_with(&monai, &set).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("bed.spacing: 1e308 m leaves 1 x 1 bed particles"),
+        "{err}"
+    );
     // A line gauge of 1.1e9 points (a log's recorded scene with a byte flipped, resumed)
     // was allocated for at its first sample, 54 GB; a density solve could be given 4e9
     // iterations. Both are bounded now.

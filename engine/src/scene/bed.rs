@@ -188,6 +188,16 @@ pub fn bed_grid(scene: &Scene) -> Result<Option<BedGrid>, Problem> {
             ),
         ));
     }
+    // The bed is fitted from its particles' neighbours: one particle across has none.
+    if nx < 2.0 || (scene.dimension == 2 && ny < 2.0) {
+        return Err((
+            "bed.spacing".into(),
+            format!(
+                "{spacing:e} m leaves {nx} x {ny} bed particles over x {} to {}, y {} to {}: give a spacing finer than the bed's extent",
+                lo.x, hi.x, lo.y, hi.y
+            ),
+        ));
+    }
     let (nx, ny) = (nx as usize, ny as usize);
     Ok(Some(BedGrid {
         origin,
