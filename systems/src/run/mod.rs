@@ -450,6 +450,23 @@ struct Recording<'a> {
     checkpoint_every: Duration,
     /// The fluid columns of each step, summed.
     particle_steps: u64,
+    /// The fluid columns at the start and the open boundaries' budget then: only open
+    /// boundaries change the number of columns, and their budget counts what they add
+    /// and remove, so no step queries the world.
+    fluid_start: u64,
+    budget_start: Option<MassBudget>,
+}
+
+/// The fluid columns now: those at the start, plus what open boundaries let in since
+/// the budget stood at `start`, less what they let out.
+fn fluid_now(sim: &Simulation, fluid_start: u64, start: Option<MassBudget>) -> u64 {
+    match (start, sim.world.get_resource::<MassBudget>()) {
+        (Some(start), Some(now)) => {
+            fluid_start + (now.particles_created - start.particles_created)
+                - (now.particles_removed - start.particles_removed)
+        }
+        _ => fluid_start,
+    }
 }
 
 impl Recording<'_> {
@@ -470,7 +487,7 @@ impl Recording<'_> {
             if sim.finished() {
                 return Ok(Ending::Completed);
             }
-            self.particle_steps += sim.fluid_count() as u64;
+            self.particle_steps += fluid_now(sim, self.fluid_start, self.budget_start);
             if let Err(message) = sim.step() {
                 write_frame(recorder, sim)?;
                 return Ok(Ending::Unstable(message));
@@ -546,6 +563,8 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
         options,
         checkpoint_every: Duration::from_secs_f64(checkpoint_every),
         particle_steps: 0,
+        fluid_start: fluid_start as u64,
+        budget_start,
     };
     let ending = recording.steps(&mut sim);
     let Recording {
