@@ -6,7 +6,7 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 
-use common::cli::{ok, scratch, swesph, text};
+use common::cli::{ok, resume, scratch, start, swesph, text};
 
 /// A run killed with SIGKILL leaves a log that `info`, `replay` and the log reader read
 /// up to its last complete chunk, and that says it is truncated.
@@ -59,14 +59,11 @@ fn a_killed_run_leaves_a_log_readable_to_its_last_chunk() {
 /// Starts the 2-D raster scene for far longer than it is let run, sends `signal` once
 /// its log has grown past 2 MB, and returns its exit code and what it printed.
 fn stopped_by(signal: &str, out: &Path) -> (Option<i32>, String) {
-    let child = Command::new(env!("CARGO_BIN_EXE_swesph"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(["run", "scenes/dem_example.ron", "--until", "100", "--out"])
-        .arg(out)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = start(
+        &["run", "scenes/dem_example.ron", "--until", "100"],
+        out,
+        true,
+    );
     let log = out.join("run.mcap");
     let started = std::time::Instant::now();
     while std::fs::metadata(&log).map_or(0, |m| m.len()) < 2_000_000 {
@@ -125,15 +122,7 @@ fn ctrl_c_stops_a_run_and_closes_its_log() {
     let dir = scratch("interrupted");
     let (log, last) = check_stopped_run("INT", &dir.join("run"));
     let until = (last + 0.1).to_string();
-    let more = dir.join("more");
-    ok(swesph(&[
-        "resume",
-        log.to_str().unwrap(),
-        "--until",
-        &until,
-        "--out",
-        more.to_str().unwrap(),
-    ]));
+    resume(&log, &until, &dir.join("more"));
 }
 
 /// SIGTERM (what `timeout`, batch schedulers and container stops send) and SIGHUP stop
@@ -253,15 +242,15 @@ fn resume_equals_the_uninterrupted_run_byte_for_byte() {
 fn a_killed_run_resumes_from_its_last_checkpoint() {
     let dir = scratch("checkpoint");
     let out = dir.join("killed");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_swesph"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(["run", "scenes/radial_dam_break.ron", "--until", "3"])
-        .args(["--checkpoint-every", "0.3", "--out"])
-        .arg(&out)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
+    let run = [
+        "run",
+        "scenes/radial_dam_break.ron",
+        "--until",
+        "3",
+        "--checkpoint-every",
+        "0.3",
+    ];
+    let mut child = start(&run, &out, false);
     let log = out.join("run.mcap");
     let started = std::time::Instant::now();
     let keyframe = loop {
@@ -288,14 +277,7 @@ fn a_killed_run_resumes_from_its_last_checkpoint() {
         whole.to_str().unwrap(),
     ]));
     let resumed = dir.join("resumed");
-    let said = ok(swesph(&[
-        "resume",
-        log.to_str().unwrap(),
-        "--until",
-        "0.3",
-        "--out",
-        resumed.to_str().unwrap(),
-    ]));
+    let said = resume(&log, "0.3", &resumed);
     println!(
         "killed at a checkpoint at t = {} s (step {}): {said}",
         keyframe.time, keyframe.step
@@ -314,14 +296,11 @@ fn a_killed_run_resumes_from_its_last_checkpoint() {
 fn a_second_run_into_a_folder_in_use_is_refused() {
     let dir = scratch("locked");
     let out = dir.join("run");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_swesph"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(["run", "scenes/dem_example.ron", "--until", "100", "--out"])
-        .arg(&out)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = start(
+        &["run", "scenes/dem_example.ron", "--until", "100"],
+        &out,
+        false,
+    );
     let log = out.join("run.mcap");
     // Its first chunks on disk, so that its log reads back after the kill.
     while std::fs::metadata(&log).map_or(0, |m| m.len()) < 1_000_000 {
@@ -392,14 +371,5 @@ fn a_full_disk_stops_the_run_with_its_log_readable() {
         .last()
         .expect("a keyframe before the limit")
         .time;
-    let until = (from + 0.1).to_string();
-    let more = dir.join("more");
-    ok(swesph(&[
-        "resume",
-        log.to_str().unwrap(),
-        "--until",
-        &until,
-        "--out",
-        more.to_str().unwrap(),
-    ]));
+    resume(&log, &(from + 0.1).to_string(), &dir.join("more"));
 }

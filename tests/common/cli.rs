@@ -52,3 +52,36 @@ pub fn run_coarse_ritter(out: &Path, until: Option<&str>) -> String {
     args.extend(["--out", out.to_str().unwrap()]);
     ok(swesph(&args))
 }
+
+/// Starts the binary with `args` from the repository root, its output piped (to read
+/// what it said) or dropped.
+pub fn start(args: &[&str], out: &Path, piped: bool) -> std::process::Child {
+    let io = || {
+        if piped {
+            std::process::Stdio::piped()
+        } else {
+            std::process::Stdio::null()
+        }
+    };
+    Command::new(env!("CARGO_BIN_EXE_swesph"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .stdout(io())
+        .stderr(io())
+        .spawn()
+        .expect("swesph starts")
+}
+
+/// `swesph resume LOG --until T --out OUT`, which must succeed; what it printed.
+pub fn resume(log: &Path, until: &str, out: &Path) -> String {
+    ok(swesph(&[
+        "resume",
+        log.to_str().unwrap(),
+        "--until",
+        until,
+        "--out",
+        out.to_str().unwrap(),
+    ]))
+}

@@ -45,14 +45,8 @@ pub fn orders(errors: &[f64]) -> Vec<f64> {
 pub fn killed_run(dir: &Path, bytes: u64) -> std::path::PathBuf {
     let out = dir.join("run");
     let _ = std::fs::remove_dir_all(&out);
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_swesph"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(["run", "scenes/dem_example.ron", "--until", "100", "--out"])
-        .arg(&out)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("swesph starts");
+    let run = ["run", "scenes/dem_example.ron", "--until", "100"];
+    let mut child = cli::start(&run, &out, false);
     let log = out.join("run.mcap");
     let started = std::time::Instant::now();
     while std::fs::metadata(&log).map_or(0, |m| m.len()) < bytes {
