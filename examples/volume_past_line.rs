@@ -4,27 +4,26 @@
 //!
 //!     cargo run --release --example volume_past_line -- RUN.mcap X [FROM TO]
 //!
-//! The volumes are those the columns' masses carry, sum m_j / rho_w. The masses are
-//! calibrated so that the lattice's SPH depth is the scene's (docs/method.md, "The initial
-//! lattice and its masses"), which makes them the scene's volume divided by the lattice
-//! kernel sum (1.031 in 1-D at h/dx = 1). For Ritter's dam break with the line at the dam
-//! (X = 5 m) the discharge is then (8/27) d0 sqrt(g d0) divided by that sum.
+//! The volumes are water by depth, as every report of swesph gives them: a column's mass
+//! over rho_w times the lattice kernel sum its mass was divided by (docs/method.md, "The
+//! initial lattice and its masses"). For Ritter's dam break with the line at the dam
+//! (X = 5 m) the discharge is then (8/27) d0 sqrt(g d0).
 
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use swesph::engine::record::{ParticleFrame, RunLog};
 use swesph::engine::resources::Physics;
-use swesph::engine::scene::parse_scene_layout;
+use swesph::engine::scene::{Discretisation, parse_scene_layout};
 
-/// The volume of water beyond the line: each column holds V_j = m_j / rho_w over an area
-/// A_j = V_j / d_j, taken as a square (a segment in 1-D) of side l_j = A_j^(1/D) centred
-/// on the column, of which the part beyond x counts. Counting whole columns instead
-/// would step by a column's volume as each one crosses.
-fn volume_past(frame: &ParticleFrame, x: f64, dimension: usize, water_density: f64) -> f64 {
+/// The volume of water beyond the line: each column holds V_j = m_j S / rho_w (`per_kg`
+/// is S / rho_w) over an area A_j = V_j / d_j, taken as a square (a segment in 1-D) of
+/// side l_j = A_j^(1/D) centred on the column, of which the part beyond x counts.
+/// Counting whole columns instead would step by a column's volume as each one crosses.
+fn volume_past(frame: &ParticleFrame, x: f64, dimension: usize, per_kg: f64) -> f64 {
     (0..frame.x.len())
         .map(|j| {
-            let volume = frame.mass[j] / water_density;
+            let volume = frame.mass[j] * per_kg;
             let side = (volume / frame.depth[j]).powf(1.0 / dimension as f64);
             let beyond = ((frame.x[j] + side / 2.0 - x) / side).clamp(0.0, 1.0);
             beyond * volume
@@ -49,10 +48,12 @@ fn main() -> Result<()> {
         .and_then(|m| m.get("as_run"))
         .context("the log does not record its scene")?;
     let scene = parse_scene_layout(scene, "the log's scene")?;
-    let rho_w = Physics::new(scene.dimension, scene.gravity).water_density;
+    let physics = Physics::new(scene.dimension, scene.gravity);
+    let per_kg =
+        Discretisation::of(&scene, &physics.kernel).water_volume(1.0, physics.water_density);
     println!("t,volume");
     let series: Vec<(f64, f64)> = (log.frames.iter())
-        .map(|f| (f.time, volume_past(f, line, scene.dimension, rho_w)))
+        .map(|f| (f.time, volume_past(f, line, scene.dimension, per_kg)))
         .collect();
     for (t, v) in &series {
         println!("{t},{v}");

@@ -29,6 +29,11 @@ fn run_writes_a_log_and_summary_and_refuses_to_overwrite() {
     assert_eq!(summary["fluid_particles"], 250);
     assert_eq!(summary["simulated_time"], 1.0);
     assert_eq!(summary["mass_initial"], summary["mass_final"]);
+    // Water by depth (E11): the reservoir's 0.025 m^2 whatever the calibration.
+    let water = summary["volume_initial"].as_f64().unwrap();
+    let nominal = summary["volume_nominal"].as_f64().unwrap();
+    assert!((water / 0.025 - 1.0).abs() < 1e-12, "{water}");
+    assert!((nominal / 0.025 - 1.0).abs() < 1e-12, "{nominal}");
     println!("summary: {summary}");
 
     let before = std::fs::read(out.join("run.mcap")).unwrap();
@@ -159,12 +164,15 @@ fn check_prints_particle_counts() {
         out.contains("7854 fluid particles, 0 wall particles"),
         "{out}"
     );
-    // The lattice calibration's share (docs/method.md, "The initial lattice"): the
-    // disc's 0.7854 m^3 placed, 1.46 % less carried.
+    // The lattice calibration (docs/method.md, "The initial lattice"): the disc's
+    // 0.7854 m^3 placed, in columns that weigh 1/1.01486 of rho_w times it.
     assert!(
-        out.contains("water: the scene places 0.785400 m^3 by its depths, its columns carry 0.773898 m^3 (-1.46 %)"),
+        out.contains(
+            "water: the scene places 0.785400 m^3 by its depths; its columns weigh 773.897955 kg"
+        ),
         "{out}"
     );
+    assert!(out.contains("over the lattice sum 1.01486"), "{out}");
     let out = ok(swesph(&["check", "scenes/dam_break_wet_1d.ron"]));
     assert!(
         out.contains("1500 fluid particles, 40 wall particles"),
@@ -199,5 +207,35 @@ fn a_scene_without_fluid_particles_is_refused_and_touches_nothing() {
     assert_eq!(
         std::fs::read(out.join("run.mcap")).unwrap(),
         b"an earlier run"
+    );
+}
+
+/// A discharge boundary's water asked and delivered, printed and in `summary.json`.
+#[test]
+fn run_reports_the_water_each_boundary_delivered_and_was_asked() {
+    let out = scratch("hydrograph").join("run");
+    let o = out.to_str().unwrap();
+    let args = ["run", "scenes/hydrograph_channel_2d.ron", "--dx", "0.2"];
+    let printed = ok(swesph(&[&args[..], &["--until", "2", "--out", o]].concat()));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let boundary = &summary["mass_budget"]["boundaries"][0];
+    let (asked, delivered) = (boundary["asked"].as_f64(), boundary["delivered"].as_f64());
+    // 3 m^3 over the 2 s rise, from scenes/data/hydrograph.txt.
+    assert!((asked.unwrap() - 3.0).abs() < 1e-12, "{summary}");
+    // Within a buffer layer (0.2 m x 5 m at about 0.2 m deep, 0.2 m^3).
+    assert!((delivered.unwrap() - 3.0).abs() < 0.2, "{summary}");
+    assert!(
+        printed.contains("open_boundaries[0]: delivered")
+            && printed.contains("against 3.000000 m^3 asked"),
+        "{printed}"
+    );
+    println!(
+        "{}",
+        printed
+            .lines()
+            .filter(|l| l.contains("boundar"))
+            .collect::<Vec<_>>()
+            .join("\n")
     );
 }

@@ -10,9 +10,7 @@ use std::process::Command;
 
 use common::cli::{ok, scratch};
 
-use swesph::engine::kernel::Wendland;
 use swesph::engine::record::RunLog;
-use swesph::engine::scene::Lattice;
 use swesph::export::frame_csv;
 
 /// An example's binary, which `cargo test` builds into `examples/` beside the tests.
@@ -140,10 +138,8 @@ fn the_log_reader_finds_ritters_discharge_through_the_dam() {
         .unwrap();
     // Ritter: the dam section stays critical, q = (8/27) d0 sqrt(g d0), until the
     // rarefaction, reflected at the back wall (5 m / sqrt(g d0) = 23 s away), returns.
-    // The masses carry the volume over the lattice kernel sum (the example's doc).
-    let (d0, dx): (f64, f64) = (0.005, 0.01);
-    let lattice_sum = Lattice::new(1, dx).kernel_sum(&Wendland::new(1), dx);
-    let exact = 8.0 / 27.0 * d0 * (9.81 * d0).sqrt() / lattice_sum;
+    let d0: f64 = 0.005;
+    let exact = 8.0 / 27.0 * d0 * (9.81 * d0).sqrt();
     let error = (discharge - exact).abs() / exact;
     println!(
         "discharge through the dam, 1-6 s: {discharge:.5e} m^2/s against {exact:.5e} (relative {error:.1e})"

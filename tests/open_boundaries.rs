@@ -4,6 +4,7 @@
 
 mod common;
 
+use swesph::open_boundaries::OpenBoundaries;
 use swesph::simulation::Simulation;
 use swesph_engine::record::GaugeSample;
 use swesph_engine::resources::MassBudget;
@@ -98,12 +99,118 @@ fn a_discharge_runs_through_the_channel() {
         .fold(0.0, f64::max);
     println!("t = 15-20 s: q within {:.2} % of 0.02 m^2/s", 100.0 * worst);
     assert!(worst < 0.02, "{worst}");
-    // In over 20 s: 0.02 m^2/s, ramped over the first second, of water at 1000 kg/m^3,
-    // less what still stands in the buffer.
-    let b = *sim.world.resource::<MassBudget>();
-    let expected = 1000.0 * 0.02 * (20.0 - 0.5);
-    println!("inflow {:.2} kg against {expected} kg", b.created);
-    assert!((b.created / expected - 1.0).abs() < 0.03, "{b:?}");
+    // In over 20 s, by depth: 0.02 m^2/s, ramped over the first second.
+    let b = &sim.world.resource::<OpenBoundaries>().buffers[0];
+    let (inflow, expected) = (sim.water_volume(b.inflow), 0.02 * (20.0 - 0.5));
+    let error = inflow / expected - 1.0;
+    println!(
+        "inflow {inflow:.6} m^2 against {expected} m^2 ({:+.3} %)",
+        100.0 * error
+    );
+    // Measured -0.06 %, a quarter of a column.
+    assert!(error.abs() < 0.0018, "{inflow} {expected}");
+}
+
+/// What the first boundary of `scene` delivered by each time of `at`.
+struct Delivery {
+    time: f64,
+    /// delivered / asked - 1.
+    error: f64,
+    /// delivered - asked, in buffer layers one dx deep (the water a layer of buffer
+    /// particles across the segment carries at its depth then).
+    layers: f64,
+}
+
+/// The water the first boundary of `scene` delivered, by depth, against what its
+/// discharge asked, up to each time of `at`.
+fn delivery(scene: Scene, at: &[f64]) -> Vec<Delivery> {
+    let boundary = scene.open_boundaries[0].clone();
+    let (dx, dimension) = (scene.numerics.particle_spacing, scene.dimension);
+    let frame = boundary.frame(dimension, dx, scene.numerics.h_over_dx);
+    let width = if dimension == 1 { 1.0 } else { frame.length };
+    let mut sim = Simulation::new(scene);
+    (at.iter())
+        .map(|&t| {
+            while sim.clock().time < t {
+                sim.due_outputs();
+                sim.step().unwrap_or_else(|e| panic!("{e}"));
+            }
+            let b = &sim.world.resource::<OpenBoundaries>().buffers[0];
+            let (delivered, layer) = (
+                sim.water_volume(b.inflow - b.outflow),
+                dx * width * b.state.depth,
+            );
+            let asked = boundary.asked_volume(0.0, sim.clock().time).unwrap();
+            Delivery {
+                time: sim.clock().time,
+                error: delivered / asked - 1.0,
+                layers: (delivered - asked) / layer,
+            }
+        })
+        .collect()
+}
+
+/// Delivers `scene` at each of `dxs` to the times `at`; checks that the water delivered
+/// is within a buffer layer of what was asked at every time, and within `bound` of it
+/// from `from` on (the hydrograph's rise's end).
+fn delivers_what_it_asks(scene: &str, dxs: [f64; 2], at: &[f64], from: f64, bound: f64) {
+    for dx in dxs {
+        let until = at.last().copied();
+        let samples = delivery(common::with(common::scene(scene), Some(dx), until), at);
+        let shown: Vec<String> = (samples.iter())
+            .map(|d| {
+                format!(
+                    "{:+.3} % ({:+.2} layers) at {} s",
+                    100.0 * d.error,
+                    d.layers,
+                    d.time
+                )
+            })
+            .collect();
+        println!(
+            "{scene}, dx = {dx} m: delivered against asked {}",
+            shown.join(", ")
+        );
+        for d in &samples {
+            assert!(
+                d.layers.abs() < 1.0,
+                "dx {dx}, t {}: {} layers",
+                d.time,
+                d.layers
+            );
+            assert!(
+                d.time < from || d.error.abs() < bound,
+                "dx {dx}, t {}: {}",
+                d.time,
+                d.error
+            );
+        }
+    }
+}
+
+/// A flood hydrograph read from a file (0 to 3 m^3/s over 2 s, back to 1 m^3/s by 5 s)
+/// into a 5 m wide channel: the water delivered by depth against the integral of the
+/// discharge over the rise, at two resolutions. Measured at the rise's end: +0.26 % at
+/// dx 0.1 m, -0.28 % at 0.05 m; counting masses rather than water by depth was 1.5 %
+/// short, and the span's length rather than the lattice's width 0.7 % over.
+#[test]
+fn a_hydrograph_from_a_file_delivers_the_water_it_asks() {
+    let at = [0.5, 1.0, 1.5, 2.0];
+    delivers_what_it_asks("hydrograph_channel_2d.ron", [0.1, 0.05], &at, 2.0, 0.005);
+}
+
+/// The same in 1-D, the discharge ramped over the first second. Measured from 2 s on:
+/// +0.35 % and +0.36 % at dx 0.01 and 0.005 m, a tenth and a fifth of a column.
+#[test]
+fn a_ramped_discharge_delivers_the_water_it_asks_in_1d() {
+    let at = [0.5, 1.0, 2.0, 5.0];
+    delivers_what_it_asks(
+        "open_channel_discharge_1d.ron",
+        [0.01, 0.005],
+        &at,
+        2.0,
+        0.005,
+    );
 }
 
 #[test]
@@ -160,7 +267,7 @@ fn a_run_with_open_boundaries_resumes_bit_for_bit() {
     assert_eq!(a.time, 3.0);
     assert!(a == b, "the resumed run ends elsewhere");
     // The resumed run's budget covers its own steps, and closes over them.
-    let [wb, sb, rb] = [&whole, &short, &resumed].map(|s| s.mass_budget.unwrap());
+    let [wb, sb, rb] = [&whole, &short, &resumed].map(|s| s.mass_budget.clone().unwrap());
     println!(
         "resumed at 1.5 s: {} particles at 3 s as uninterrupted; in {:.6} = {:.6} + {:.6} kg, out {:.6} = {:.6} + {:.6} kg; unaccounted {:.1e} kg",
         a.x.len(),
@@ -177,5 +284,11 @@ fn a_run_with_open_boundaries_resumes_bit_for_bit() {
     assert!((wb.inflow - sb.inflow - rb.inflow).abs() < 1e-12 * wb.inflow);
     assert!((wb.outflow - sb.outflow - rb.outflow).abs() < 1e-12 * wb.outflow);
     assert!(rb.imbalance.abs() < 1e-12 * resumed.mass_initial, "{rb:?}");
+    // Each boundary's share too, since the run resumed.
+    for (i, w) in wb.boundaries.iter().enumerate() {
+        let (s, r) = (sb.boundaries[i], rb.boundaries[i]);
+        assert!((w.volume_in - s.volume_in - r.volume_in).abs() <= 1e-12 * w.volume_in);
+        assert!((w.volume_out - s.volume_out - r.volume_out).abs() <= 1e-12 * w.volume_out);
+    }
     std::fs::remove_dir_all(&dir).ok();
 }

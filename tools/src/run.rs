@@ -88,20 +88,21 @@ pub fn resume(log: &Path, out: Option<PathBuf>, mut options: RunOptions) -> Resu
 }
 
 fn print_summary(out: &Path, s: &Summary) {
+    let unit = volume_unit(s.dimension);
     let from = match s.resumed_from {
         Some(k) => format!(" from t = {} s (step {})", k.time, k.step),
         None => String::new(),
     };
     println!(
-        "{}: {} fluid particles, {} steps{from} to t = {} s in {:.2} s ({:.3e} particle-steps/s); mass {} -> {} kg",
+        "{}: {} fluid particles, {} steps{from} to t = {} s in {:.2} s ({:.3e} particle-steps/s); water {:.6} -> {:.6} {unit}",
         s.scene,
         s.fluid_particles,
         s.steps,
         s.simulated_time,
         s.wall_seconds,
         s.particle_steps_per_second,
-        s.mass_initial,
-        s.mass_final
+        s.volume_initial,
+        s.volume_final
     );
     if let Some(acted) = swesph::safeguards::describe(&s.safeguards) {
         println!("safeguards: {acted}");
@@ -111,9 +112,23 @@ fn print_summary(out: &Path, s: &Summary) {
     }
     if let Some(b) = &s.mass_budget {
         println!(
-            "open boundaries: {} kg in ({} particles), {} kg out ({} particles); unaccounted {:.3e} kg",
-            b.inflow, b.particles_in, b.outflow, b.particles_out, b.imbalance
+            "open boundaries: {:.6} {unit} in ({} particles), {:.6} {unit} out ({} particles); unaccounted {:.3e} kg",
+            b.volume_in, b.particles_in, b.volume_out, b.particles_out, b.imbalance
         );
+        for (i, r) in b.boundaries.iter().enumerate() {
+            let asked = match r.asked {
+                Some(a) if a != 0.0 => format!(
+                    ", against {a:.6} {unit} asked ({:+.2} %)",
+                    100.0 * (r.delivered / a - 1.0)
+                ),
+                Some(a) => format!(", against {a} {unit} asked"),
+                None => String::new(),
+            };
+            println!(
+                "  open_boundaries[{i}]: delivered {:.6} {unit}{asked}",
+                r.delivered
+            );
+        }
     }
     for r in &s.runup {
         match r.reached {
@@ -206,12 +221,10 @@ pub fn check(path: &Path, sets: &[String], dx: Option<f64>, no_size_check: bool)
         scene.outputs.gauges.len(),
         scene.end_time
     );
-    let carried = report.fluid_mass / 1000.0;
-    let unit = if scene.dimension == 1 { "m^2" } else { "m^3" };
+    let (unit, sum) = (volume_unit(scene.dimension), report.lattice_sum);
     println!(
-        "water: the scene places {:.6} {unit} by its depths, its columns carry {carried:.6} {unit} ({:+.2} %)",
-        report.nominal_volume,
-        100.0 * (carried / report.nominal_volume - 1.0)
+        "water: the scene places {:.6} {unit} by its depths; its columns weigh {:.6} kg, rho_w times that over the lattice sum {sum:.5} (docs/method.md)",
+        report.nominal_volume, report.fluid_mass
     );
     if !scene.open_boundaries.is_empty() {
         println!(
@@ -222,4 +235,9 @@ pub fn check(path: &Path, sets: &[String], dx: Option<f64>, no_size_check: bool)
         );
     }
     Ok(())
+}
+
+/// Volumes are areas in 1-D.
+fn volume_unit(dimension: usize) -> &'static str {
+    if dimension == 1 { "m^2" } else { "m^3" }
 }

@@ -54,6 +54,13 @@ impl Discretisation {
     pub fn calibrated_cell(&self) -> f64 {
         self.lattice.cell() / self.lattice_sum
     }
+
+    /// The water a fluid mass stands for by the depths its columns read (m^3; m^2 in
+    /// 1-D): the mass over rho_w, times the lattice sum that the masses were divided by
+    /// (E11).
+    pub fn water_volume(&self, mass: f64, water_density: f64) -> f64 {
+        mass * self.lattice_sum / water_density
+    }
 }
 
 /// A lattice with one particle per area dx^D; sites are placed on a global grid, so that
@@ -125,7 +132,7 @@ impl Lattice {
     }
 
     /// The kernel sum of the infinite lattice at a site, sum_j W(|x_j - x_0|, h) dx^D:
-    /// 1 for an exact quadrature, 1.015 (1-D) and 1.005 (2-D, hexagonal) for Wendland at
+    /// 1 for an exact quadrature, 1.0151 (1-D) and 1.0149 (2-D, hexagonal) for Wendland at
     /// h/dx = 1.2. Masses divided by it make the lattice's SPH density exact.
     pub fn kernel_sum(&self, kernel: &Wendland, h: f64) -> f64 {
         let origin = self.site(0, 0);
@@ -171,7 +178,7 @@ mod tests {
         let s1 = Lattice::new(1, 1.0).kernel_sum(&Wendland::new(1), 1.2);
         assert!((s1 - 1.0151).abs() < 1e-3, "1-D {s1}");
         let s2 = Lattice::new(2, 0.01).kernel_sum(&Wendland::new(2), 0.012);
-        assert!((s2 - 1.0).abs() < 0.02, "2-D {s2}");
+        assert!((s2 - 1.0149).abs() < 1e-3, "2-D {s2}");
         println!("kernel sums at h/dx = 1.2: 1-D {s1:.5}, 2-D hexagonal {s2:.5}");
     }
 }

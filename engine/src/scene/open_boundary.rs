@@ -110,6 +110,19 @@ impl Series {
         v0 + (t - t0) / (t1 - t0) * (v1 - v0)
     }
 
+    /// The integral of the value from t0 to t1 (t0 <= t1), exact for the linear pieces
+    /// and the held ends.
+    pub fn integral(&self, t0: f64, t1: f64) -> f64 {
+        let points = self.points();
+        // The times where the value bends, between t0 and t1, with both ends.
+        let mut times = vec![t0];
+        times.extend(points.iter().map(|p| p.0).filter(|&t| t > t0 && t < t1));
+        times.push(t1);
+        (times.windows(2))
+            .map(|w| 0.5 * (w[1] - w[0]) * (self.at(w[0]) + self.at(w[1])))
+            .sum()
+    }
+
     /// Reads the rows of a series file's text: time and the `column`-th value, scaled.
     pub fn parse(text: &str, column: usize, scale: f64) -> Result<Vec<(f64, f64)>, String> {
         let mut points = Vec::new();
@@ -138,6 +151,28 @@ impl Series {
             points.push((numbers[0], scale * value));
         }
         Ok(points)
+    }
+}
+
+impl OpenBoundary {
+    /// The volume a discharge asks from t0 to t1 (m^3; m^2 in 1-D): the integral of Q
+    /// over the times the boundary imposes a discharge; None where it never does.
+    pub fn asked_volume(&self, t0: f64, t1: f64) -> Option<f64> {
+        let asked = |condition: &BoundaryCondition, a: f64, b: f64| match condition {
+            BoundaryCondition::Discharge(q) if a < b => Some(q.integral(a, b)),
+            BoundaryCondition::Discharge(_) => Some(0.0),
+            _ => None,
+        };
+        match &self.switch {
+            None => asked(&self.condition, t0, t1),
+            Some(s) => {
+                let at = s.at.clamp(t0, t1);
+                match (asked(&self.condition, t0, at), asked(&s.to, at, t1)) {
+                    (None, None) => None,
+                    (a, b) => Some(a.unwrap_or(0.0) + b.unwrap_or(0.0)),
+                }
+            }
+        }
     }
 }
 
@@ -239,6 +274,10 @@ mod tests {
         let text = "time(s)  level(m)\n0 1 10\n\n1, 2, 20\n";
         let points = Series::parse(text, 2, 0.01).unwrap();
         assert_eq!(points, vec![(0.0, 0.1), (1.0, 0.2)]);
+        let hydrograph = Series::Table(vec![(0.0, 0.0), (2.0, 3.0), (5.0, 1.0)]);
+        assert!((hydrograph.integral(0.0, 6.0) - 10.0).abs() < 1e-12);
+        assert!((hydrograph.integral(1.0, 1.5) - 0.5 * 0.5 * (1.5 + 2.25)).abs() < 1e-12);
+        assert!((s.integral(-1.0, 0.0) - 1.0).abs() < 1e-12);
         let err = Series::parse("0 1\n1 x\n", 1, 1.0).unwrap_err();
         assert!(err.starts_with("line 2:"), "{err}");
         let err = Series::parse("0 1\n", 3, 1.0).unwrap_err();
@@ -261,6 +300,14 @@ mod tests {
         assert!(!f.in_buffer(DVec2::new(0.05, 1.0)));
         assert!(!f.in_buffer(DVec2::new(-0.05, 2.5)));
         assert!(!f.in_buffer(DVec2::new(-0.45, 1.0)));
+        assert_eq!(b.asked_volume(0.0, 1.0), None);
+        let q = BoundaryCondition::Discharge(Series::Table(vec![(0.0, 2.0)]));
+        let switched = OpenBoundary {
+            switch: Some(Switch { at: 3.0, to: q }),
+            ..b.clone()
+        };
+        assert_eq!(switched.asked_volume(0.0, 5.0), Some(4.0));
+        assert_eq!(switched.asked_volume(0.0, 2.0), Some(0.0));
         let one_d = OpenBoundary { to: None, ..b }.frame(1, 0.1, 1.2);
         assert_eq!(one_d.coordinates(DVec2::new(0.3, 0.0)), (0.3, 0.0));
     }

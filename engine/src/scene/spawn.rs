@@ -95,6 +95,9 @@ pub struct SpawnReport {
     /// times the site's area (its length in 1-D), summed (m^3, m^2 in 1-D). The
     /// particles carry the lattice calibration's share of it (docs/method.md).
     pub nominal_volume: f64,
+    /// The kernel sum of the initial lattice, S, that the masses were divided by: the
+    /// same for every region's spacing, as it depends on h/dx alone.
+    pub lattice_sum: f64,
     /// Each fluid region's sites, placed and left out.
     pub regions: Vec<RegionReport>,
 }
@@ -192,6 +195,7 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
         bed_particles: bed.as_ref().map_or(0, |b| b.grid.len()),
         fluid_mass,
         nominal_volume,
+        lattice_sum: grid.lattice_sum,
         regions,
     };
     world.insert_resource(ColumnExtras {

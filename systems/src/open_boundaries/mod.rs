@@ -45,6 +45,10 @@ pub use keyframe::{BufferKeyframe, OpenKeyframe};
 /// water), rather than leaving and joining the buffer.
 const LINE_TOLERANCE: f64 = 1e-9;
 
+/// How deep a strip, in lattice pitches, the sites are counted over for a segment's
+/// width: the count is within one column of sites of the strip's, 1e-3 of it.
+const LATTICE_WIDTH_STRIP: f64 = 1000.0;
+
 /// Below this depth (m) a buffer is dry: it carries no mass and does not move.
 const DRY_DEPTH: f64 = 1e-6;
 
@@ -108,7 +112,7 @@ pub struct Buffer {
     condition: BoundaryCondition,
     switch: Option<(f64, BoundaryCondition)>,
     lattice: Lattice,
-    /// Width of the segment for a discharge: its length, 1 in 1-D.
+    /// Width of the segment for a discharge: the lattice's (`lattice_width`), 1 in 1-D.
     width: f64,
     /// Volume, smoothing length and h cap of a buffer particle and of the columns it
     /// becomes.
@@ -128,6 +132,11 @@ pub struct Buffer {
     /// How far behind the segment (a normal coordinate at offset 0, negative) the
     /// lattice has been filled.
     filled_to: f64,
+    /// Fluid mass that came in and went out through this boundary since its buffer was
+    /// built (kg): over a resumed run, since it resumed.
+    pub inflow: f64,
+    /// See `inflow`.
+    pub outflow: f64,
 }
 
 impl Buffer {
@@ -143,9 +152,9 @@ impl Buffer {
         rest + self.offset * self.frame.normal
     }
 
-    /// The scene lattice's sites (at offset 0) across the segment's span with normal
-    /// coordinate in [from, to).
-    fn sites(&self, from: f64, to: f64) -> Vec<DVec2> {
+    /// Calls `each` with the scene lattice's sites (at offset 0) across the segment's
+    /// span with normal coordinate in [from, to).
+    fn each_site(&self, from: f64, to: f64, mut each: impl FnMut(DVec2)) {
         let f = &self.frame;
         let margin = self.lattice.pitch();
         let corner = |a: f64, n: f64| f.origin + a * f.along + n * f.normal;
@@ -166,12 +175,31 @@ impl Buffer {
                 ],
             }
         };
-        (self.lattice.points_in(&cover))
-            .filter(|&p| {
-                let (n, a) = f.coordinates(p);
-                f.spans(a) && n >= from && n < to
-            })
-            .collect()
+        for p in self.lattice.points_in(&cover) {
+            let (n, a) = f.coordinates(p);
+            if f.spans(a) && n >= from && n < to {
+                each(p);
+            }
+        }
+    }
+
+    /// The sites `each_site` visits.
+    fn sites(&self, from: f64, to: f64) -> Vec<DVec2> {
+        let mut sites = Vec::new();
+        self.each_site(from, to, |p| sites.push(p));
+        sites
+    }
+
+    /// The width of water whose depth times its normal velocity makes the discharge
+    /// through the segment: the lattice sites across the span per unit depth behind
+    /// it, times a site's area, counted over a strip LATTICE_WIDTH_STRIP pitches deep
+    /// (method.md "Open boundaries"). The span's length itself is off by up to a row of
+    /// sites (a 5 m segment at dx 0.1 m holds 0.7 % more).
+    fn lattice_width(&self) -> f64 {
+        let depth = LATTICE_WIDTH_STRIP * self.lattice.pitch();
+        let mut count = 0usize;
+        self.each_site(-depth, 0.0, |_| count += 1);
+        count as f64 * self.lattice.cell() / depth
     }
 
     /// Moves the lattice at the imposed velocity up to time t.
@@ -232,7 +260,7 @@ impl OpenBoundaries {
                     condition: b.condition.clone(),
                     switch: b.switch.as_ref().map(|s| (s.at, s.to.clone())),
                     lattice,
-                    width: if d == 1 { 1.0 } else { frame.length },
+                    width: 1.0,
                     volume: grid.calibrated_cell(),
                     h0,
                     h_max: n.max_h_ratio * h0,
@@ -242,7 +270,15 @@ impl OpenBoundaries {
                     state: WaterState::default(),
                     particles: Vec::new(),
                     filled_to: 0.0,
+                    inflow: 0.0,
+                    outflow: 0.0,
                 }
+            })
+            .map(|mut buffer: Buffer| {
+                if d == 2 {
+                    buffer.width = buffer.lattice_width();
+                }
+                buffer
             })
             .collect();
         Self {
@@ -522,6 +558,7 @@ pub fn exchange_particles(world: &mut World) {
                     columns_in.push(fluid_column(x, v, m, rho, buffer.h0, law));
                     alphas.push(alpha);
                     budget.created += m;
+                    buffer.inflow += m;
                     budget.particles_created += 1;
                 }
             }
@@ -538,6 +575,7 @@ pub fn exchange_particles(world: &mut World) {
             for e in leaving {
                 let (x, _, m, _, _) = take_state(world, e);
                 budget.removed += m;
+                buffer.outflow += m;
                 budget.particles_removed += 1;
                 rests.push(x - buffer.offset * buffer.frame.normal);
                 changed = true;

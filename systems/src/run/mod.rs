@@ -10,8 +10,8 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
 use swesph_engine::record::{Keyframe, Recorder, RunInfo, RunLog};
-use swesph_engine::resources::{MassBudget, Physics, Safeguards};
-use swesph_engine::scene::{DEFAULT_CHECKPOINT_EVERY, Scene, SpawnReport};
+use swesph_engine::resources::{MassBudget, Safeguards};
+use swesph_engine::scene::{DEFAULT_CHECKPOINT_EVERY, Discretisation, Scene, SpawnReport};
 use swesph_engine::schedule::Plugin;
 
 mod capacity;
@@ -19,6 +19,7 @@ mod capacity;
 pub use capacity::{available_disk, available_memory, check_capacity, describe};
 
 use crate::inundation::Inundation;
+use crate::open_boundaries::OpenBoundaries;
 use crate::simulation::{Due, Simulation};
 
 /// Told the simulated time and the end time after each step.
@@ -163,16 +164,21 @@ pub struct Summary {
     pub wall_seconds: f64,
     /// The fluid columns of each step, summed over this run's steps, over its wall time.
     pub particle_steps_per_second: f64,
-    /// Fluid mass at the start (kg).
+    /// The columns' mass at the start (kg): 1/lattice_sum of rho_w times the water they
+    /// stand for (docs/method.md, "The initial lattice and its masses").
     pub mass_initial: f64,
-    /// Fluid mass at the end (kg).
+    /// The columns' mass at the end (kg).
     pub mass_final: f64,
-    /// The water the scene places by its own depths (m^3; m^2 in 1-D), beside the
-    /// volume its columns carry at the start, mass_initial / rho_w (a resumed run: the
-    /// scene's, not the keyframe's).
+    /// The kernel sum of the initial lattice, S, that the masses were divided by.
+    pub lattice_sum: f64,
+    /// The water the scene places by its own depths (m^3; m^2 in 1-D; a resumed run:
+    /// the scene's, not the keyframe's).
     pub volume_nominal: f64,
-    /// mass_initial / rho_w (m^3; m^2 in 1-D).
-    pub volume_particles: f64,
+    /// The water the columns stand for at the start by the depths they read,
+    /// mass_initial S / rho_w (m^3; m^2 in 1-D): the volume every report gives.
+    pub volume_initial: f64,
+    /// The same at the end.
+    pub volume_final: f64,
     /// Total momentum at the end (kg m/s).
     pub momentum_final: [f64; 2],
     /// Worker threads.
@@ -191,7 +197,7 @@ pub struct Summary {
     /// What the scene may get wrong though valid, one line each.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
-    /// The mass through the open boundaries, when the scene has any.
+    /// The water through the open boundaries, when the scene has any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass_budget: Option<MassBudgetReport>,
 }
@@ -206,33 +212,74 @@ pub struct ResumedFrom {
 }
 
 /// Fluid mass that came in and went out through the open boundaries over the run (a
-/// resumed run: since it resumed) (kg), and what is left unaccounted: mass_final -
-/// (mass_initial + inflow - outflow).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// resumed run: since it resumed) (kg), the water it stands for (m^3; m^2 in 1-D), and
+/// what is left unaccounted: mass_final - (mass_initial + inflow - outflow).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MassBudgetReport {
     /// Mass in (kg).
     pub inflow: f64,
     /// Mass out (kg).
     pub outflow: f64,
+    /// Water in, by depth (inflow S / rho_w).
+    pub volume_in: f64,
+    /// Water out, by depth.
+    pub volume_out: f64,
     /// Columns in.
     pub particles_in: u64,
     /// Columns out.
     pub particles_out: u64,
     /// mass_final - (mass_initial + inflow - outflow) (kg).
     pub imbalance: f64,
+    /// Each open boundary's share, in the scene's order.
+    pub boundaries: Vec<BoundaryReport>,
+}
+
+/// The water one open boundary let in and out, by depth (m^3; m^2 in 1-D), and what a
+/// discharge asked over the same time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BoundaryReport {
+    /// In.
+    pub volume_in: f64,
+    /// Out.
+    pub volume_out: f64,
+    /// volume_in - volume_out.
+    pub delivered: f64,
+    /// The integral of its discharge over the times it imposes one; absent for a level,
+    /// an outflow or a non-reflecting boundary.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub asked: Option<f64>,
 }
 
 impl MassBudgetReport {
-    /// The budget between `start` and `end`, over which the fluid went from `initial` to
-    /// `now` kg.
-    fn of(start: &MassBudget, end: &MassBudget, initial: f64, now: f64) -> Self {
+    /// The budget of `sim` since `start`, over which the fluid went from `initial` to
+    /// `now` kg and the boundaries' discharges asked `asked`.
+    fn of(
+        sim: &Simulation,
+        start: &MassBudget,
+        (initial, now): (f64, f64),
+        asked: &[Option<f64>],
+    ) -> Self {
+        let end = sim.world.resource::<MassBudget>();
+        let volume = |m: f64| sim.water_volume(m);
         let (inflow, outflow) = (end.created - start.created, end.removed - start.removed);
+        let buffers = (sim.world.get_resource::<OpenBoundaries>()).map_or(&[][..], |b| &b.buffers);
+        let boundaries = (buffers.iter().zip(asked))
+            .map(|(b, &asked)| BoundaryReport {
+                volume_in: volume(b.inflow),
+                volume_out: volume(b.outflow),
+                delivered: volume(b.inflow - b.outflow),
+                asked,
+            })
+            .collect();
         Self {
             inflow,
             outflow,
+            volume_in: volume(inflow),
+            volume_out: volume(outflow),
             particles_in: end.particles_created - start.particles_created,
             particles_out: end.particles_removed - start.particles_removed,
             imbalance: now - (initial + inflow - outflow),
+            boundaries,
         }
     }
 }
@@ -612,8 +659,10 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
         particle_steps_per_second: particle_steps as f64 / wall_seconds,
         mass_initial,
         mass_final,
+        lattice_sum: sim.world.resource::<Discretisation>().lattice_sum,
         volume_nominal: sim.spawned.nominal_volume,
-        volume_particles: mass_initial / sim.world.resource::<Physics>().water_density,
+        volume_initial: sim.water_volume(mass_initial),
+        volume_final: sim.water_volume(mass_final),
         momentum_final: [momentum.x, momentum.y],
         threads: rayon::current_num_threads(),
         status: match &ending {
@@ -624,8 +673,12 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
         safeguards: *sim.world.resource::<Safeguards>(),
         warnings,
         reach: inundation.reach.reach(),
-        mass_budget: (budget_start.zip(sim.world.get_resource::<MassBudget>()))
-            .map(|(start, end)| MassBudgetReport::of(&start, end, mass_initial, mass_final)),
+        mass_budget: budget_start.map(|budget| {
+            let asked: Vec<_> = (sim.scene.open_boundaries.iter())
+                .map(|b| b.asked_volume(start.time, clock.time))
+                .collect();
+            MassBudgetReport::of(&sim, &budget, (mass_initial, mass_final), &asked)
+        }),
     };
     let summary_path = options.out.join("summary.json");
     std::fs::write(

@@ -9,7 +9,7 @@ use glam::DVec2;
 use swesph_engine::components::{BedSample, Density, FluidColumn, Mass, Velocity};
 use swesph_engine::record::Diagnostics;
 use swesph_engine::resources::{Instability, Physics, SimClock, StepStats};
-use swesph_engine::scene::{Scene, SpawnReport, spawn_scene};
+use swesph_engine::scene::{Discretisation, Scene, SpawnReport, spawn_scene};
 use swesph_engine::schedule::{Plugin, Step};
 
 mod foxglove;
@@ -210,6 +210,13 @@ impl Simulation {
     pub fn fluid_count(&mut self) -> usize {
         let mut q = self.world.query_filtered::<(), With<FluidColumn>>();
         q.iter(&self.world).len()
+    }
+
+    /// The water `mass` kg of columns stands for by the depths they read (m^3; m^2 in
+    /// 1-D): `Discretisation::water_volume`.
+    pub fn water_volume(&self, mass: f64) -> f64 {
+        let rho_w = self.world.resource::<Physics>().water_density;
+        (self.world.resource::<Discretisation>()).water_volume(mass, rho_w)
     }
 
     /// Total fluid mass and momentum, summed in particle order.
