@@ -4,9 +4,9 @@
 //! and the Lax-Friedrichs-type term of Ata & Soulaimani,
 //! Pi_ij = -cbar_ij (v_i - v_j).(x_i - x_j) / (rhobar_ij sqrt(r_ij^2 + eta^2)),
 //! eta = 0.1 hbar_ij, c = sqrt(g d). Pi acts only on approaching pairs and not against
-//! wall particles, as in PySPH's SWE module. On all pairs it is 2.8x less accurate on
-//! the 1-D dam breaks at 5 mm (relative L1 0.354 % against 0.127 % for Ritter, 0.192 %
-//! against 0.068 % for Stoker), as the prototype of method.md also found.
+//! wall particles, as in PySPH's SWE module. On all pairs it was 2.8x less accurate on
+//! the 1-D dam breaks at 5 mm when measured (docs/validation.md, "Dam breaks"), as the
+//! prototype of method.md also found.
 //! The bed terms of E5 are added by the bed stage, not here.
 
 use bevy_ecs::prelude::*;

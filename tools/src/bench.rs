@@ -140,7 +140,7 @@ impl Drop for TemporaryLog {
 
 /// The processor model (from /proc/cpuinfo where there is one) and the logical cores
 /// this process may use: the hardware line of a timing.
-fn machine() -> String {
+pub fn machine() -> String {
     let model = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
         .and_then(|info| {

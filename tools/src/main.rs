@@ -7,6 +7,7 @@ mod plan_view;
 mod plot;
 mod replay;
 mod run;
+mod validation_docs;
 mod validation_table;
 
 use std::path::PathBuf;
@@ -146,6 +147,10 @@ enum Command {
         /// Replace existing tables.
         #[arg(long)]
         force: bool,
+        /// With --validation: rewrite the generated validation blocks of ROOT/README.md
+        /// and ROOT/docs/validation.md, and put the JSON and the plot in ROOT/docs.
+        #[arg(long, value_name = "ROOT", requires = "validation")]
+        docs: Option<PathBuf>,
     },
 }
 
@@ -221,6 +226,7 @@ fn main() -> ExitCode {
             beach_dir,
             threads,
             force,
+            docs,
             ..
         }) => validation_table::write_validation_table(
             &dir,
@@ -230,6 +236,7 @@ fn main() -> ExitCode {
             },
             threads,
             force,
+            docs.as_deref(),
         ),
         Some(Command::Bench {
             particles,

@@ -18,6 +18,7 @@ use swesph::validation::{
 
 use crate::plot::{Panel, Series, distinct_colour, log_log_panels};
 use crate::replay::write_new;
+use crate::validation_docs::{Table, write_docs};
 
 /// Where the validation cases' measured and reference data are.
 pub struct ValidationData<'a> {
@@ -109,6 +110,17 @@ fn number(x: f64) -> String {
     }
 }
 
+/// A row's error: a ratio in % to three decimals (in scientific notation below 0.01 %),
+/// another as `number` gives it.
+pub fn error_text(r: &CaseResult) -> String {
+    let percent = 100.0 * r.error;
+    match r.error_measure.relative {
+        true if percent != 0.0 && percent.abs() < 0.01 => format!("{percent:.3e} %"),
+        true => format!("{percent:.3} %"),
+        false => number(r.error),
+    }
+}
+
 /// `scene` under bed model `model`, named for it.
 fn with_model(mut scene: Scene, model: BedModel) -> Scene {
     if model != scene.bed.model {
@@ -173,11 +185,7 @@ pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
                     .to_string()
             })
             .collect();
-        let error = if r.error_measure.relative {
-            format!("{:.3} %", r.error * 100.0)
-        } else {
-            number(r.error)
-        };
+        let error = error_text(r);
         md.push_str(&format!(
             "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} s | {:.2e} |\n",
             r.case,
@@ -196,12 +204,15 @@ pub fn validation_markdown(rows: &[CaseResult], threads: usize) -> String {
 }
 
 /// Runs the table and writes DIR/validation.md, .json and .png, refusing to replace them
-/// unless `force`.
+/// unless `force`; with `docs` (the repository's root), also rewrites the generated
+/// blocks of its README.md and docs/validation.md and puts the JSON and the plot in its
+/// docs/.
 pub fn write_validation_table(
     dir: &Path,
     data: &ValidationData,
     threads: Option<usize>,
     force: bool,
+    docs: Option<&Path>,
 ) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
     let (md_path, json_path, png_path) = (
@@ -219,18 +230,36 @@ pub fn write_validation_table(
     let md = validation_markdown(&rows, used);
     print!("{md}");
     write_new(&md_path, &md, force)?;
-    write_new(
-        &json_path,
-        &(serde_json::to_string_pretty(&rows)? + "\n"),
-        force,
-    )?;
-    write_new(&png_path, validation_plot(&rows, used)?, force)?;
+    let table = Table {
+        threads: used,
+        processor: crate::bench::machine(),
+        rows,
+    };
+    let json = serde_json::to_string_pretty(&table)? + "\n";
+    write_new(&json_path, &json, force)?;
+    let png = validation_plot(&table.rows, used)?;
+    write_new(&png_path, &png, force)?;
     println!(
         "wrote {}, {} and {}",
         md_path.display(),
         json_path.display(),
         png_path.display()
     );
+    if let Some(root) = docs {
+        write_docs(root, &table.rows, used)?;
+        for (name, bytes) in [
+            ("validation.json", json.as_bytes()),
+            ("validation.png", &png),
+        ] {
+            let path = root.join("docs").join(name);
+            std::fs::write(&path, bytes)
+                .with_context(|| format!("{}: cannot write", path.display()))?;
+        }
+        println!(
+            "wrote {0}/docs/validation.json and {0}/docs/validation.png",
+            root.display()
+        );
+    }
     Ok(())
 }
 
@@ -249,7 +278,7 @@ mod tests {
             particle_steps_per_second: 1000.0 / wall_seconds,
             error,
             error_measure: Measure {
-                name: "test",
+                name: "test".into(),
                 relative,
             },
             mass_change: 0.0,

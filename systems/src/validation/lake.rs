@@ -35,7 +35,7 @@ pub fn lake_at_rest(scene: Scene, dx: f64) -> Result<CaseResult> {
     Ok(run.result(
         surface,
         Measure {
-            name: "max |d + b - level| over every column, b the analytic bed (m)",
+            name: "max |d + b - level| over every column, b the analytic bed (m)".into(),
             relative: false,
         },
         vec![

@@ -7,7 +7,9 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use glam::DVec2;
-use serde::Serialize;
+use std::borrow::Cow;
+
+use serde::{Deserialize, Serialize};
 use swesph_engine::kernel::Wendland;
 use swesph_engine::record::ParticleFrame;
 use swesph_engine::scene::{BedShape, Elevation, Roughness, Scene, parse_scene};
@@ -34,7 +36,7 @@ pub use radial::*;
 pub use thacker::*;
 
 /// The figures of one validation run.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CaseResult {
     /// The scene's name.
     pub case: String,
@@ -61,14 +63,14 @@ pub struct CaseResult {
 }
 
 /// A named figure of a validation case.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Figure {
     /// What the figure is.
     pub name: String,
     /// Its value.
     pub value: f64,
     /// Its unit (% for a ratio shown as one).
-    pub unit: &'static str,
+    pub unit: Cow<'static, str>,
 }
 
 impl CaseResult {
@@ -82,17 +84,17 @@ impl CaseResult {
 }
 
 /// What a case's error figure measures, and whether it is a ratio (shown in %).
-#[derive(Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Measure {
     /// What the error is.
-    pub name: &'static str,
+    pub name: Cow<'static, str>,
     /// A ratio, shown in %.
     pub relative: bool,
 }
 
 const fn relative(name: &'static str) -> Measure {
     Measure {
-        name,
+        name: Cow::Borrowed(name),
         relative: true,
     }
 }
@@ -103,7 +105,7 @@ fn figure(name: impl Into<String>, value: f64, unit: &'static str) -> Figure {
     Figure {
         name: name.into(),
         value,
-        unit,
+        unit: Cow::Borrowed(unit),
     }
 }
 

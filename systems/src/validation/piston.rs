@@ -63,7 +63,7 @@ pub fn piston(scene: Scene, dx: f64) -> Result<CaseResult> {
     Ok(run.result(
         (h1 - h1_exact).abs() / (h1_exact - h0),
         Measure {
-            name: "|h1 - h1*| / (h1* - h0), h1* of the shock relations",
+            name: "|h1 - h1*| / (h1* - h0), h1* of the shock relations".into(),
             relative: true,
         },
         vec![
