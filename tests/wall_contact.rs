@@ -77,21 +77,25 @@ fn a_fast_jet_never_enters_a_thin_wall() {
     .unwrap();
     let (_, fastest, acted) = run_checking_walls(Simulation::new(scene), "jet at a thin wall");
     // The contact acts, on the columns that strike the walls, and takes little of the
-    // jet's 18 J: measured 5315 pushes on 242 columns removing 2.85 J; within 3x of that.
+    // jet's 18 J: measured 5450 pushes on 277 columns removing 3.29 J; within 3x of that.
     let contact = acted.wall_contact;
-    assert!((80..=730).contains(&contact.columns), "{contact:?}");
-    assert!((1_700..=16_000).contains(&contact.times), "{contact:?}");
+    assert!((92..=830).contains(&contact.columns), "{contact:?}");
+    assert!((1_800..=16_500).contains(&contact.times), "{contact:?}");
     assert!(
-        (0.95..8.5).contains(&acted.contact_energy_removed),
+        (1.1..9.9).contains(&acted.contact_energy_removed),
         "{acted:?}"
     );
     assert_eq!(acted.wall_contact_reset.times, 0, "{acted:?}");
     assert_eq!(acted.density_unconverged.times, 0, "{acted:?}");
-    // The impact throws a few splash particles back at up to 12 m/s for a moment (README,
-    // Known limits); a blow-up is orders of magnitude faster.
+    assert_eq!(acted.h_cap.times, 0, "{acted:?}");
+    // No column outruns the jet's dry front, u + 2c = 3 + 2 sqrt(g 0.05) = 4.40 m/s, the
+    // fastest the shallow-water equations allow here: measured 3.94 m/s. Before wall
+    // pairs were softened (E8), a column pressed on a wall particle 0.6 mm inside the
+    // face ran its density up 70-fold and was thrown back at 13.7 m/s.
+    let dry_front = 3.0 + 2.0 * (9.81f64 * 0.05).sqrt();
     assert!(
-        fastest < 15.0,
-        "contact threw particles out at {fastest} m/s"
+        fastest < dry_front,
+        "a column outran the dry front ({dry_front:.2} m/s) at {fastest} m/s"
     );
 }
 

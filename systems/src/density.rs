@@ -6,6 +6,7 @@
 //! E4 alpha_i = -(1 / (rho_i D)) sum_j m_j r_ij dW/dr(r_ij, h_i).
 //! With F(rho) = rho - sum_j m_j W(r_ij, h(rho)) and dh/drho = -h/(D rho), the Newton
 //! derivative is F'(rho) = 1 - S/rho + alpha, S the kernel sum: at convergence F' = alpha.
+//! A wall particle counts as no nearer than half the walls' spacing (E8).
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
@@ -18,6 +19,7 @@ use swesph_engine::grid::NeighbourGrid;
 use swesph_engine::kernel::{KernelAt, sum_lanes};
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Numerics, Physics, Safeguards, StepStats};
+use swesph_engine::scene::Discretisation;
 use swesph_engine::tables::one_table;
 use wide::f64x4;
 
@@ -143,8 +145,9 @@ pub fn solve_column(
     }
 }
 
-/// Kernel sums over one neighbour list, at the trial h of `kernel`, four entries at a
-/// time in list order (the last group filled up with massless copies of i), in four
+/// Kernel sums over one neighbour list, at the trial h of `kernel` and at distances of
+/// no less than `nearest` (0 for fluid neighbours, half the spacing for walls), four
+/// entries at a time in list order (the last group filled up with massless copies of i), in four
 /// partial sums added in a fixed order. Entries beyond the support add exact zeros.
 /// Summing the whole list so, without first picking the entries within the support,
 /// took the radial dam break's density stage from 5.2 to 4.3 ms per step; the rounding
@@ -153,6 +156,7 @@ pub fn solve_column(
 #[inline(always)]
 fn accumulate(
     kernel: &KernelAt,
+    nearest: f64,
     xi: DVec2,
     list: &[u32],
     x: &[Position],
@@ -164,7 +168,7 @@ fn accumulate(
     let mut add = |px: [f64; 4], py: [f64; 4], pm: [f64; 4]| {
         let (dx, dy) = (splat(xi.x) - f64x4::from(px), splat(xi.y) - f64x4::from(py));
         let r2 = dx * dx + dy * dy;
-        let (w, r_dw) = kernel.w_and_r_dw_dr_x4(r2.sqrt());
+        let (w, r_dw) = kernel.w_and_r_dw_dr_x4(r2.sqrt().max(splat(nearest)));
         let mass = r2.simd_lt(splat(kernel.support_sq)) & f64x4::from(pm);
         density += mass * w;
         radial += mass * r_dw;
@@ -201,6 +205,16 @@ fn accumulate(
     sums.radial += sum_lanes(radial);
 }
 
+/// The distance a wall particle counts at, at the least, in E2 and E5: half the walls'
+/// spacing (E8). A wall row can lie anywhere from 0 to a pitch inside its face, and a
+/// column pressed against the face on a wall particle just inside it otherwise took it
+/// as a second self whose mirrored mass grows with the column's own density: E2 had no
+/// root, and the column's density ran away. Columns on the lattice are at least a pitch
+/// from any wall particle, so a still scene is not changed.
+pub fn wall_nearest(lattice: &Discretisation) -> f64 {
+    0.5 * lattice.spacing
+}
+
 /// What the density solve reads and writes of each column.
 pub type FluidDensityQuery<'w, 's> = Query<
     'w,
@@ -224,6 +238,15 @@ pub type WallMassQuery<'w, 's> = Query<
     (&'static Position, &'static Mass, &'static SmoothingLength),
     (With<WallParticle>, Without<FluidColumn>),
 >;
+
+/// What the solve reads of the scene: the kernel, the solver's settings, the walls'
+/// spacing.
+#[derive(bevy_ecs::system::SystemParam)]
+pub struct Settings<'w> {
+    physics: Res<'w, Physics>,
+    numerics: Res<'w, Numerics>,
+    lattice: Res<'w, Discretisation>,
+}
 
 /// What a column's solve keeps for a repeat after a rebuild it forced.
 #[derive(Clone, Copy, Debug, Default)]
@@ -272,8 +295,7 @@ fn count_safeguards(kept: &[Kept], marks: &mut [Safeguarded], safeguards: &mut S
 /// again from the same warm start, so that every sum holds all the column's neighbours.
 /// The other columns' sums covered every neighbour, so their results stand.
 pub fn solve_density(
-    physics: Res<Physics>,
-    numerics: Res<Numerics>,
+    settings: Settings,
     mut grid: ResMut<NeighbourGrid>,
     mut tallies: Tallies,
     mut fluid: FluidDensityQuery,
@@ -286,7 +308,12 @@ pub fn solve_density(
         return;
     };
     let (wx, wm, wh) = one_table(walls.contiguous_iter().expect("dense query")).unwrap_or_default();
-    let kernel = physics.kernel;
+    let Settings {
+        physics,
+        numerics,
+        lattice,
+    } = settings;
+    let (kernel, wall_nearest) = (physics.kernel, wall_nearest(&lattice));
     kept.resize(x.len(), Kept::default());
     let mut repeat = false;
     loop {
@@ -319,8 +346,13 @@ pub fn solve_density(
                             density: m[i].0 * kernel.w(0.0),
                             ..Default::default()
                         };
-                        accumulate(&kernel, x[i].0, grid_ref.fluid_fluid.of(i), x, m, &mut s);
-                        accumulate(&kernel, x[i].0, grid_ref.fluid_wall.of(i), wx, wm, &mut s);
+                        let (xi, fluid, walls) = (
+                            x[i].0,
+                            grid_ref.fluid_fluid.of(i),
+                            grid_ref.fluid_wall.of(i),
+                        );
+                        accumulate(&kernel, 0.0, xi, fluid, x, m, &mut s);
+                        accumulate(&kernel, wall_nearest, xi, walls, wx, wm, &mut s);
                         s
                     },
                 );
@@ -405,7 +437,7 @@ mod tests {
             // The n furthest, the furthest first.
             let list: Vec<u32> = (x.len() - n..x.len()).rev().map(|j| j as u32).collect();
             let mut sums = KernelSums::default();
-            accumulate(&at, xi, &list, &x, &m, &mut sums);
+            accumulate(&at, 0.0, xi, &list, &x, &m, &mut sums);
             let (mut density, mut radial) = (0.0, 0.0);
             for &j in &list {
                 let r2 = (xi - x[j as usize].0).length_squared();
@@ -458,6 +490,27 @@ mod tests {
         assert!((rho / (5.0 * rho0) - 1.0).abs() < 1e-9, "rho = {rho}");
         let last = solve_column(law, 1, rho, 1e-10, 20, &squeezed);
         assert!(!last.limited && last.converged, "{last:?}");
+    }
+
+    #[test]
+    fn a_wall_particle_counts_as_no_nearer_than_the_softening_distance() {
+        let at = Wendland::new(2).at(0.004);
+        let xi = DVec2::new(0.3, 0.2);
+        let sums = |r: f64, nearest: f64| {
+            let (x, m) = ([Position(xi + DVec2::new(r, 0.0))], [Mass(0.1)]);
+            let mut s = KernelSums::default();
+            accumulate(&at, nearest, xi, &[0], &x, &m, &mut s);
+            s
+        };
+        // Nearer than 5 mm, as at 5 mm (to the rounding of the offset); beyond, as it is.
+        let close = |a: KernelSums, b: KernelSums| {
+            (a.density - b.density).abs() < 1e-12 * b.density
+                && (a.radial - b.radial).abs() < 1e-12 * b.radial.abs()
+        };
+        assert!(close(sums(0.0006, 0.005), sums(0.005, 0.0)));
+        assert!(close(sums(0.0, 0.005), sums(0.005, 0.0)));
+        assert_eq!(sums(0.006, 0.005), sums(0.006, 0.0));
+        assert!(sums(0.0006, 0.0).density > 2.0 * sums(0.005, 0.0).density);
     }
 
     #[test]

@@ -7,6 +7,8 @@
 //! wall particles, as in PySPH's SWE module. On all pairs it was 2.8x less accurate on
 //! the 1-D dam breaks at 5 mm when measured (docs/validation.md, "Dam breaks"), as the
 //! prototype of method.md also found.
+//! A wall pair takes its distance as no less than half the walls' spacing, as in the
+//! density sum (E8).
 //! The bed terms of E5 are added by the bed stage, not here.
 
 use bevy_ecs::prelude::*;
@@ -20,6 +22,7 @@ use swesph_engine::grid::NeighbourGrid;
 use swesph_engine::kernel::{KernelAt, dw_dr_over_r_x4, sum_lanes};
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::Physics;
+use swesph_engine::scene::Discretisation;
 use swesph_engine::tables::one_table;
 use wide::f64x4;
 
@@ -84,6 +87,16 @@ fn apart(i: &PairSide, j: &PairSide) -> bool {
 /// (8 interleaved gathering and summing: forces 5 % slower on the radial dam break).
 const NEAR: usize = 32;
 
+/// Which particles a neighbour list holds, and so how their pairs are summed.
+#[derive(Clone, Copy, Debug)]
+enum Against {
+    /// Fluid columns: Pi_ij acts on approaching pairs.
+    Fluid,
+    /// Wall particles: no Pi_ij, and the distance taken as no less than `nearest`
+    /// ([`crate::density::wall_nearest`]).
+    Walls { nearest: f64 },
+}
+
 /// Four partial sums of t_i and of alpha_i drho_i/dt.
 #[derive(Default)]
 struct PairSums {
@@ -94,12 +107,12 @@ struct PairSums {
 
 impl PairSums {
     /// Adds the contributions of four neighbours j, one per lane, as vector operations
-    /// (AVX2 where the build has it): to t_i (E5), with Pi_ij on fluid pairs
-    /// (`stabilised`) and not against walls, and to alpha_i drho_i/dt,
+    /// (AVX2 where the build has it): to t_i (E5), with Pi_ij on fluid pairs and
+    /// not against walls, and to alpha_i drho_i/dt,
     /// m_j (v_i - v_j).gradW(r_ij, h_i) ([`DensityRate`]). gradW = (dW/dr / r) x_ij, so
     /// there is no division by r, and i itself as a neighbour adds exact zeros.
     #[inline(always)]
-    fn add_four(&mut self, me: &PairSide, o: &[&PairSide; 4], stabilised: bool) {
+    fn add_four(&mut self, me: &PairSide, o: &[&PairSide; 4], against: Against) {
         let splat = f64x4::splat;
         // Four plain loads a field: through `o.map(f)` the forces ran 9-12 % slower.
         let lanes =
@@ -107,12 +120,15 @@ impl PairSums {
         let dx = splat(me.x.x) - lanes(|s| s.x.x);
         let dy = splat(me.x.y) - lanes(|s| s.x.y);
         let r2 = dx * dx + dy * dy;
-        let r = r2.sqrt();
+        let r = match against {
+            Against::Fluid => r2.sqrt(),
+            Against::Walls { nearest } => r2.sqrt().max(splat(nearest)),
+        };
         let approach =
             (splat(me.v.x) - lanes(|s| s.v.x)) * dx + (splat(me.v.y) - lanes(|s| s.v.y)) * dy;
         // Pi_ij, positive when i and j approach; min(approach, 0) makes it zero for a
         // separating pair without a branch.
-        let pi = if stabilised {
+        let pi = if let Against::Fluid = against {
             let c_bar = splat(0.5) * (splat(me.c) + lanes(|s| s.c));
             let rho_bar = splat(0.5) * (splat(me.rho) + lanes(|s| s.rho));
             let eta = splat(0.05) * (splat(me.h) + lanes(|s| s.h));
@@ -139,7 +155,7 @@ impl PairSums {
 /// beyond the support never enter, so the sums depend on the interacting pairs alone,
 /// not on what else the list held when it was built (resume stays bit-exact).
 #[inline]
-fn sum_pairs(me: &PairSide, others: &[PairSide], list: &[u32], stabilised: bool) -> (DVec2, f64) {
+fn sum_pairs(me: &PairSide, others: &[PairSide], list: &[u32], against: Against) -> (DVec2, f64) {
     if list.is_empty() {
         return (DVec2::ZERO, 0.0);
     }
@@ -148,7 +164,7 @@ fn sum_pairs(me: &PairSide, others: &[PairSide], list: &[u32], stabilised: bool)
     let mut n = 0;
     let add = |near: &[&PairSide], sums: &mut PairSums| {
         for four in near.as_chunks::<4>().0 {
-            sums.add_four(me, four, stabilised);
+            sums.add_four(me, four, against);
         }
     };
     for &j in list {
@@ -226,6 +242,7 @@ pub fn compute_momentum(
     grid: Res<NeighbourGrid>,
     mut fluid: FluidMomentumQuery,
     walls: WallMomentumQuery,
+    lattice: Res<Discretisation>,
     mut sides: Local<Sides>,
 ) {
     let Some((x, v, m, rho, h, alpha, mut acc, mut rate)) =
@@ -243,6 +260,9 @@ pub fn compute_momentum(
     fill_sides(fluid_sides, physics, (x, v, m, rho, h, alpha));
     fill_sides(wall_sides, physics, (wx, wv, wm, wrho, wh, walpha));
     let (fluid_sides, wall_sides) = (&*fluid_sides, &*wall_sides);
+    let walls = Against::Walls {
+        nearest: crate::density::wall_nearest(&lattice),
+    };
     (
         acc.bypass_change_detection(),
         rate.bypass_change_detection(),
@@ -253,8 +273,9 @@ pub fn compute_momentum(
         .with_min_len(MIN_PARALLEL_LEN)
         .enumerate()
         .for_each(|(i, (acc_i, rate_i, me, alpha_i))| {
-            let (t_fluid, c_fluid) = sum_pairs(me, fluid_sides, grid.fluid_fluid.of(i), true);
-            let (t_walls, c_walls) = sum_pairs(me, wall_sides, grid.fluid_wall.of(i), false);
+            let (t_fluid, c_fluid) =
+                sum_pairs(me, fluid_sides, grid.fluid_fluid.of(i), Against::Fluid);
+            let (t_walls, c_walls) = sum_pairs(me, wall_sides, grid.fluid_wall.of(i), walls);
             let (t, compression) = (t_fluid + t_walls, c_fluid + c_walls);
             acc_i.0 = -t;
             rate_i.0 = compression / alpha_i.0;
@@ -264,6 +285,8 @@ pub fn compute_momentum(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    const WALLS: Against = Against::Walls { nearest: 0.0 };
 
     fn side(x: f64, v: f64) -> PairSide {
         let physics = Physics::new(1, 9.81);
@@ -279,9 +302,9 @@ mod tests {
     }
 
     /// t_i and alpha_i drho_i/dt of `me` against `others`, every one listed.
-    fn sums(me: &PairSide, others: &[PairSide], stabilised: bool) -> (DVec2, f64) {
+    fn sums(me: &PairSide, others: &[PairSide], against: Against) -> (DVec2, f64) {
         let list: Vec<u32> = (0..others.len() as u32).collect();
-        sum_pairs(me, others, &list, stabilised)
+        sum_pairs(me, others, &list, against)
     }
 
     #[test]
@@ -289,21 +312,24 @@ mod tests {
         let (a, b) = (side(0.0, 0.1), side(0.01, -0.1));
         // A particle as its own neighbour adds zeros (the last group of four is filled
         // up with it; the fluid lists leave it out).
-        let (t_ab, c_ab) = sums(&a, &[a, b], true);
-        let (t_ba, c_ba) = sums(&b, &[a, b], true);
+        let (t_ab, c_ab) = sums(&a, &[a, b], Against::Fluid);
+        let (t_ba, c_ba) = sums(&b, &[a, b], Against::Fluid);
         assert_eq!(t_ab, -t_ba);
-        assert_eq!(t_ab, sums(&a, &[b], true).0);
+        assert_eq!(t_ab, sums(&a, &[b], Against::Fluid).0);
         // dv/dt = -t pushes a (left of b) to the left.
         assert!(-t_ab.x < 0.0);
         // An approaching pair compresses both (equal h and mass: equal rates).
         assert!(c_ab > 0.0 && c_ab == c_ba, "{c_ab} {c_ba}");
         // Pi_ij pushes an approaching pair apart harder, and leaves a separating one be.
-        assert!(t_ab.x.abs() > sums(&a, &[b], false).0.x.abs());
+        assert!(t_ab.x.abs() > sums(&a, &[b], WALLS).0.x.abs());
         let (c, d) = (side(0.0, -0.1), side(0.01, 0.1));
-        assert_eq!(sums(&c, &[d], true), sums(&c, &[d], false));
-        assert!(sums(&c, &[d], true).1 < 0.0);
+        assert_eq!(sums(&c, &[d], Against::Fluid), sums(&c, &[d], WALLS));
+        assert!(sums(&c, &[d], Against::Fluid).1 < 0.0);
         // Out of both supports (2h = 0.024 m): nothing.
-        assert_eq!(sums(&a, &[side(0.03, 0.0)], true), (DVec2::ZERO, 0.0));
+        assert_eq!(
+            sums(&a, &[side(0.03, 0.0)], Against::Fluid),
+            (DVec2::ZERO, 0.0)
+        );
     }
 
     #[test]
@@ -316,6 +342,9 @@ mod tests {
             padded.insert(2 * k, side(1.0 + k as f64, 0.0));
         }
         // 11 within reach, then 18 with 7 far ones among them: the groups of four differ.
-        assert_eq!(sums(&near[5], &near, true), sums(&near[5], &padded, true));
+        assert_eq!(
+            sums(&near[5], &near, Against::Fluid),
+            sums(&near[5], &padded, Against::Fluid)
+        );
     }
 }
