@@ -260,6 +260,16 @@ pub struct Kept {
     isolated: bool,
     /// The solve took sums at an h beyond what the column's lists hold.
     outgrown: bool,
+    /// The largest h the solve took sums at ([`ColumnSolve::h_reached`]).
+    h_reached: f64,
+}
+
+/// What the density solve keeps between its calls: each column's last solve, and the h
+/// its lists are rebuilt for.
+#[derive(Default)]
+pub struct Scratch {
+    kept: Vec<Kept>,
+    reach: Vec<SmoothingLength>,
 }
 
 /// What the solve counts: its iterations and rebuilds, and the safeguards that act.
@@ -291,16 +301,20 @@ fn count_safeguards(kept: &[Kept], marks: &mut [Safeguarded], safeguards: &mut S
 }
 
 /// Solves E2-E4 for every fluid column. Where a solve took its sums at an h beyond what
-/// the column's neighbour lists hold, the lists are rebuilt and those columns are solved
-/// again from the same warm start, so that every sum holds all the column's neighbours.
-/// The other columns' sums covered every neighbour, so their results stand.
+/// the column's neighbour lists hold, the lists are rebuilt for the largest h it took
+/// and those columns are solved again from the same warm start, so that every sum holds
+/// all the column's neighbours. The other columns' sums covered every neighbour, so
+/// their results stand. Lists rebuilt for the solved h alone did not hold a column whose
+/// first trial h (from its warm start) lay further above it than the lists' skin: the
+/// repeat outgrew them again, without end (a random scene of a 7 m column beside a 1 mm
+/// film hung in its first 0.05 s).
 pub fn solve_density(
     settings: Settings,
     mut grid: ResMut<NeighbourGrid>,
     mut tallies: Tallies,
     mut fluid: FluidDensityQuery,
     walls: WallMassQuery,
-    mut kept: Local<Vec<Kept>>,
+    mut scratch: Local<Scratch>,
 ) {
     let Some((x, m, law, mut rho, mut h, mut alpha, mut marks)) =
         one_table(fluid.contiguous_iter_mut().expect("dense query"))
@@ -314,6 +328,7 @@ pub fn solve_density(
         lattice,
     } = settings;
     let (kernel, wall_nearest) = (physics.kernel, wall_nearest(&lattice));
+    let Scratch { kept, reach } = &mut *scratch;
     kept.resize(x.len(), Kept::default());
     let mut repeat = false;
     loop {
@@ -322,7 +337,7 @@ pub fn solve_density(
             rho.bypass_change_detection(),
             h.bypass_change_detection(),
             alpha.bypass_change_detection(),
-            &mut *kept,
+            &mut **kept,
         )
             .into_par_iter()
             .with_min_len(MIN_PARALLEL_LEN)
@@ -364,6 +379,7 @@ pub fn solve_density(
                     converged: solved.converged,
                     isolated: solved.isolated,
                     outgrown: solved.h_reached > grid_ref.h_limit(i),
+                    h_reached: solved.h_reached,
                     ..*kept
                 };
                 (
@@ -383,12 +399,20 @@ pub fn solve_density(
         stats.capped_particles = capped;
         if !outgrown {
             let marks = marks.bypass_change_detection();
-            count_safeguards(&kept, marks, &mut tallies.safeguards);
+            count_safeguards(kept, marks, &mut tallies.safeguards);
             return;
         }
-        // The lists for the new h, then the outgrown columns' solves again.
+        // The lists for the largest h each outgrown solve took, then those solves again.
         stats.forced_rebuilds += 1;
-        grid.rebuild(x, &h, wx, wh);
+        reach.clear();
+        reach.extend(h.iter().zip(kept.iter()).map(|(h, k)| {
+            SmoothingLength(if k.outgrown {
+                h.0.max(k.h_reached)
+            } else {
+                h.0
+            })
+        }));
+        grid.rebuild(x, reach, wx, wh);
         repeat = true;
     }
 }

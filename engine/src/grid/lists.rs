@@ -36,10 +36,19 @@ struct ListChunk {
     merged: Vec<u32>,
 }
 
+/// Lists longer than this are sorted by `sort_unstable`: insertion sort is quadratic,
+/// and where a thin film spreads h to its cap a list holds every particle (1,200 of
+/// them in a random scene, whose 300 steps took minutes, nearly all in this sort).
+const INSERTION_SORT_MAX: usize = 128;
+
 /// Insertion sort: a list comes out of the grid in runs sorted by index (each cell's
 /// points), so an entry moves a few places (a list build 3 % faster than with
-/// `sort_unstable`).
+/// `sort_unstable`); a long list by `sort_unstable`.
 fn sort_nearly_sorted(items: &mut [u32]) {
+    if items.len() > INSERTION_SORT_MAX {
+        items.sort_unstable();
+        return;
+    }
     for k in 1..items.len() {
         let item = items[k];
         let mut at = k;
@@ -191,5 +200,24 @@ impl NeighbourLists {
     /// Total number of entries.
     pub fn pairs(&self) -> usize {
         self.chunks.iter().map(|c| c.items.len()).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn short_and_long_lists_come_out_sorted() {
+        for n in [0, 1, 7, INSERTION_SORT_MAX, INSERTION_SORT_MAX + 1, 5000] {
+            // Runs sorted within, in descending order of runs: the worst case of the
+            // insertion sort.
+            let mut items: Vec<u32> = (0..n as u32).map(|k| (k % 16) * 1000 + k / 16).collect();
+            items.reverse();
+            let mut expected = items.clone();
+            expected.sort();
+            sort_nearly_sorted(&mut items);
+            assert_eq!(items, expected, "{n} entries");
+        }
     }
 }
