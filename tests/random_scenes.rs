@@ -7,8 +7,8 @@
 //!
 //! `SWESPH_RANDOM_SCENES` sets how many (default 16, a few seconds); the long run of the
 //! closing notes is `SWESPH_RANDOM_SCENES=1000 cargo test --release --test
-//! random_scenes`. A scene that fails is printed as RON; keep it in `scenes/` or in
-//! `regressions` below.
+//! random_scenes`. A scene that fails is printed as RON; keep it in
+//! `tests/random_scenes/`, whose scenes `regressions` below runs.
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestCaseError, TestRunner};
@@ -238,4 +238,23 @@ fn random_hard_scenes_finish_or_stop_with_a_diagnosis() {
         ran * 2 >= scenes_to_run(),
         "most generated scenes must run: {tally:?}"
     );
+}
+
+/// The scenes the long runs found failing, each with what it found, kept: each must now
+/// run its steps.
+#[test]
+fn regressions() {
+    let folder = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/random_scenes");
+    let mut found: Vec<_> = std::fs::read_dir(&folder)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    found.sort();
+    assert!(found.len() >= 3, "{found:?}");
+    for path in found {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let outcome = run(&text);
+        println!("{}: {outcome:?}", path.display());
+        assert_eq!(outcome, Ok("ran".to_string()), "{}", path.display());
+    }
 }

@@ -77,7 +77,7 @@ fn a_fast_jet_never_enters_a_thin_wall() {
     .unwrap();
     let (_, fastest, acted) = run_checking_walls(Simulation::new(scene), "jet at a thin wall");
     // The contact acts, on the columns that strike the walls, and takes little of the
-    // jet's 18 J: measured 5450 pushes on 277 columns removing 3.29 J; within 3x of that.
+    // jet's 18 J: measured 5415 pushes on 281 columns removing 3.29 J; within 3x of that.
     let contact = acted.wall_contact;
     assert!((92..=830).contains(&contact.columns), "{contact:?}");
     assert!((1_800..=16_500).contains(&contact.times), "{contact:?}");

@@ -189,11 +189,14 @@ pub struct WallGeometry {
     /// How far inside a wall a particle must be to count as inside, and how far outside
     /// it is put back at least (m).
     pub clearance: f64,
+    /// The longest stride at which a column's path in a step is searched for walls it
+    /// crossed (m).
+    pub stride: f64,
 }
 
 impl WallGeometry {
     /// Every wall piece, at rest where it was spawned.
-    pub fn new(shapes: Vec<Shape>, dimension: usize, clearance: f64) -> Self {
+    pub fn new(shapes: Vec<Shape>, dimension: usize, clearance: f64, stride: f64) -> Self {
         let n = shapes.len();
         let bounds: Vec<_> = shapes.iter().map(Shape::bounds).collect();
         Self {
@@ -206,7 +209,19 @@ impl WallGeometry {
             removals: Vec::new(),
             dimension,
             clearance,
+            stride,
         }
+    }
+
+    /// The first point of the straight path from `from` to `to` that lies inside a wall,
+    /// at a stride of at most [`WallGeometry::stride`], ending with `to` itself: a column
+    /// fast enough to cross a thin wall in one step ends beyond it, outside.
+    pub fn first_inside(&self, from: DVec2, to: DVec2) -> Option<DVec2> {
+        let strides = ((to - from).length() / self.stride).ceil().clamp(1.0, 1e4) as usize;
+        (1..strides)
+            .map(|k| from + (k as f64 / strides as f64) * (to - from))
+            .chain([to])
+            .find(|&p| self.containing(p).is_some())
     }
 
     /// The first wall present that p lies inside by more than the clearance: a point on a
@@ -290,7 +305,7 @@ mod tests {
             min: DVec2::ZERO,
             max: DVec2::ONE,
         };
-        let mut walls = WallGeometry::new(vec![square.clone(), square], 2, 1e-3);
+        let mut walls = WallGeometry::new(vec![square.clone(), square], 2, 1e-3, 0.1);
         let (middle, moved) = (DVec2::splat(0.5), DVec2::new(2.5, 0.5));
         assert_eq!(walls.containing(middle), Some(0));
         // On a face, or inside by less than the clearance: not inside.

@@ -105,19 +105,23 @@ pub type ContactQuery<'w, 's> = Query<
 /// m (|v|^2 - |v'|^2) / 2 (J), summed afterwards in column order.
 type Removed = (f64, f64);
 
-/// Keeps fluid out of walls: a column found inside a wall is put back outside the face
-/// it crossed, as far from that face as it was at the start of the step (at least a small
-/// clearance), and the part of its velocity into the wall (relative to the wall's own) is
-/// removed: an inelastic contact that leaves the motion along the wall alone. The face is found where the
-/// straight path from the step's start enters the wall (bisection), not as the face
-/// nearest to the column, which near a thin wall's end can be another face. Holding the
-/// start's normal distance, rather than placing the column on the face, keeps columns
-/// that arrive one behind another from landing on one point. E8's wall particles push
-/// fluid away by the pressure of the depth they mirror, which a thin, fast sheet does not
-/// have: without this, dam-break tips went through 0.1 m walls. A column still inside
-/// after a few faces (a corner between walls) goes back to where the step started, at
-/// rest. Both are counted in [`Safeguards`], with the momentum and kinetic energy they
-/// removed (summed in column order, so that the figure does not depend on the threads).
+/// Keeps fluid out of walls: a column whose path in the step entered a wall (it ends
+/// inside one, or beyond a thin one it crossed; the path is searched at
+/// [`WallGeometry::stride`]) is put back outside the face it crossed, as far from that
+/// face as it was at the start of the step (at least twice the clearance of
+/// [`WallGeometry::containing`]), and the part of its velocity into the wall (relative to
+/// the wall's own) is removed: an inelastic contact that leaves the motion along the wall
+/// alone. The face is found where the straight path from the step's start enters the
+/// wall (bisection), not as the face nearest to the column, which near a thin wall's end
+/// can be another face. Holding the start's normal distance, rather than placing the
+/// column on the face, keeps columns that arrive one behind another from landing on one
+/// point. E8's wall particles push fluid away by the pressure of the depth they mirror,
+/// which a thin, fast sheet does not have: without this, dam-break tips went through
+/// 0.1 m walls, and a 1-D tip crossed a wall three particles thick in one step (a random
+/// scene) before the path was searched. A column still inside after a few faces (a
+/// corner between walls) goes back to where the step started, at rest. Both are counted
+/// in [`Safeguards`], with the momentum and kinetic energy they removed (summed in column
+/// order, so that the figure does not depend on the threads).
 pub fn keep_fluid_out_of_walls(
     walls: Res<WallGeometry>,
     mut fluid: ContactQuery,
@@ -177,23 +181,29 @@ fn push_out_of_walls(
 ) -> (bool, bool) {
     let mut pushed = false;
     for _ in 0..4 {
-        if walls.containing(x.0).is_none() {
+        let Some(hit) = walls.first_inside(start.position, x.0) else {
             return (pushed, false);
-        }
-        let entry = entry_point(walls, start.position, x.0);
+        };
+        let entry = entry_point(walls, start.position, hit);
         let Some(wall) = walls.containing(entry) else {
             return (pushed, false);
         };
         pushed = true;
         let (face, normal) = walls.nearest_exit(wall, entry);
-        let gap = (start.position - face).dot(normal).max(walls.clearance);
+        // At least twice the clearance that `containing` allows, so that the rounding of
+        // this move cannot leave it an ulp inside: where two walls touch, the seam
+        // between them is only 2 clearances wide, and a column put back at exactly one
+        // clearance out of one came out an ulp inside the other (a random scene).
+        let gap = (start.position - face)
+            .dot(normal)
+            .max(2.0 * walls.clearance);
         x.0 += ((face - x.0).dot(normal) + gap) * normal;
         let into = (v.0 - walls.velocity(wall)).dot(normal);
         if into < 0.0 {
             v.0 -= into * normal;
         }
     }
-    if walls.containing(x.0).is_some() {
+    if walls.first_inside(start.position, x.0).is_some() {
         x.0 = start.position;
         v.0 = DVec2::ZERO;
         return (pushed, true);

@@ -33,6 +33,11 @@ const LIST_SKIN: f64 = 0.3;
 /// at least this far outside.
 const WALL_CLEARANCE: f64 = 1e-6;
 
+/// The stride, in particle spacings, at which the contact searches a column's path in a
+/// step for walls it crossed: finer than any wall, which is at least a row of particles
+/// thick.
+const WALL_STRIDE: f64 = 0.5;
+
 /// What became of a fluid region's lattice sites: each is placed or left out for the
 /// first reason that applies, in this order.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -242,6 +247,7 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
             wall_shapes.iter().map(|(w, _)| (*w).clone()).collect(),
             d,
             WALL_CLEARANCE * grid.spacing,
+            WALL_STRIDE * grid.spacing,
         ));
     }
     world.insert_resource(NeighbourGrid::new(LIST_SKIN));
