@@ -1,5 +1,5 @@
 //! What the command line makes of a log: `compare` scores, `info`, `replay` CSVs and
-//! pictures, run-up and the maximum-depth map.
+//! pictures, and run-up (the flood maps are tests/gis.rs).
 
 mod common;
 
@@ -299,73 +299,4 @@ fn run_up_is_summarised_and_a_measured_profile_is_drawn_over_the_run() {
     let bad = args(["4", "-1"]);
     let refused = swesph(&bad.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(!refused.status.success() && text(&refused).contains("--x-range needs MIN < MAX"));
-}
-
-/// A scene asking for the maximum-depth map gets `max_depth.asc` on its bed raster's
-/// cells: the reservoir's depth where it started, no data where the flood has not come.
-#[test]
-fn the_maximum_depth_map_covers_the_bed_and_holds_where_water_went() {
-    let dir = scratch("max_depth");
-    let run = dir.join("flood");
-    let printed = ok(swesph(&[
-        "run",
-        "scenes/dem_example.ron",
-        "--until",
-        "0.5",
-        "--out",
-        run.to_str().unwrap(),
-    ]));
-    assert!(printed.contains("max_depth.asc"), "{printed}");
-    let map = swesph_engine::scene::Raster::read(&run.join("max_depth.asc")).unwrap();
-    let bed =
-        swesph_engine::scene::Raster::read(std::path::Path::new("scenes/data/dem_example.asc"))
-            .unwrap();
-    // One cell per bed particle: the raster's cells over the walls' box and a margin.
-    assert_eq!(map.cell, bed.cell);
-    let shift = (map.origin - bed.origin) / bed.cell;
-    assert!(
-        (shift - shift.round()).abs().max_element() < 1e-9,
-        "on the raster's centres"
-    );
-    let (lo, hi) = map.bounds();
-    assert!(
-        lo.x <= -0.2 && lo.y <= -0.2 && hi.x >= 4.2 && hi.y >= 2.2,
-        "{lo} {hi}"
-    );
-    // At 0.5 s the front is short of x = 3 m.
-    let at = |x: f64, y: f64| {
-        let cell = ((glam::DVec2::new(x, y) - map.origin) / map.cell).round();
-        map.value(cell.x as usize, cell.y as usize)
-    };
-    // At t = 0, the depth of the column nearest that cell: the map holds at least it.
-    let first = &swesph_engine::record::RunLog::read(&run.join("run.mcap"))
-        .unwrap()
-        .frames[0];
-    let nearest = (0..first.x.len())
-        .min_by(|&a, &b| {
-            let d = |i: usize| (first.x[i] - 0.475).hypot(first.y[i] - 1.025);
-            d(a).total_cmp(&d(b))
-        })
-        .unwrap();
-    let (reservoir, initial) = (at(0.475, 1.025), first.depth[nearest]);
-    assert!(
-        reservoir >= initial - 1e-3 && reservoir < 1.2 * initial,
-        "reservoir {reservoir} m, started at {initial} m"
-    );
-    assert!(
-        at(3.475, 1.025).is_nan(),
-        "dry far end {}",
-        at(3.475, 1.025)
-    );
-    // A run that does not ask for it writes none; --force removes the old one.
-    ok(swesph(&[
-        "run",
-        "scenes/dam_break_dry_1d.ron",
-        "--until",
-        "0.1",
-        "--force",
-        "--out",
-        run.to_str().unwrap(),
-    ]));
-    assert!(!run.join("max_depth.asc").exists());
 }

@@ -266,9 +266,9 @@ fn an_inverted_box_is_named_in_the_scenes_own_terms() {
     );
 }
 
-/// A GeoTIFF where an ESRI ASCII grid is expected is named as such.
+/// A broken TIFF is named as one (rasterio's bad GeoTIFFs are in tests/gis.rs).
 #[test]
-fn a_geotiff_given_for_an_ascii_grid_is_named() {
+fn a_broken_tiff_is_named_as_one() {
     let dir = scratch("tiff");
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let scene = variant(
@@ -284,9 +284,7 @@ fn a_geotiff_given_for_an_ascii_grid_is_named() {
     .unwrap();
     let err = refused(&["check", &scene]);
     assert!(
-        err.contains(
-            "bed.elevation: data/dem_example.asc: is a TIFF (GeoTIFF) file, not an ESRI ASCII grid"
-        ),
+        err.contains("bed.elevation: data/dem_example.asc: not a readable TIFF: "),
         "{err}"
     );
 }

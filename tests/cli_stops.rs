@@ -106,7 +106,7 @@ fn check_stopped_run(signal: &str, out: &Path) -> (std::path::PathBuf, f64) {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let status = summary["status"].as_str().unwrap();
     assert!(status.starts_with("interrupted at t = "), "{status}");
-    assert!(out.join("max_depth.asc").exists(), "{signal}: no flood map");
+    assert!(out.join("max_depth.tif").exists(), "{signal}: no flood map");
     let read = swesph_engine::record::RunLog::read(&log).unwrap();
     let last = read.frames.last().unwrap();
     assert_eq!(Some(last.time), summary["simulated_time"].as_f64());

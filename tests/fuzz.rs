@@ -248,16 +248,27 @@ const GRID: &str = "ncols 4\nnrows 3\nxllcorner 0.0\nyllcorner 0.0\ncellsize 0.5
 const XYZ: &str = "x y z\n0 0 1\n0.5 0 2\n0 0.5 3\n0.5 0.5 4\n";
 const SERIES: &str = "time(s) level(m) flow\n0 0.1 1\n1, 0.2, 2\n\n2 0.3 3\n";
 
+/// A small GeoTIFF, as flood maps are written (and beds read).
+fn geotiff() -> Vec<u8> {
+    let grid = Raster::parse(GRID)
+        .unwrap()
+        .with_crs(Some(swesph_engine::scene::Crs::Epsg(32633)));
+    swesph_engine::scene::geotiff::encode(&grid).unwrap()
+}
+
 #[test]
 fn mutated_rasters_and_series_never_panic() {
-    let texts = [GRID, XYZ, SERIES];
+    let inputs = [GRID.into(), XYZ.into(), SERIES.into(), geotiff()];
     runner()
         .run(
-            &(0..3usize, mutations(), 0..4usize),
+            &(0..inputs.len(), mutations(), 0..4usize),
             |(k, changes, column)| {
-                let mut bytes = texts[k].as_bytes().to_vec();
+                let mut bytes: Vec<u8> = inputs[k].clone();
                 for m in &changes {
                     apply(&mut bytes, m);
+                }
+                if let Ok(r) = swesph_engine::scene::geotiff::decode(&bytes) {
+                    let _ = r.sample(r.bounds().0);
                 }
                 let text = String::from_utf8_lossy(&bytes);
                 if let Ok(r) = Raster::parse(&text) {
@@ -272,7 +283,10 @@ fn mutated_rasters_and_series_never_panic() {
             },
         )
         .unwrap();
-    println!("fuzz: {} mutated grids and series, no panic", cases());
+    println!(
+        "fuzz: {} mutated grids (ESRI ASCII, x y z, GeoTIFF) and series, no panic",
+        cases()
+    );
 }
 
 /// A small real log, with gauges, line gauges and keyframes: Ritter's channel at dx =
@@ -405,7 +419,8 @@ fn read_log(bytes: &[u8], scratch: &Path, resume: bool) {
 #[test]
 fn mutated_logs_never_panic() {
     let (_, original) = sample_log();
-    let scratch = common::cli::scratch("fuzz_resume");
+    // A folder of its own per process: long runs go as several processes at once.
+    let scratch = common::cli::scratch(&format!("fuzz_resume_{}", std::process::id()));
     // By bytes: truncated, flipped, cut into (most land in compressed chunks).
     runner()
         .run(&mutations(), |changes| {

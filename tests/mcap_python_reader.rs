@@ -1,65 +1,13 @@
 //! The run log opens in an independent reader: the Python `mcap` package, with the
-//! `jsonschema` package to check every message against its channel's schema, both
-//! installed into a virtual environment under the target folder on first use (set
-//! SWESPH_PYTHON to a Python that has them to skip the install).
+//! `jsonschema` package to check every message against its channel's schema (installed
+//! by `common::python`).
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use swesph_engine::record::RunLog;
-
-/// Runs the Python with `mcap` on `args` and reads the JSON it prints.
-fn python_json(args: &[&std::ffi::OsStr]) -> serde_json::Value {
-    let out = Command::new(python_with_mcap())
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
-
-/// A Python with the `mcap` and `jsonschema` packages, made once however many tests
-/// ask at once.
-fn python_with_mcap() -> PathBuf {
-    static PYTHON: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
-    PYTHON.get_or_init(make_python_with_mcap).clone()
-}
-
-fn make_python_with_mcap() -> PathBuf {
-    if let Ok(p) = std::env::var("SWESPH_PYTHON") {
-        return PathBuf::from(p);
-    }
-    let venv = Path::new(env!("CARGO_TARGET_TMPDIR")).join("py-mcap");
-    let python = venv.join("bin/python");
-    let has_mcap = |p: &Path| {
-        Command::new(p)
-            .args(["-c", "import mcap, jsonschema"])
-            .status()
-            .is_ok_and(|s| s.success())
-    };
-    if !has_mcap(&python) {
-        let made = Command::new("python3")
-            .args(["-m", "venv", venv.to_str().unwrap()])
-            .status()
-            .expect("python3 runs");
-        assert!(made.success(), "cannot create a virtual environment");
-        let pip = Command::new(venv.join("bin/pip"))
-            .args(["install", "--quiet", "mcap==1.6.0", "jsonschema==4.26.0"])
-            .status()
-            .expect("pip runs");
-        assert!(
-            pip.success(),
-            "cannot install the Python mcap and jsonschema packages"
-        );
-    }
-    python
-}
 
 #[test]
 fn python_mcap_reads_the_run_log() {
@@ -85,7 +33,7 @@ fn python_mcap_reads_the_run_log() {
     );
     let log_path = dir.join("run.mcap");
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/read_run.py");
-    let seen = python_json(&[script.as_os_str(), log_path.as_os_str()]);
+    let seen = common::python::json(&[script.as_os_str(), log_path.as_os_str()]);
     println!("Python mcap reader: {seen}");
     let ours = RunLog::read(&log_path).unwrap();
     assert_eq!(seen["counts"]["/particles"], ours.frames.len());
@@ -155,7 +103,7 @@ except Exception as e:
     counts["stopped"] = type(e).__name__
 print(json.dumps(counts))
 "#;
-    let seen = python_json(&["-c".as_ref(), script.as_ref(), log.as_os_str()]);
+    let seen = common::python::json(&["-c".as_ref(), script.as_ref(), log.as_os_str()]);
     println!("Python mcap reader on a killed run: {seen}");
     let ours = RunLog::read(&log).unwrap();
     assert!(ours.truncated.is_some() && ours.frames.len() >= 2);

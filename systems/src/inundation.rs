@@ -4,17 +4,15 @@
 //!   column marks the shoreline and its bed is the run-up;
 //! - the wet/dry edge along each run-up line: the column furthest from the line's
 //!   seaward end within its corridor, its bed elevation, and the furthest reach of the run;
-//! - the maximum-depth (inundation) map: at each bed particle, the greatest depth of the
-//!   columns nearest to it, written as an ESRI ASCII grid.
+//! - the flood maps of [`crate::maps`].
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
-use swesph_engine::bed::{BedFit, BedGrid};
-use swesph_engine::components::{BedSample, Density, FluidColumn, Position};
-use swesph_engine::resources::Physics;
-use swesph_engine::scene::{Discretisation, Raster, RunupLine, RunupZone, Scene};
+use swesph_engine::components::{BedSample, FluidColumn, Position};
+use swesph_engine::scene::{Discretisation, RunupLine, RunupZone, Scene};
 
+use crate::maps::FloodMaps;
 use crate::simulation::Simulation;
 
 /// Where and when the water stood highest in a zone.
@@ -235,8 +233,8 @@ pub struct Inundation {
     pub runup: RunupTracker,
     /// Furthest reach per run-up line.
     pub reach: ReachTracker,
-    /// The maximum-depth map, where the scene asks for one.
-    pub max_depth: Option<MaxDepthMap>,
+    /// The flood maps, where the scene asks for any.
+    pub maps: Option<FloodMaps>,
 }
 
 impl Inundation {
@@ -245,7 +243,7 @@ impl Inundation {
         Self {
             runup: RunupTracker::new(&sim.scene),
             reach: ReachTracker::new(&sim.scene, sim.world.resource::<Discretisation>().spacing),
-            max_depth: MaxDepthMap::of(sim),
+            maps: FloodMaps::of(sim),
         }
     }
 
@@ -253,63 +251,8 @@ impl Inundation {
     pub fn observe(&mut self, sim: &mut Simulation) {
         sim.observe_runup(&mut self.runup);
         sim.observe_reach(&mut self.reach, false);
-        if let Some(map) = &mut self.max_depth {
-            sim.observe_max_depth(map);
-        }
-    }
-}
-
-/// The greatest depth seen at each bed particle: every step, each column raises the value
-/// of the bed particle nearest to it. Where the bed particles are finer than the fluid
-/// columns, some are nobody's nearest and stay without data.
-pub struct MaxDepthMap {
-    grid: BedGrid,
-    /// NaN where no column has been nearest.
-    depth: Vec<f64>,
-}
-
-impl MaxDepthMap {
-    /// The map over the bed particles of `sim`, if its scene asks for one.
-    pub fn of(sim: &Simulation) -> Option<Self> {
-        let grid = (sim.scene.outputs.max_depth_map)
-            .then(|| sim.world.get_resource::<BedFit>())
-            .flatten()?
-            .grid
-            .clone();
-        Some(Self {
-            depth: vec![f64::NAN; grid.len()],
-            grid,
-        })
-    }
-
-    /// The nearest bed particle to x.
-    fn node(&self, x: DVec2) -> usize {
-        let g = &self.grid;
-        let s = ((x - g.origin) / g.spacing).round();
-        let i = s.x.clamp(0.0, (g.nx - 1) as f64) as usize;
-        let j = s.y.clamp(0.0, (g.ny - 1) as f64) as usize;
-        j * g.nx + i
-    }
-
-    /// The map as a raster, one cell per bed particle.
-    pub fn raster(&self) -> Raster {
-        let g = &self.grid;
-        Raster::new(g.nx, g.ny, g.origin, g.spacing, self.depth.clone())
-    }
-}
-
-impl Simulation {
-    /// Takes the fluid's depths now into the map.
-    pub fn observe_max_depth(&mut self, map: &mut MaxDepthMap) {
-        let rho_w = self.world.resource::<Physics>().water_density;
-        let mut q = (self.world).query_filtered::<(&Position, &Density), With<FluidColumn>>();
-        for (x, rho) in q.iter(&self.world) {
-            let k = map.node(x.0);
-            let depth = rho.0 / rho_w;
-            let best = &mut map.depth[k];
-            if best.is_nan() || *best < depth {
-                *best = depth;
-            }
+        if let Some(maps) = &mut self.maps {
+            sim.observe_maps(maps);
         }
     }
 }

@@ -36,47 +36,6 @@ pub fn relative_l1(
     err / total
 }
 
-/// Depth and velocity at a point, interpolated from a frame.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct PointSample {
-    /// Depth (m).
-    pub depth: f64,
-    /// Water surface, depth + bed, interpolated as a whole: still water reads level.
-    pub surface: f64,
-    /// Depth-averaged velocity (m/s).
-    pub velocity: glam::DVec2,
-}
-
-/// The Shepard-normalised SPH interpolation at p from a frame:
-/// f(p) = sum_j f_j V_j W(|p - x_j|, h_j) / sum_j V_j W(|p - x_j|, h_j), V_j = m_j / rho_j,
-/// for the depth, the surface and the velocity; it reproduces uniform fields exactly. Zero where no
-/// particle reaches p (a dry gauge).
-pub fn shepard_sample(
-    frame: &swesph_engine::record::ParticleFrame,
-    kernel: &swesph_engine::kernel::Wendland,
-    water_density: f64,
-    p: glam::DVec2,
-) -> PointSample {
-    let (mut volume, mut sum) = (0.0, PointSample::default());
-    for j in 0..frame.x.len() {
-        let r = (p - glam::DVec2::new(frame.x[j], frame.y[j])).length();
-        let wv = kernel.w(r, frame.h[j]) * frame.mass[j] / (water_density * frame.depth[j]);
-        volume += wv;
-        sum.depth += wv * frame.depth[j];
-        sum.surface += wv * (frame.depth[j] + frame.bed[j]);
-        sum.velocity += wv * glam::DVec2::new(frame.vx[j], frame.vy[j]);
-    }
-    if volume > 0.0 {
-        PointSample {
-            depth: sum.depth / volume,
-            surface: sum.surface / volume,
-            velocity: sum.velocity / volume,
-        }
-    } else {
-        PointSample::default()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::relative_l1;

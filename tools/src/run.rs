@@ -148,11 +148,20 @@ fn print_summary(out: &Path, s: &Summary) {
             None => println!("furthest reach along {}: no water reached it", r.line),
         }
     }
-    let extras: Vec<String> = ["max_depth.asc", "runup_lines.csv"]
-        .iter()
-        .map(|name| out.join(name))
-        .filter(|path| path.exists())
-        .map(|path| path.display().to_string())
+    for m in &s.maps {
+        let greatest = m
+            .greatest
+            .map_or("no data".into(), |g| format!("greatest {g:.4}"));
+        println!(
+            "{:?} map: {} of {} cells wet, {greatest}",
+            m.field, m.cells_with_data, m.cells
+        );
+    }
+    let maps = s.maps.iter().flat_map(|m| &m.files);
+    let extras: Vec<String> = (std::iter::once("runup_lines.csv").map(String::from))
+        .filter(|name| out.join(name).exists())
+        .chain(maps.cloned())
+        .map(|name| out.join(name).display().to_string())
         .collect();
     match extras.as_slice() {
         [] => println!("wrote {0}/run.mcap and {0}/summary.json", out.display()),

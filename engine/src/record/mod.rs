@@ -28,7 +28,7 @@ pub const DIAGNOSTICS_TOPIC: &str = "/diagnostics";
 pub const KEYFRAMES_TOPIC: &str = "/keyframes";
 
 /// State of every fluid particle at one time.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct ParticleFrame {
     /// t (s).
     pub time: f64,

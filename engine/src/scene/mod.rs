@@ -6,7 +6,9 @@
 
 mod bed;
 mod compose;
+mod crs;
 mod estimate;
+pub mod geotiff;
 mod lattice;
 mod load;
 mod open_boundary;
@@ -19,6 +21,7 @@ mod warnings;
 
 pub use crate::geometry::Shape;
 pub use bed::{BuiltBed, bed_elevation_at, bed_grid, build_bed, domain};
+pub use crs::Crs;
 pub use estimate::{Estimate, human_bytes};
 pub use lattice::{Discretisation, Lattice};
 pub use load::{SceneError, load_scene, load_scene_with, parse_scene, parse_scene_layout};

@@ -1,11 +1,16 @@
-//! ESRI ASCII grids (`.asc`): the raster format every GIS exports, for bed elevation and
-//! Manning coefficient maps. A header of `ncols`, `nrows`, `xllcorner` or `xllcenter`,
-//! `yllcorner` or `yllcenter`, `cellsize` and an optional `NODATA_value`, then the rows
-//! from north to south. Written too: the maximum-depth map of a run is one.
+//! Rasters of bed elevation and Manning's n, and the flood maps a run writes. ESRI ASCII
+//! grids (`.asc`), the text format every GIS exports: a header of `ncols`, `nrows`,
+//! `xllcorner` or `xllcenter`, `yllcorner` or `yllcenter`, `cellsize` and an optional
+//! `NODATA_value`, then the rows from north to south, with the coordinate system in a
+//! `.prj` beside it. GeoTIFFs are told apart by their first bytes and read by
+//! [`super::geotiff`]; `x y z` point lists by [`Raster::parse_xyz`].
 
 use std::path::Path;
 
 use glam::DVec2;
+
+use super::crs::Crs;
+use super::geotiff;
 
 /// A raster held south row first; no-data cells are NaN.
 #[derive(Debug, Clone, PartialEq)]
@@ -18,6 +23,8 @@ pub struct Raster {
     pub origin: DVec2,
     /// Cell size (m).
     pub cell: f64,
+    /// The coordinate system, where the file gives one.
+    pub crs: Option<Crs>,
     values: Vec<f64>,
 }
 
@@ -33,17 +40,10 @@ pub struct NoData {
 }
 
 /// The no-data value a written raster uses.
-const NODATA: f64 = -9999.0;
+const NODATA: f64 = geotiff::NODATA as f64;
 
-/// The text of a raster file that should be `format`; a binary file (a GeoTIFF, say) is
-/// named as such.
-fn read_text(path: &Path, format: &str) -> Result<String, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read: {e}"))?;
-    if bytes.starts_with(b"II*\0") || bytes.starts_with(b"MM\0*") {
-        return Err(format!(
-            "is a TIFF (GeoTIFF) file, not {format}: convert it with gdal_translate -of AAIGrid"
-        ));
-    }
+/// The text of a raster file that should be `format`.
+fn text_of(bytes: Vec<u8>, format: &str) -> Result<String, String> {
     String::from_utf8(bytes).map_err(|e| {
         format!(
             "is not a text file ({format}): byte {} is not UTF-8",
@@ -62,8 +62,15 @@ impl Raster {
             nrows,
             origin,
             cell,
+            crs: None,
             values,
         }
+    }
+
+    /// The raster placed in `crs`.
+    pub fn with_crs(mut self, crs: Option<Crs>) -> Self {
+        self.crs = crs;
+        self
     }
 
     /// The value of cell (col, row), row counted from the south; NaN for no data.
@@ -99,7 +106,11 @@ impl Raster {
 
     /// Reads an `x y z` grid file (see [`Raster::parse_xyz`]).
     pub fn read_xyz(path: &Path) -> Result<Self, String> {
-        Self::parse_xyz(&read_text(path, "an x y z grid")?)
+        let bytes = std::fs::read(path).map_err(|e| format!("cannot read: {e}"))?;
+        if geotiff::is_tiff(&bytes) {
+            return Err("is a GeoTIFF, not an x y z grid: leave out format: Xyz to read it".into());
+        }
+        Self::parse_xyz(&text_of(bytes, "an x y z grid")?)
     }
 
     /// Rows of `x y z` (spaces, tabs or commas) that cover a regular grid of one spacing
@@ -160,9 +171,15 @@ impl Raster {
         Ok(Self::new(ncols, nrows, origin, cell, values))
     }
 
-    /// Reads `path`; the error says which line is wrong and why.
+    /// Reads `path`, a GeoTIFF or an ESRI ASCII grid (with the `.prj` beside it); the
+    /// error says which line or tag is wrong and why.
     pub fn read(path: &Path) -> Result<Self, String> {
-        Self::parse(&read_text(path, "an ESRI ASCII grid")?)
+        let bytes = std::fs::read(path).map_err(|e| format!("cannot read: {e}"))?;
+        if geotiff::is_tiff(&bytes) {
+            return geotiff::decode(&bytes);
+        }
+        let raster = Self::parse(&text_of(bytes, "an ESRI ASCII grid or a GeoTIFF")?)?;
+        Ok(raster.with_crs(Crs::beside(path)?))
     }
 
     /// Parses ESRI ASCII grid text; errors say where.
@@ -250,13 +267,7 @@ impl Raster {
         if row != nrows {
             return Err(format!("{row} rows where nrows = {nrows}"));
         }
-        Ok(Self {
-            ncols,
-            nrows,
-            origin,
-            cell,
-            values,
-        })
+        Ok(Self::new(ncols, nrows, origin, cell, values))
     }
 
     /// Outer corners of the raster (cell edges).

@@ -566,10 +566,97 @@ pub struct Outputs {
     /// the run in `summary.json`.
     #[serde(default)]
     pub runup_lines: Vec<RunupLine>,
-    /// Write the maximum-depth (inundation) map, `max_depth.asc`: the greatest depth at
-    /// each bed particle over the run. Needs a bed that is not flat.
+    /// Flood maps, each taken over every step of the run and written as a GeoTIFF
+    /// (`max_depth.tif`, ...) on the map grid of `map_settings`.
     #[serde(default)]
-    pub max_depth_map: bool,
+    pub maps: Vec<MapField>,
+    /// The map grid, the depth that counts as flooded, and the formats.
+    #[serde(default)]
+    pub map_settings: MapSettings,
+}
+
+/// A flood map: what each cell of the map grid keeps over a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum MapField {
+    /// The greatest depth (m).
+    MaxDepth,
+    /// The greatest speed (m/s).
+    MaxSpeed,
+    /// The greatest product of depth and speed, the hazard rating's input (m^2/s).
+    MaxHazard,
+    /// The highest water surface, bed plus depth (m).
+    MaxSurface,
+    /// When the depth first reached `map_settings.wet_depth` (s).
+    ArrivalTime,
+    /// How long the depth stood at `map_settings.wet_depth` or more (s).
+    Duration,
+}
+
+impl MapField {
+    /// Every map, in the order they are listed.
+    pub const ALL: [MapField; 6] = [
+        MapField::MaxDepth,
+        MapField::MaxSpeed,
+        MapField::MaxHazard,
+        MapField::MaxSurface,
+        MapField::ArrivalTime,
+        MapField::Duration,
+    ];
+
+    /// The map's file name, without its extension.
+    pub fn file_stem(self) -> &'static str {
+        match self {
+            MapField::MaxDepth => "max_depth",
+            MapField::MaxSpeed => "max_speed",
+            MapField::MaxHazard => "max_hazard",
+            MapField::MaxSurface => "max_surface",
+            MapField::ArrivalTime => "arrival_time",
+            MapField::Duration => "duration",
+        }
+    }
+}
+
+/// How the flood maps are made and written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapSettings {
+    /// The depth from which a cell counts as flooded for `ArrivalTime` and `Duration` (m).
+    #[serde(default = "default_wet_depth")]
+    pub wet_depth: f64,
+    /// The grid; default the bed raster's own (origin, cell size, extent and coordinate
+    /// system), else the box of the fluid and walls at the particle spacing.
+    #[serde(default)]
+    pub grid: Option<MapGrid>,
+    /// Also write each map as an ESRI ASCII grid (`.asc`), with a `.prj` where the
+    /// coordinate system is known.
+    #[serde(default)]
+    pub esri_ascii: bool,
+}
+
+fn default_wet_depth() -> f64 {
+    0.01
+}
+
+impl Default for MapSettings {
+    fn default() -> Self {
+        Self {
+            wet_depth: default_wet_depth(),
+            grid: None,
+            esri_ascii: false,
+        }
+    }
+}
+
+/// A map grid of square cells whose edges start at `min` and reach `max` or just past it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapGrid {
+    /// South-west corner (m).
+    pub min: DVec2,
+    /// North-east corner (m).
+    pub max: DVec2,
+    /// Cell size (m).
+    pub cell: f64,
 }
 
 /// A named region over which the maximum run-up is taken: a beach, a valley.
@@ -612,7 +699,8 @@ impl Default for Outputs {
             checkpoint_every: None,
             runup: Vec::new(),
             runup_lines: Vec::new(),
-            max_depth_map: false,
+            maps: Vec::new(),
+            map_settings: MapSettings::default(),
         }
     }
 }

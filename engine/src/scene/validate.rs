@@ -14,6 +14,9 @@ const MAX_LINE_POINTS: usize = 100_000;
 /// The most Newton iterations a density solve may be given.
 const MAX_NEWTON_ITERATIONS: u32 = 1_000;
 
+/// More flood-map cells than this is a mistake in the scene rather than a plan.
+const MAX_MAP_CELLS: f64 = 5e7;
+
 fn require(ok: bool, field: impl Into<String>, message: impl Into<String>) -> Check {
     if ok {
         Ok(())
@@ -322,11 +325,34 @@ impl Scene {
                 positive(w, &format!("{field}.width"))?;
             }
         }
-        require(
-            !o.max_depth_map || self.bed.elevation != Elevation::Flat,
-            "outputs.max_depth_map",
-            "is drawn on the bed particles, and a flat bed has none: give bed.elevation",
-        )?;
+        for (i, field) in o.maps.iter().enumerate() {
+            require(
+                !o.maps[..i].contains(field),
+                format!("outputs.maps[{i}]"),
+                format!("{field:?} is listed twice"),
+            )?;
+        }
+        let settings = &o.map_settings;
+        positive(settings.wet_depth, "outputs.map_settings.wet_depth")?;
+        if let Some(g) = settings.grid {
+            finite2(g.min, "outputs.map_settings.grid.min")?;
+            finite2(g.max, "outputs.map_settings.grid.max")?;
+            positive(g.cell, "outputs.map_settings.grid.cell")?;
+            require(
+                g.min.x < g.max.x && (self.dimension == 1 || g.min.y < g.max.y),
+                "outputs.map_settings.grid.max",
+                format!("must lie north-east of min {}", point(g.min)),
+            )?;
+            let cells = ((g.max - g.min) / g.cell).ceil();
+            require(
+                cells.x * cells.y.max(1.0) <= MAX_MAP_CELLS,
+                "outputs.map_settings.grid.cell",
+                format!(
+                    "{} x {} cells: more than {MAX_MAP_CELLS:e}; give a coarser cell",
+                    cells.x, cells.y
+                ),
+            )?;
+        }
         Ok(())
     }
 

@@ -1,22 +1,51 @@
 //! What a valid scene may still get wrong without a word: gauges where no water can be,
 //! open boundaries that face away from the water or sit mid-channel, walls that stop
-//! short of a boundary's buffer. Each warning names the field.
+//! short of a boundary's buffer, a raster in degrees. Each warning names the field.
 
 use glam::DVec2;
 
-use super::{BoundaryFrame, Scene, domain};
+use super::{BoundaryFrame, Elevation, Roughness, Scene, domain};
 use crate::geometry::format_point as point;
 
 impl Scene {
     /// Every warning about the scene, one line each, starting with the field.
     pub fn warnings(&self) -> Vec<String> {
         let mut warnings = self.gauges_outside();
+        warnings.extend(self.rasters_in_degrees());
         for (i, b) in self.open_boundaries.iter().enumerate() {
             let n = &self.numerics;
             let frame = b.frame(self.dimension, n.particle_spacing, n.h_over_dx);
             warnings.extend(self.boundary_warnings(&frame, &format!("open_boundaries[{i}]")));
         }
         warnings
+    }
+
+    /// Rasters whose coordinate system is geographic: swesph reads their coordinates as
+    /// metres.
+    fn rasters_in_degrees(&self) -> Vec<String> {
+        let elevation = match &self.bed.elevation {
+            Elevation::Raster { file, grid, .. } => Some(("bed.elevation", file, grid)),
+            _ => None,
+        };
+        let manning = match &self.bed.manning {
+            Some(Roughness::Raster { file, grid }) => Some(("bed.manning", file, grid)),
+            _ => None,
+        };
+        let degrees =
+            |(field, file, grid): (&str, &String, &Option<std::sync::Arc<super::Raster>>)| {
+                let crs = grid.as_ref()?.crs.as_ref()?;
+                (crs.is_geographic() == Some(true)).then(|| {
+                    format!(
+                        "{field}: {file} is in {crs}, in degrees, but is read as metres: \
+                     reproject it to a projected system (gdalwarp -t_srs)"
+                    )
+                })
+            };
+        elevation
+            .into_iter()
+            .chain(manning)
+            .filter_map(degrees)
+            .collect()
     }
 
     /// Where water can go, for a scene that bounds it: its walls, gates and fluid, its

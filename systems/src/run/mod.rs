@@ -11,7 +11,9 @@ use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
 use swesph_engine::record::{Keyframe, Recorder, RunInfo, RunLog};
 use swesph_engine::resources::{MassBudget, Safeguards};
-use swesph_engine::scene::{DEFAULT_CHECKPOINT_EVERY, Discretisation, Scene, SpawnReport};
+use swesph_engine::scene::{
+    DEFAULT_CHECKPOINT_EVERY, Discretisation, MapField, Scene, SpawnReport,
+};
 use swesph_engine::schedule::Plugin;
 
 mod capacity;
@@ -191,6 +193,9 @@ pub struct Summary {
     /// The furthest reach along each run-up line (over this run's steps).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub reach: Vec<crate::inundation::Reach>,
+    /// The flood maps written (over this run's steps).
+    #[serde(default)]
+    pub maps: Vec<crate::maps::MapReport>,
     /// Every safeguard that changed the physics where it acted, with how often and on
     /// how many columns (over this run's steps).
     pub safeguards: Safeguards,
@@ -329,16 +334,20 @@ pub fn warnings(scene: &Scene, spawned: &SpawnReport) -> Vec<String> {
     lines
 }
 
-const RUN_FILES: [&str; 4] = [
-    "run.mcap",
-    "summary.json",
-    "max_depth.asc",
-    "runup_lines.csv",
-];
+/// The files a run writes into its folder: those it always writes, the run-up lines and
+/// every flood map it might.
+fn run_files() -> impl Iterator<Item = String> {
+    let maps = (MapField::ALL.iter())
+        .flat_map(|f| ["tif", "asc", "prj"].map(|ext| format!("{}.{ext}", f.file_stem())));
+    ["run.mcap", "summary.json", "runup_lines.csv"]
+        .map(String::from)
+        .into_iter()
+        .chain(maps)
+}
 
 /// Refuses an output folder that holds a run, unless `force`.
 fn refuse_existing_run(out: &Path, force: bool) -> Result<()> {
-    for name in RUN_FILES {
+    for name in run_files() {
         let path = out.join(name);
         if path.exists() && !force {
             bail!(
@@ -394,7 +403,7 @@ impl Drop for OutputLock {
 
 /// Removes the run being replaced (`--force`) from the output folder.
 fn prepare_out_dir(out: &Path) -> Result<()> {
-    for name in RUN_FILES {
+    for name in run_files() {
         let path = out.join(name);
         if path.exists() {
             std::fs::remove_file(&path)
@@ -628,11 +637,10 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
     };
     let ending = ending.map_err(|e| lost(e, sim.clock()))?;
     recorder.finish().map_err(|e| lost(e.into(), sim.clock()))?;
-    if let Some(map) = &inundation.max_depth {
-        let path = options.out.join("max_depth.asc");
-        std::fs::write(&path, map.raster().to_text())
-            .with_context(|| format!("{}: cannot write", path.display()))?;
-    }
+    let maps = match &inundation.maps {
+        Some(maps) => maps.write(&options.out)?,
+        None => Vec::new(),
+    };
     if !inundation.reach.is_empty() {
         let path = options.out.join("runup_lines.csv");
         std::fs::write(&path, inundation.reach.csv())
@@ -673,6 +681,7 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
         safeguards: *sim.world.resource::<Safeguards>(),
         warnings,
         reach: inundation.reach.reach(),
+        maps,
         mass_budget: budget_start.map(|budget| {
             let asked: Vec<_> = (sim.scene.open_boundaries.iter())
                 .map(|b| b.asked_volume(start.time, clock.time))

@@ -51,7 +51,7 @@ impl Simulation {
     }
 
     /// Depth and velocity at each gauge: the Shepard-normalised SPH interpolation of
-    /// [`crate::metrics::shepard_sample`].
+    /// [`crate::interpolate::shepard_sample`].
     pub fn gauge_sample(&mut self) -> GaugeSample {
         let frame = self.frame();
         let sample = self.sampler(&frame);
@@ -105,8 +105,10 @@ impl Simulation {
     fn sampler<'f>(
         &self,
         frame: &'f ParticleFrame,
-    ) -> impl Fn(DVec2) -> crate::metrics::PointSample + 'f {
+    ) -> impl Fn(DVec2) -> crate::interpolate::PointSample + 'f {
         let physics = *self.world.resource::<Physics>();
-        move |p| crate::metrics::shepard_sample(frame, &physics.kernel, physics.water_density, p)
+        move |p| {
+            crate::interpolate::shepard_sample(frame, &physics.kernel, physics.water_density, p)
+        }
     }
 }

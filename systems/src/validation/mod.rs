@@ -15,7 +15,8 @@ use swesph_engine::record::ParticleFrame;
 use swesph_engine::scene::{BedShape, Elevation, Roughness, Scene, parse_scene};
 
 use crate::analytic::{DamBreak, RadialProfile, Thacker, piston_bore, radial_dam_break_reference};
-use crate::metrics::{relative_l1, shepard_sample};
+use crate::interpolate::shepard_sample;
+use crate::metrics::relative_l1;
 use crate::run::apply_overrides;
 use crate::simulation::Simulation;
 
