@@ -379,7 +379,7 @@ fn log_of(original: &[u8], messages: &Messages, metadata: &[mcap::records::Metad
     out.into_inner()
 }
 
-/// A log through everything that reads one: the reader, `info`, the CSV exports,
+/// A log through everything that reads one: the reader, `info`, the CSV and ParaView exports,
 /// `compare` against a made-up record of its gauges, and, from its last keyframe, one
 /// step of `resume`.
 fn read_log(bytes: &[u8], scratch: &Path, resume: bool) {
@@ -395,6 +395,10 @@ fn read_log(bytes: &[u8], scratch: &Path, resume: bool) {
     }
     let _ = swesph::export::gauges_csv(&log);
     let _ = swesph::export::lines_csv(&log);
+    // The ParaView export with the walls of the scene the log records (its bed is left
+    // out: a mutated scene may ask for any number of bed particles).
+    let scene = swesph::run::RecordedScene::of(&log, Path::new("fuzzed.mcap")).ok();
+    let _ = swesph::paraview::export(&log, scene.as_ref().map(|s| &s.scene), None);
     let measured = swesph::compare::Measured {
         names: log.gauge_names.clone(),
         time: vec![0.0, 1.0, 2.0],

@@ -34,6 +34,7 @@ pub mod metrics;
 pub mod momentum;
 pub mod neighbours;
 pub mod open_boundaries;
+pub mod paraview;
 pub mod plugins;
 pub mod run;
 pub mod safeguards;

@@ -1,5 +1,5 @@
 //! The Python tools users read results with (the `mcap` reader with `jsonschema`,
-//! `rasterio` with `numpy`), installed into one virtual environment under the target
+//! `rasterio` with `numpy`, VTK's readers as ParaView has them), installed into one virtual environment under the target
 //! folder on first use, however many tests ask at once. Set SWESPH_PYTHON to a Python
 //! that has them to skip the install.
 
@@ -7,13 +7,14 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The packages, pinned: what the tests were written against.
-const PACKAGES: [&str; 4] = [
+const PACKAGES: [&str; 5] = [
     "mcap==1.6.0",
     "jsonschema==4.26.0",
     "rasterio==1.4.3",
     "numpy==2.4.6",
+    "vtk==9.7.2",
 ];
-const IMPORTS: &str = "import mcap, jsonschema, rasterio, numpy";
+const IMPORTS: &str = "import mcap, jsonschema, rasterio, numpy, vtkmodules.vtkIOXML";
 
 /// The Python with every package.
 pub fn python() -> PathBuf {

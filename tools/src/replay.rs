@@ -1,5 +1,6 @@
 //! `swesph replay`: a recorded run back out as CSV (the library's `swesph::export`),
-//! pictures of its frames, an animation, and figures of its gauges and run-up lines.
+//! pictures of its frames, an animation, figures of its gauges and run-up lines, and
+//! ParaView files (the library's `swesph::paraview`).
 
 use std::path::{Path, PathBuf};
 
@@ -7,8 +8,10 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use plotters::style::colors::BLUE;
 use swesph::engine::record::RunLog;
+use swesph::engine::scene::build_bed;
 use swesph::engine::scene::parse_scene_layout;
 use swesph::export::{frame_csv, gauges_csv, lines_csv};
+use swesph::run::RecordedScene;
 
 use crate::plan_view::{View, frame_image};
 use crate::plot::{Panel, Series, panels_png};
@@ -16,7 +19,7 @@ use crate::plot::{Panel, Series, panels_png};
 /// What `swesph replay` writes: at least one of its outputs.
 #[derive(Args)]
 #[command(group(clap::ArgGroup::new("output").required(true).multiple(true)
-    .args(["csv", "png", "gauges", "lines", "plot", "runup", "frames", "gif"])))]
+    .args(["csv", "png", "gauges", "lines", "plot", "runup", "frames", "gif", "vtk"])))]
 pub struct ReplayArgs {
     run: PathBuf,
     /// Time of the frame to export (the nearest recorded one is taken).
@@ -62,6 +65,11 @@ pub struct ReplayArgs {
     /// Animate every recorded frame into one looping GIF, on the axes of --frames.
     #[arg(long)]
     gif: Option<PathBuf>,
+    /// Write every frame for ParaView: DIR/frames/frame_NNNN.vtp (the columns, with
+    /// depth, surface, velocity, speed, h, mass and bed), DIR/run.pvd (the series, with
+    /// the frames' times), DIR/bed.vts (the bed particles' grid) and DIR/walls.vtp.
+    #[arg(long, value_name = "DIR")]
+    vtk: Option<PathBuf>,
     /// Playback speed of --gif: simulated seconds shown per second.
     #[arg(long, default_value_t = 1.0, requires = "gif")]
     speed: f64,
@@ -155,6 +163,9 @@ pub fn replay(args: &ReplayArgs) -> Result<()> {
             args.speed
         );
     }
+    if let Some(dir) = &args.vtk {
+        paraview(&log, &args.run, dir, args.force)?;
+    }
     if let Some(path) = &args.gauges {
         write_new(path, gauges_csv(&log), args.force)?;
         println!(
@@ -195,6 +206,49 @@ pub fn replay(args: &ReplayArgs) -> Result<()> {
             log.lines.len()
         );
     }
+    Ok(())
+}
+
+/// The ParaView export of `log` (read from `run`) into `dir`: refused before anything is
+/// written where `dir` holds an export already, unless `force`.
+fn paraview(log: &RunLog, run: &Path, dir: &Path, force: bool) -> Result<()> {
+    let series = dir.join("run.pvd");
+    if series.exists() && !force {
+        bail!(
+            "{}: exists; pass --force to replace the export",
+            series.display()
+        );
+    }
+    // The bed is rebuilt from the recorded scene, its rasters from the scene's folder.
+    let scene = RecordedScene::of(log, run);
+    let bed = match &scene {
+        Ok(s) => build_bed(&s.scene).map_err(|(field, e)| anyhow::anyhow!("{field}: {e}")),
+        Err(e) => Err(anyhow::anyhow!("{e:#}")),
+    };
+    let bed = bed.unwrap_or_else(|e| {
+        println!("note: no bed.vts: {e}");
+        None
+    });
+    let scene = scene.ok().map(|s| s.scene);
+    let files = swesph::paraview::export(log, scene.as_ref(), bed.as_ref())?;
+    std::fs::create_dir_all(dir.join("frames"))
+        .with_context(|| format!("{}: cannot create", dir.display()))?;
+    for file in &files {
+        let path = dir.join(&file.name);
+        std::fs::write(&path, &file.bytes)
+            .with_context(|| format!("{}: cannot write", path.display()))?;
+    }
+    println!(
+        "wrote {} frames, {}{}to {} (open run.pvd in ParaView)",
+        log.frames.len(),
+        if bed.is_some() { "the bed, " } else { "" },
+        if scene.is_some_and(|s| !s.wall_pieces().is_empty()) {
+            "the walls "
+        } else {
+            ""
+        },
+        dir.display()
+    );
     Ok(())
 }
 

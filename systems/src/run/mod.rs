@@ -66,6 +66,37 @@ pub struct RunOptions {
     pub warn: Option<Warn>,
 }
 
+/// The scene a log records, as run (overrides applied), its rasters read from the
+/// original scene's folder.
+pub struct RecordedScene {
+    /// The scene as run.
+    pub scene: Scene,
+    /// The scene's text as written.
+    pub text: String,
+    /// The folder its paths are relative to.
+    pub folder: PathBuf,
+}
+
+impl RecordedScene {
+    /// The scene of `recorded`, read from `log`.
+    pub fn of(recorded: &RunLog, log: &Path) -> Result<Self> {
+        let scene_meta = recorded.metadata.get("scene");
+        let field = |key: &str| scene_meta.and_then(|m| m.get(key)).cloned();
+        let (Some(text), Some(as_run)) = (field("text"), field("as_run")) else {
+            bail!("{}: does not record the scene as run", log.display());
+        };
+        let folder = PathBuf::from(field("folder").unwrap_or_default());
+        let file = folder.join("scene.ron").display().to_string();
+        let scene = swesph_engine::scene::parse_scene(&as_run, &file)
+            .with_context(|| format!("{}: the recorded scene", log.display()))?;
+        Ok(Self {
+            scene,
+            text,
+            folder,
+        })
+    }
+}
+
 /// Continues the run recorded in `log` from its last keyframe, as `options` say (`until`
 /// the new end time); the continuation is a run of its own in `options.out`.
 pub fn resume(log: &Path, options: &RunOptions) -> Result<Summary> {
@@ -73,15 +104,11 @@ pub fn resume(log: &Path, options: &RunOptions) -> Result<Summary> {
     let keyframe = (recorded.keyframes.last())
         .with_context(|| format!("{}: holds no keyframe to resume from", log.display()))?
         .clone();
-    let scene_meta = recorded.metadata.get("scene");
-    let field = |key: &str| scene_meta.and_then(|m| m.get(key)).cloned();
-    let (Some(text), Some(as_run)) = (field("text"), field("as_run")) else {
-        bail!("{}: does not record the scene as run", log.display());
-    };
-    let folder = PathBuf::from(field("folder").unwrap_or_default());
-    let scene =
-        swesph_engine::scene::parse_scene(&as_run, &folder.join("scene.ron").display().to_string())
-            .with_context(|| format!("{}: the recorded scene", log.display()))?;
+    let RecordedScene {
+        scene,
+        text,
+        folder,
+    } = RecordedScene::of(&recorded, log)?;
     // A plugin's systems change the run, with state of their own or not: resume only
     // with the ones the run was made with.
     let made_with: Vec<String> = (recorded.metadata.get("program"))
