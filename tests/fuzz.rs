@@ -294,7 +294,7 @@ fn mutated_rasters_and_series_never_panic() {
 fn sample_log() -> &'static (PathBuf, Vec<u8>) {
     static LOG: OnceLock<(PathBuf, Vec<u8>)> = OnceLock::new();
     LOG.get_or_init(|| {
-        let dir = common::cli::scratch("fuzz_log");
+        let dir = common::cli::scratch(&format!("fuzz_log_{}", std::process::id()));
         let out = dir.join("run");
         common::cli::ok(common::cli::swesph(&[
             "run",
@@ -495,6 +495,43 @@ fn regressions() {
         let obstacle = root().join("scenes/soares_frazao_2007_obstacle.ron");
         let err = swesph::engine::scene::load_scene_with(&obstacle, &set).unwrap_err();
         assert!(err.to_string().contains(field), "{err}");
+    }
+    // Keyframes that resumed into a panic: a wall particle moved to 1e308 m (the
+    // neighbour grid's cell count wrapped round) and a fluid density of -1e308 (the
+    // density solve's bracket inverted). Both are refused, naming the particle.
+    let (_, original) = sample_log();
+    let scratch = common::cli::scratch(&format!("fuzz_regressions_{}", std::process::id()));
+    let (messages, metadata) = messages(original);
+    let at = (messages.iter())
+        .rposition(|m| m.0 == "/keyframes")
+        .unwrap();
+    for (array, value, says) in [
+        (
+            "walls",
+            "x",
+            "puts wall particle 2 at (1e308, 0.0) m, beyond where",
+        ),
+        (
+            "fluid",
+            "density",
+            "has density = -1e308 at fluid particle 2",
+        ),
+    ] {
+        let mut changed = messages.clone();
+        let mut keyframe: serde_json::Value = serde_json::from_slice(&changed[at].3).unwrap();
+        let number = if array == "walls" { 1e308 } else { -1e308 };
+        keyframe[array][value][2] = serde_json::json!(number);
+        changed[at].3 = serde_json::to_vec(&keyframe).unwrap();
+        let path = scratch.join("keyframe.mcap");
+        std::fs::write(&path, log_of(original, &changed, &metadata)).unwrap();
+        let options = swesph::run::RunOptions {
+            out: scratch.join("resumed"),
+            until: Some(10.0),
+            threads: Some(1),
+            ..Default::default()
+        };
+        let err = format!("{:#}", swesph::run::resume(&path, &options).unwrap_err());
+        assert!(err.contains(says), "{err}");
     }
     // The raster header of 1e9 columns and the logs whose lengths made the reader
     // allocate petabytes are unit tests of their readers (engine/src/scene/raster.rs,

@@ -290,7 +290,34 @@ impl Keyframe {
         let mut with_law = fluid.to_vec();
         with_law.extend([self.law_scale.as_slice(), self.law_max.as_slice()]);
         one_length("keyframe's fluid", self.time, &with_law)?;
-        one_length("keyframe's walls", self.time, &state(&self.walls))
+        one_length("keyframe's walls", self.time, &state(&self.walls))?;
+        // A state the step can take: finite, with positive fluid masses, densities and
+        // smoothing lengths (a negative density inverted the density solve's bracket, a
+        // panic).
+        let names = ["x", "y", "vx", "vy", "mass", "density", "h", "alpha"];
+        let mut arrays: Vec<(&str, &str, &[f64])> = Vec::new();
+        arrays.extend(names.iter().zip(fluid).map(|(n, a)| ("fluid", *n, a)));
+        arrays.push(("fluid", "law_scale", &self.law_scale));
+        arrays.push(("fluid", "law_max", &self.law_max));
+        arrays.extend(
+            names
+                .iter()
+                .zip(state(&self.walls))
+                .map(|(n, a)| ("wall", *n, a)),
+        );
+        for (kind, name, values) in arrays {
+            // A wall particle's mass and density are the step's to set; alpha may be 0.
+            let positive =
+                kind == "fluid" && ["mass", "density", "h", "law_scale", "law_max"].contains(&name);
+            let bad = (values.iter()).position(|&v| !v.is_finite() || (positive && v <= 0.0));
+            if let Some(i) = bad {
+                return Err(format!(
+                    "the keyframe at t = {} s has {name} = {:?} at {kind} particle {i}",
+                    self.time, values[i]
+                ));
+            }
+        }
+        Ok(())
     }
 }
 

@@ -10,7 +10,8 @@ use swesph_engine::components::{
     WallParticle,
 };
 use swesph_engine::record::{Keyframe, ParticleState};
-use swesph_engine::resources::SimClock;
+use swesph_engine::resources::{Numerics, SimClock};
+use swesph_engine::scene::domain;
 use swesph_engine::schedule::PluginState;
 
 use super::Simulation;
@@ -102,6 +103,30 @@ impl Simulation {
         }
     }
 
+    /// Refuses a keyframe with a particle further from the scene's fluid and walls than
+    /// any column could have gone by its time at the speed limit (a wall particle moved to
+    /// 1e308 m made the neighbour grid's cell count wrap round, a panic).
+    fn within_reach(&self, k: &Keyframe) -> Result<(), String> {
+        let (lo, hi) = domain(&self.scene);
+        let speed = self.world.resource::<Numerics>().max_speed;
+        let margin = speed * k.time + 10.0 * self.scene.numerics.particle_spacing;
+        let out = |s: &ParticleState| {
+            (0..s.x.len()).find(|&i| {
+                let p = DVec2::new(s.x[i], s.y[i]);
+                p.cmplt(lo - margin).any() || p.cmpgt(hi + margin).any()
+            })
+        };
+        for (kind, state) in [("fluid", &k.fluid), ("wall", &k.walls)] {
+            if let Some(i) = out(state) {
+                return Err(format!(
+                    "the keyframe puts {kind} particle {i} at ({:?}, {:?}) m, beyond where the scene's water can reach by t = {} s",
+                    state.x[i], state.y[i], k.time
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Puts this freshly made simulation of the keyframe's scene, built with the same
     /// plugins, into the keyframe's state: each plugin's section first (in the order
     /// the plugins were installed), then the particles and the clock.
@@ -121,6 +146,7 @@ impl Simulation {
             })?;
             state.restore(&mut self.world, saved)?;
         }
+        self.within_reach(k)?;
         let mut q =
             (self.world).query_filtered::<(StateRowMut, &mut SmoothingLaw), With<FluidColumn>>();
         let n = q.iter(&self.world).count();
