@@ -333,3 +333,105 @@ fn a_dem_in_degrees_is_warned_of() {
     );
     assert!(printed.contains(&warning), "{printed}");
 }
+
+/// The DEM basin's first 0.5 s as NetCDF on a 0.05 m grid, from a GeoTIFF bed in
+/// EPSG:32633: xarray opens it with its times, coordinates and CRS, and its depths are
+/// E12 at the grid's points, to f32.
+#[test]
+fn a_run_as_netcdf_opens_in_xarray_with_its_grid_times_and_crs() {
+    use swesph::interpolate::shepard_sample;
+    let dir = scratch("gis_netcdf");
+    let dem = Raster::read(Path::new("scenes/data/dem_example.asc"))
+        .unwrap()
+        .with_crs(Some(Crs::Epsg(32633)));
+    let tif = dir.join("dem_32633.tif");
+    std::fs::write(&tif, swesph_engine::scene::geotiff::encode(&dem).unwrap()).unwrap();
+    let scene = dem_scene(&dir, "basin.ron", tif.to_str().unwrap());
+    let run = dir.join("run");
+    let (s, r) = (scene.to_str().unwrap(), run.to_str().unwrap());
+    ok(swesph(&[
+        "run",
+        s,
+        "--until",
+        "0.5",
+        "--set",
+        "outputs.maps=[]",
+        "--out",
+        r,
+    ]));
+    let log_path = run.join("run.mcap");
+    let nc = dir.join("basin.nc");
+    let args = [
+        "replay",
+        log_path.to_str().unwrap(),
+        "--netcdf",
+        nc.to_str().unwrap(),
+        "--grid",
+        "0.05",
+    ];
+    let printed = ok(swesph(&args));
+    let log = swesph_engine::record::RunLog::read(&log_path).unwrap();
+    // Points (time, row, col): the reservoir at the start and the end, and behind the
+    // bore at x = 1.475 m (reached at 0.36 s) at the end.
+    let last = log.frames.len() - 1;
+    let points = [(0, 24, 13), (last, 24, 13), (last, 24, 33)];
+    let json = serde_json::to_string(&points).unwrap();
+    std::fs::write(dir.join("basin.nc.points.json"), json).unwrap();
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/xarray_check.py");
+    let seen = common::python::json(&[script.as_os_str(), "read".as_ref(), nc.as_os_str()]);
+    println!(
+        "{printed}xarray: {} depths of {} at the points (E12: {:?})",
+        seen["dims"], seen["depth_at"], points
+    );
+    let (nx, ny) = (
+        seen["dims"]["x"].as_u64().unwrap(),
+        seen["dims"]["y"].as_u64().unwrap(),
+    );
+    assert_eq!(seen["dims"]["time"].as_u64(), Some(log.frames.len() as u64));
+    let xs: Vec<f64> = serde_json::from_value(seen["x"].clone()).unwrap();
+    let ys: Vec<f64> = serde_json::from_value(seen["y"].clone()).unwrap();
+    // The walls' box, -0.2 to 4.2 by -0.2 to 2.2, at 0.05 m: 88 x 48 cell centres.
+    assert_eq!((nx, ny), (88, 48));
+    assert!((xs[0] + 0.175).abs() < 1e-12 && (ys[0] + 0.175).abs() < 1e-12);
+    assert!((xs[1] - xs[0] - 0.05).abs() < 1e-12);
+    let times: Vec<f64> = serde_json::from_value(seen["time"].clone()).unwrap();
+    for (t, frame) in times.iter().zip(&log.frames) {
+        assert!((t - frame.time).abs() < 1e-9, "{t} vs {}", frame.time);
+    }
+    let kernel = swesph_engine::kernel::Wendland::new(2);
+    for (k, &(t, row, col)) in points.iter().enumerate() {
+        let p = glam::DVec2::new(xs[col], ys[row]);
+        let expected = shepard_sample(&log.frames[t], &kernel, 1000.0, p).depth;
+        let read = seen["depth_at"][k].as_f64().unwrap();
+        assert!(
+            expected > 0.01,
+            "{p} is in the water at t = {}",
+            log.frames[t].time
+        );
+        assert!(
+            (read - expected).abs() < 1e-6 * expected,
+            "{p}: {read} vs {expected}"
+        );
+    }
+    // Outside the water (the walls, the dry basin): fill values, read as NaN.
+    // The water covers a quarter of the walls' box (0.749 of the points were dry when
+    // written).
+    let dry = seen["dry_points"].as_f64().unwrap() / (nx * ny * times.len() as u64) as f64;
+    assert!(dry > 0.6 && dry < 0.9, "{dry}");
+    assert_eq!(seen["conventions"], "CF-1.8");
+    assert_eq!(seen["grid_mapping"], "crs");
+    assert!(seen["crs_wkt"].as_str().unwrap().contains("32633"));
+    assert_eq!(seen["units"]["u"], "m s-1");
+    // A second export to the same file is refused, as is a grid of no size.
+    let refused = swesph(&args);
+    assert!(common::cli::text(&refused).contains("basin.nc: exists; pass --force"));
+    let other = dir.join("other.nc");
+    let mut zero = args;
+    (zero[3], zero[5]) = (other.to_str().unwrap(), "0");
+    let refused = common::cli::text(&swesph(&zero));
+    assert!(
+        refused.contains("--grid must be a positive cell size (m), not 0"),
+        "{refused}"
+    );
+    assert!(!other.exists() && !dir.join("other.nc.partial").exists());
+}

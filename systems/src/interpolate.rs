@@ -10,6 +10,10 @@ use rayon::prelude::*;
 use swesph_engine::kernel::{SUPPORT, Wendland};
 use swesph_engine::record::ParticleFrame;
 
+/// The volume fraction from which a point is in the water (E12): 1 inside, 1/2 on its
+/// edge.
+pub const WET_VOLUME: f64 = 0.5;
+
 /// Depth and velocity at a point, interpolated from a frame.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PointSample {

@@ -33,6 +33,7 @@ pub mod maps;
 pub mod metrics;
 pub mod momentum;
 pub mod neighbours;
+pub mod netcdf;
 pub mod open_boundaries;
 pub mod paraview;
 pub mod plugins;

@@ -16,11 +16,8 @@ use serde::{Deserialize, Serialize};
 use swesph_engine::resources::Physics;
 use swesph_engine::scene::{Crs, Elevation, MapField, Raster, Roughness, Scene, domain, geotiff};
 
-use crate::interpolate::{PointGrid, ShepardSum};
+use crate::interpolate::{PointGrid, ShepardSum, WET_VOLUME};
 use crate::simulation::Simulation;
-
-/// The volume fraction from which a cell is wet.
-const WET_VOLUME: f64 = 0.5;
 
 /// A map grid: square cells, the south-west one centred at `grid.origin`, and the
 /// coordinate system their coordinates are in.
@@ -36,30 +33,27 @@ impl MapLayout {
     /// The grid of `scene`'s maps: `map_settings.grid` where given, else the bed
     /// raster's own, else the box of the fluid and walls at the particle spacing.
     pub fn of(scene: &Scene) -> Self {
-        let raster = match (&scene.bed.elevation, &scene.bed.manning) {
-            (Elevation::Raster { grid, .. }, _) | (_, Some(Roughness::Raster { grid, .. })) => {
-                grid.as_deref()
-            }
-            _ => None,
-        };
-        let crs = raster.and_then(|r| r.crs.clone());
-        let boxed = |lo: DVec2, hi: DVec2, cell: f64| {
-            let count = |span: f64| ((span / cell - 1e-9).ceil() as usize).max(1);
-            (count(hi.x - lo.x), count(hi.y - lo.y), lo + 0.5 * cell)
-        };
-        let (ncols, nrows, origin, cell) = match (scene.outputs.map_settings.grid, raster) {
-            (Some(g), _) => {
-                let (nx, ny, origin) = boxed(g.min, g.max, g.cell);
-                (nx, ny, origin, g.cell)
-            }
-            (None, Some(r)) => (r.ncols, r.nrows, r.origin, r.cell),
+        let raster = bed_raster(scene);
+        match (scene.outputs.map_settings.grid, raster) {
+            (Some(g), _) => Self::boxed(scene, g.min, g.max, g.cell),
+            (None, Some(r)) => Self::placed(scene, r.ncols, r.nrows, r.origin, r.cell),
             (None, None) => {
                 let (lo, hi) = domain(scene);
-                let dx = scene.numerics.particle_spacing;
-                let (nx, ny, origin) = boxed(lo, hi, dx);
-                (nx, ny, origin, dx)
+                Self::boxed(scene, lo, hi, scene.numerics.particle_spacing)
             }
-        };
+        }
+    }
+
+    /// Cells `cell` wide from `lo` over `hi`, in `scene`'s coordinate system.
+    pub fn boxed(scene: &Scene, lo: DVec2, hi: DVec2, cell: f64) -> Self {
+        let count = |span: f64| ((span / cell - 1e-9).ceil() as usize).max(1);
+        let (ncols, nrows) = (count(hi.x - lo.x), count(hi.y - lo.y));
+        Self::placed(scene, ncols, nrows, lo + 0.5 * cell, cell)
+    }
+
+    /// The grid of `ncols` x `nrows` cells from `origin`, one row along y = 0 in 1-D, in
+    /// the bed raster's coordinate system.
+    fn placed(scene: &Scene, ncols: usize, nrows: usize, origin: DVec2, cell: f64) -> Self {
         let (nrows, origin) = match scene.dimension {
             1 => (1, DVec2::new(origin.x, 0.0)),
             _ => (nrows, origin),
@@ -70,7 +64,18 @@ impl MapLayout {
             origin,
             cell,
         };
+        let crs = bed_raster(scene).and_then(|r| r.crs.clone());
         Self { grid, crs }
+    }
+}
+
+/// The raster of the bed's elevation, else of its roughness.
+fn bed_raster(scene: &Scene) -> Option<&Raster> {
+    match (&scene.bed.elevation, &scene.bed.manning) {
+        (Elevation::Raster { grid, .. }, _) | (_, Some(Roughness::Raster { grid, .. })) => {
+            grid.as_deref()
+        }
+        _ => None,
     }
 }
 

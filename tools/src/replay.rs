@@ -19,7 +19,7 @@ use crate::plot::{Panel, Series, panels_png};
 /// What `swesph replay` writes: at least one of its outputs.
 #[derive(Args)]
 #[command(group(clap::ArgGroup::new("output").required(true).multiple(true)
-    .args(["csv", "png", "gauges", "lines", "plot", "runup", "frames", "gif", "vtk"])))]
+    .args(["csv", "png", "gauges", "lines", "plot", "runup", "frames", "gif", "vtk", "netcdf"])))]
 pub struct ReplayArgs {
     run: PathBuf,
     /// Time of the frame to export (the nearest recorded one is taken).
@@ -70,6 +70,14 @@ pub struct ReplayArgs {
     /// the frames' times), DIR/bed.vts (the bed particles' grid) and DIR/walls.vtp.
     #[arg(long, value_name = "DIR")]
     vtk: Option<PathBuf>,
+    /// Write every frame interpolated onto a regular grid (of --grid m over the scene's
+    /// fluid and walls) as CF-1.8 NetCDF: depth, surface, u, v over (time, y, x), in the
+    /// bed raster's coordinate system.
+    #[arg(long, requires = "grid")]
+    netcdf: Option<PathBuf>,
+    /// The cell size of --netcdf's grid (m).
+    #[arg(long, requires = "netcdf")]
+    grid: Option<f64>,
     /// Playback speed of --gif: simulated seconds shown per second.
     #[arg(long, default_value_t = 1.0, requires = "gif")]
     speed: f64,
@@ -165,6 +173,20 @@ pub fn replay(args: &ReplayArgs) -> Result<()> {
     }
     if let Some(dir) = &args.vtk {
         paraview(&log, &args.run, dir, args.force)?;
+    }
+    if let (Some(path), Some(cell)) = (&args.netcdf, args.grid) {
+        if path.exists() && !args.force {
+            bail!("{}: exists; pass --force to replace it", path.display());
+        }
+        let scene = RecordedScene::of(&log, &args.run)?.scene;
+        let written = swesph::netcdf::write(&log, &scene, cell, path)?;
+        println!(
+            "wrote {} ({} frames on {} x {} points of {cell} m)",
+            path.display(),
+            written.frames,
+            written.ncols,
+            written.nrows
+        );
     }
     if let Some(path) = &args.gauges {
         write_new(path, gauges_csv(&log), args.force)?;
