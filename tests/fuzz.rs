@@ -533,6 +533,22 @@ fn regressions() {
         let err = format!("{:#}", swesph::run::resume(&path, &options).unwrap_err());
         assert!(err.contains(says), "{err}");
     }
+    // A keyframe whose neighbour lists were "built from" a wall particle at 1e308 m (a
+    // number of the section replaced): the grid's cell count wrapped round. It resumes.
+    let mut changed = messages.clone();
+    apply(
+        &mut changed[at].3,
+        &Mutation::Number(9012502642696000914, "1e308"),
+    );
+    let path = scratch.join("lists.mcap");
+    std::fs::write(&path, log_of(original, &changed, &metadata)).unwrap();
+    let options = swesph::run::RunOptions {
+        out: scratch.join("resumed_lists"),
+        until: Some(2.01),
+        threads: Some(1),
+        ..Default::default()
+    };
+    swesph::run::resume(&path, &options).unwrap();
     // The raster header of 1e9 columns and the logs whose lengths made the reader
     // allocate petabytes are unit tests of their readers (engine/src/scene/raster.rs,
     // engine/src/record/reader.rs).

@@ -14,6 +14,12 @@ const LEVEL_RATIO: f64 = 1.25;
 /// candidates for its pi R^2 of neighbours: 4.5x with one cell per radius, 2x with two.
 const CELLS_PER_RADIUS: f64 = 2.0;
 
+/// Cells per point of a level at most, beyond a million: points spread far apart for
+/// their radii get wider cells rather than a table the machine cannot hold (a wall
+/// particle put at 1e308 m made the cell count wrap round).
+const MAX_CELLS_PER_POINT: f64 = 64.0;
+const MAX_CELLS_ANYWAY: f64 = 1_048_576.0;
+
 /// A cell-linked grid over points with individual search radii.
 #[derive(Default, Debug)]
 pub struct PointGrid {
@@ -202,8 +208,18 @@ impl Level {
             return;
         }
         self.origin = self.lo;
-        self.inv_cell = 1.0 / cell;
         let extent = self.hi - self.lo;
+        let cells = |c: f64| ((extent.x / c).floor() + 1.0) * ((extent.y / c).floor() + 1.0);
+        let most = (MAX_CELLS_PER_POINT * self.count as f64).max(MAX_CELLS_ANYWAY);
+        let cell = if cells(cell) <= most {
+            cell
+        } else {
+            // Points far apart for their radii: wider cells, about sqrt(most) a side (one
+            // cell, inv_cell 0, where the extent overflows).
+            cell.max(extent.x.max(extent.y) / most.sqrt())
+        };
+        self.cell = cell;
+        self.inv_cell = 1.0 / cell;
         self.nx = (extent.x / cell).floor() as usize + 1;
         self.ny = (extent.y / cell).floor() as usize + 1;
         self.cell_start.resize(self.nx * self.ny + 1, 0);

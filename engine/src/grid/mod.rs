@@ -230,6 +230,15 @@ impl NeighbourGrid {
                     h.len()
                 ));
             }
+            let bad = (0..x.len()).find(|&i| {
+                !(x[i].is_finite() && y[i].is_finite() && h[i] > 0.0 && h[i].is_finite())
+            });
+            if let Some(i) = bad {
+                return Err(format!(
+                    "the lists were built from ({:?}, {:?}) m with h = {:?} m at particle {i}",
+                    x[i], y[i], h[i]
+                ));
+            }
             let p = x.iter().zip(y).map(|(&x, &y)| Position(DVec2::new(x, y)));
             Ok((
                 p.collect::<Vec<_>>(),
@@ -315,6 +324,29 @@ mod tests {
         let pts: Vec<DVec2> = (0..n).map(|_| DVec2::new(next(), next())).collect();
         let radii = (0..n).map(|_| 0.01 * 100f64.powf(next())).collect();
         (pts, radii)
+    }
+
+    /// Points spread far apart for their radii, out to 1e308 m and to an extent that
+    /// overflows: the grid takes wider cells and still finds exactly the pairs.
+    #[test]
+    fn points_far_apart_find_their_pairs_in_a_grid_it_can_hold() {
+        for far in [1e6, 1e308, -1e308] {
+            let mut pts: Vec<DVec2> = (0..20).map(|i| DVec2::new(0.01 * i as f64, 0.0)).collect();
+            pts.extend([DVec2::new(far, 1.0), DVec2::new(1e308, -1e308)]);
+            let radii = vec![0.025; pts.len()];
+            let mut grid = PointGrid::default();
+            grid.rebuild(|i| pts[i], &radii);
+            for i in 0..pts.len() {
+                let mut found = Vec::new();
+                grid.for_each_within(pts[i], radii[i], |j| found.push(j));
+                found.sort();
+                let expected: Vec<u32> = (0..pts.len())
+                    .filter(|&j| (pts[i] - pts[j]).length() < radii[i])
+                    .map(|j| j as u32)
+                    .collect();
+                assert_eq!(found, expected, "{far}: point {i}");
+            }
+        }
     }
 
     #[test]
