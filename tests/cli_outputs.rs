@@ -111,10 +111,7 @@ fn info_describes_a_log_and_replay_plots_its_gauges() {
     assert_eq!((count("/gauges"), count("/lines")), (21, 0), "{info}");
     assert!(info.contains("scene:        dam_break_dry_1d"), "{info}");
     assert!(info.contains("gauges:       [0] x4, [1] x6"), "{info}");
-    assert!(
-        count("/foxglove/particles") == 3 && count("/foxglove/walls") == 3,
-        "{info}"
-    );
+    assert_eq!(count("/foxglove/walls"), 3, "{info}");
     assert!(info.contains("time:         0.000 to 1.000 s"), "{info}");
 
     let bytes = std::fs::read(log).unwrap();
@@ -299,4 +296,121 @@ fn run_up_is_summarised_and_a_measured_profile_is_drawn_over_the_run() {
     let bad = args(["4", "-1"]);
     let refused = swesph(&bad.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(!refused.status.success() && text(&refused).contains("--x-range needs MIN < MAX"));
+}
+
+/// The pixels of a PNG as RGB triples, row by row, and its width.
+fn rgb_pixels(path: &std::path::Path) -> (Vec<[u8; 3]>, usize) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let channels = info.color_type.samples();
+    let pixels = (buf[..info.buffer_size()].chunks(channels))
+        .map(|p| [p[0], p[1], p[2]])
+        .collect();
+    (pixels, info.width as usize)
+}
+
+/// Pixels neither white nor grey nor the gauges' red.
+fn coloured(pixels: &[[u8; 3]]) -> usize {
+    (pixels.iter())
+        .filter(|[r, g, b]| r != g || g != b)
+        .filter(|&&p| p != [255, 0, 0])
+        .count()
+}
+
+/// A 2-D frame drawn as a field: E12 at every pixel fills the water where the dots
+/// leave gaps, and the dry bed shows as shaded relief (the DEM basin's mound lit from
+/// the north-west, so greys of many levels).
+#[test]
+fn replay_draws_the_depth_as_a_field_over_the_shaded_bed() {
+    let dir = scratch("field_picture");
+    let run = dir.join("run");
+    ok(swesph(&[
+        "run",
+        "scenes/dem_example.ron",
+        "--until",
+        "1",
+        "--out",
+        run.to_str().unwrap(),
+    ]));
+    let log = run.join("run.mcap");
+    let draw = |show: &str| {
+        let png = dir.join(format!("{show}.png"));
+        ok(swesph(&[
+            "replay",
+            log.to_str().unwrap(),
+            "--at",
+            "1",
+            "--png",
+            png.to_str().unwrap(),
+            "--show",
+            show,
+        ]));
+        rgb_pixels(&png).0
+    };
+    let (field, speed, dots) = (draw("depth"), draw("speed"), draw("dots"));
+    let greys: std::collections::BTreeSet<u8> = (field.iter())
+        .filter(|[r, g, b]| r == g && g == b && *r > 60 && *r < 250)
+        .map(|p| p[0])
+        .collect();
+    let (wet, dotted, fast) = (coloured(&field), coloured(&dots), coloured(&speed));
+    println!(
+        "field: {wet} coloured pixels, dots: {dotted}, speed: {fast}; {} grey levels of relief",
+        greys.len()
+    );
+    // The water covers x 0 to 2.2 m of the 4 m basin: about half its 1,550 x 680 pixels
+    // of basin; the dots leave the gaps between them white.
+    assert!((400_000..700_000).contains(&wet), "{wet}");
+    assert!(dotted < wet * 9 / 10, "{dotted} against {wet}");
+    assert!(fast.abs_diff(wet) < wet / 20, "speed covers the same water");
+    assert!(greys.len() > 30, "{} grey levels", greys.len());
+}
+
+/// `swesph map` draws a flood map GeoTIFF on its own grid: as many pixels coloured as
+/// its cells with data cover, the colour bar apart.
+#[test]
+fn map_draws_a_flood_map_with_its_cells_with_data() {
+    let dir = scratch("map_picture");
+    let run = dir.join("run");
+    ok(swesph(&[
+        "run",
+        "scenes/dem_example.ron",
+        "--until",
+        "1",
+        "--out",
+        run.to_str().unwrap(),
+    ]));
+    let tif = run.join("max_depth.tif");
+    let png = dir.join("max_depth.png");
+    let said = ok(swesph(&[
+        "map",
+        tif.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+    ]));
+    assert!(said.contains("130 x 50 cells"), "{said}");
+    let raster = swesph_engine::scene::Raster::read(&tif).unwrap();
+    let cells = raster.ncols * raster.nrows;
+    let with_data = (0..raster.nrows)
+        .flat_map(|r| (0..raster.ncols).map(move |c| (c, r)))
+        .filter(|&(c, r)| raster.value(c, r).is_finite())
+        .count();
+    let (pixels, width) = rgb_pixels(&png);
+    // The map's part of the picture: all but the colour bar's 260 columns.
+    let map: Vec<[u8; 3]> = (pixels.chunks(width))
+        .flat_map(|row| row[..width - 260].to_vec())
+        .collect();
+    // The drawing area is 1,500 x 577 pixels for the raster's 6.5 x 2.5 m.
+    let expected = with_data as f64 / cells as f64 * 1500.0 * 1500.0 / 6.5 * 2.5;
+    let drawn = coloured(&map) as f64;
+    println!(
+        "max_depth.tif: {with_data} of {cells} cells with data, {drawn} pixels coloured, {expected:.0} expected"
+    );
+    assert!(
+        (drawn / expected - 1.0).abs() < 0.1,
+        "{drawn} against {expected}"
+    );
+    let again = swesph(&["map", tif.to_str().unwrap(), "--png", png.to_str().unwrap()]);
+    assert!(!again.status.success() && text(&again).contains("exists; pass --force"));
 }

@@ -239,3 +239,46 @@ fn run_reports_the_water_each_boundary_delivered_and_was_asked() {
             .join("\n")
     );
 }
+
+/// With stderr a file (a batch job's log), a run reports its progress as lines, one
+/// each 5 % of the simulated time: time, steps, speed and the ETA in h:mm:ss.
+#[test]
+fn a_batch_run_logs_its_progress_every_five_percent() {
+    let dir = scratch("batch_progress");
+    let out = dir.join("run");
+    let run = swesph(&[
+        "run",
+        "scenes/dam_break_dry_1d.ron",
+        "--dx",
+        "0.02",
+        "--until",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", text(&run));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    let lines: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("progress: "))
+        .collect();
+    println!(
+        "{} progress lines, the last: {}",
+        lines.len(),
+        lines.last().unwrap()
+    );
+    assert_eq!(lines.len(), 20, "{stderr}");
+    for (k, line) in lines.iter().enumerate() {
+        let percent = format!("({} %)", 5 * (k + 1));
+        assert!(line.contains(&percent), "line {k}: {line}");
+        assert!(line.contains(" of 2.000 s ") && line.contains(" particle-steps/s, "));
+        let eta = line.rsplit("eta ").next().unwrap();
+        let parts: Vec<&str> = eta.split(':').collect();
+        assert!(
+            parts.len() == 3 && parts[1].len() == 2,
+            "h:mm:ss, got {eta}"
+        );
+    }
+    assert!(lines[19].starts_with("progress: t = 2.000 of 2.000 s (100 %)"));
+    assert!(lines[19].ends_with("eta 0:00:00"));
+}

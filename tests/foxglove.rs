@@ -1,13 +1,13 @@
-//! The Foxglove channels of a run log hold the run: every point cloud decodes to the
-//! frame recorded beside it, and the walls' scene updates follow a moving wall and drop
-//! a gate once it has opened.
+//! The Foxglove channels of a run log hold the run: every frame is a point cloud of the
+//! fluid columns with the fields the scene asks for, and the walls' scene updates follow
+//! a moving wall and drop a gate once it has opened.
 
 use std::collections::BTreeMap;
 
-use base64::Engine as _;
 use serde_json::Value;
-use swesph_engine::record::RunLog;
-use swesph_engine::record::foxglove::{BED_TOPIC, CLOUD_TOPIC, POINT_STRIDE, WALLS_TOPIC};
+use swesph_engine::record::cloud::unpack;
+use swesph_engine::record::foxglove::{BED_TOPIC, WALLS_TOPIC};
+use swesph_engine::record::{PARTICLES_TOPIC, RunLog};
 
 const SCENE: &str = r#"Scene(version: 1, name: "foxglove", dimension: 2,
     numerics: (particle_spacing: 0.025),
@@ -22,48 +22,22 @@ const SCENE: &str = r#"Scene(version: 1, name: "foxglove", dimension: 2,
     )],
     gates: [(shape: Box(min: (1.0, 0.0), max: (1.075, 0.5)), opens_at: 0.3)],
     end_time: 0.6,
-    outputs: (frame_interval: 0.1),
+    outputs: (frame_interval: 0.1, fields: [Depth, Velocity, Surface, Speed]),
 )"#;
 
-/// Every message of `topic`, as JSON, by log time (ns).
-fn messages(bytes: &[u8], topic: &str) -> BTreeMap<u64, Value> {
+/// Every message of `topic`, as its bytes, by log time (ns).
+fn messages(bytes: &[u8], topic: &str) -> BTreeMap<u64, Vec<u8>> {
     (mcap::MessageStream::new(bytes).unwrap())
         .map(|m| m.unwrap())
         .filter(|m| m.channel.topic == topic)
-        .map(|m| (m.log_time, serde_json::from_slice(&m.data).unwrap()))
+        .map(|m| (m.log_time, m.data.to_vec()))
         .collect()
 }
 
-/// The float field `name` of every point of a cloud.
-fn field(cloud: &Value, name: &str) -> Vec<f32> {
-    let data = base64::engine::general_purpose::STANDARD
-        .decode(cloud["data"].as_str().unwrap())
-        .unwrap();
-    let stride = cloud["point_stride"].as_u64().unwrap() as usize;
-    assert_eq!(stride, POINT_STRIDE as usize);
-    assert_eq!(data.len() % stride, 0);
-    let f = (cloud["fields"].as_array().unwrap().iter())
-        .find(|f| f["name"] == name)
-        .unwrap_or_else(|| panic!("no field {name}"));
-    assert_eq!(f["type"], 7, "{name} is FLOAT32");
-    let offset = f["offset"].as_u64().unwrap() as usize;
-    (data.chunks(stride))
-        .map(|p| f32::from_le_bytes(p[offset..offset + 4].try_into().unwrap()))
-        .collect()
-}
-
-/// The `kind` (u8) of every point of a cloud: 0 fluid, 1 wall.
-fn kinds(cloud: &Value) -> Vec<u8> {
-    let data = base64::engine::general_purpose::STANDARD
-        .decode(cloud["data"].as_str().unwrap())
-        .unwrap();
-    let f = (cloud["fields"].as_array().unwrap().iter())
-        .find(|f| f["name"] == "kind")
-        .unwrap();
-    assert_eq!(f["type"], 1, "kind is UINT8");
-    let offset = f["offset"].as_u64().unwrap() as usize;
-    (data.chunks(POINT_STRIDE as usize))
-        .map(|p| p[offset])
+/// Every message of `topic`, as JSON, by log time (ns).
+fn json_messages(bytes: &[u8], topic: &str) -> BTreeMap<u64, Value> {
+    (messages(bytes, topic).into_iter())
+        .map(|(t, m)| (t, serde_json::from_slice(&m).unwrap()))
         .collect()
 }
 
@@ -80,37 +54,34 @@ fn the_foxglove_channels_show_the_particles_and_the_walls_as_they_move() {
     let bytes = std::fs::read(out.join("run.mcap")).unwrap();
     let log = RunLog::read(&out.join("run.mcap")).unwrap();
 
-    let clouds = messages(&bytes, CLOUD_TOPIC);
+    let clouds = messages(&bytes, PARTICLES_TOPIC);
     assert_eq!(clouds.len(), log.frames.len());
     for (frame, (&time, cloud)) in log.frames.iter().zip(&clouds) {
         assert_eq!(time, (frame.time * 1e9).round() as u64);
+        let (stamp, fields) = unpack(cloud).unwrap();
+        assert_eq!((stamp * 1e9).round() as u64, time);
+        // x and y, then the scene's fields in its order, velocity as two: the fluid only.
+        let names: Vec<&str> = fields.keys().map(String::as_str).collect();
+        assert_eq!(names, ["depth", "speed", "vx", "vy", "x", "y", "z"]);
         let n = frame.x.len();
-        let (x, z) = (field(cloud, "x"), field(cloud, "z"));
-        let kind = kinds(cloud);
-        assert!(kind[..n].iter().all(|&k| k == 0), "fluid first");
-        let walls = kind[n..].iter().filter(|&&k| k == 1).count();
-        assert_eq!(walls, x.len() - n, "then wall particles");
-        // The gate's particles go with it.
-        let gate_open = frame.time > 0.3 + 1e-9;
-        assert_eq!(
-            walls < summary.wall_particles,
-            gate_open,
-            "t = {} s",
-            frame.time
-        );
-        for i in 0..n {
-            assert_eq!(x[i], frame.x[i] as f32, "x of particle {i} at {time} ns");
-            assert_eq!(z[i], (frame.depth[i] + frame.bed[i]) as f32);
+        assert_eq!(fields["x"].len(), n);
+        assert!(frame.h.is_empty() && frame.mass.is_empty(), "not asked for");
+        // The speed, rounded from f64, against the rounded velocity's.
+        for ((s, u), v) in fields["speed"].iter().zip(&frame.vx).zip(&frame.vy) {
+            let speed = u.hypot(*v);
+            assert!((s - speed).abs() <= 2.0 * speed * f32::EPSILON as f64);
         }
-        let speed = field(cloud, "speed");
-        assert_eq!(speed[0], frame.vx[0].hypot(frame.vy[0]) as f32);
+        assert_eq!(n, summary.fluid_particles, "the fluid columns, no walls");
+        // A flat bed: the surface is the depth, and the bed read back from it is 0.
+        assert_eq!(fields["z"], frame.depth);
+        assert!(frame.bed.iter().all(|&b| b == 0.0));
     }
     assert!(
         messages(&bytes, BED_TOPIC).is_empty(),
         "a flat bed has none"
     );
 
-    let updates = messages(&bytes, WALLS_TOPIC);
+    let updates = json_messages(&bytes, WALLS_TOPIC);
     assert_eq!(updates.len(), log.frames.len());
     let entity = |u: &Value, id: &str| {
         (u["entities"].as_array().unwrap().iter())
@@ -139,10 +110,9 @@ fn the_foxglove_channels_show_the_particles_and_the_walls_as_they_move() {
         assert!(entity(update, "piece 0").is_some() && entity(update, "piece 1").is_some());
     }
     println!(
-        "{} clouds of {} fluid + {} wall particles, {} wall updates",
+        "{} clouds of {} fluid particles, {} wall updates",
         clouds.len(),
         summary.fluid_particles,
-        summary.wall_particles,
         updates.len()
     );
     std::fs::remove_dir_all(&out).unwrap();

@@ -1,9 +1,9 @@
 //! Fuzzing the readers of everything a user hands the program: scenes (every scene of
 //! `scenes/`, by bytes and by the tokens RON is made of), rasters and series, and run
-//! logs (truncated, bytes flipped, and their messages' JSON mutated and written back
-//! into a log), through the scene loader, the estimate, the warnings and the spawn, the
-//! raster and series parsers, and the log reader, `info`, the CSV exports, `compare`
-//! and `resume`. None may panic: each must give its answer or an error.
+//! logs (truncated, bytes flipped, and their messages' bodies, JSON, protobuf point
+//! clouds and CBOR keyframes, mutated and written back into a log), through the scene
+//! loader, the estimate, the warnings and the spawn, the raster and series parsers, and
+//! the log reader, `info`, the CSV exports, `compare` and `resume`. None may panic: each must give its answer or an error.
 //!
 //! `SWESPH_FUZZ_CASES` sets the cases per target (default 1,000, a few seconds); the long
 //! run of the closing notes is `SWESPH_FUZZ_CASES=1000000 cargo test --release --test
@@ -316,7 +316,8 @@ fn sample_log() -> &'static (PathBuf, Vec<u8>) {
     })
 }
 
-/// The log's messages in order: channel topic, schema name, log time, JSON body.
+/// The log's messages in order: channel topic, schema name, log time, body (JSON, a
+/// protobuf point cloud, CBOR).
 type Messages = Vec<(String, String, u64, Vec<u8>)>;
 
 fn messages(bytes: &[u8]) -> (Messages, Vec<mcap::records::Metadata>) {
@@ -353,12 +354,18 @@ fn log_of(original: &[u8], messages: &Messages, metadata: &[mcap::records::Metad
         .unwrap();
     let mut ids = std::collections::BTreeMap::new();
     for channel in summary.channels.values() {
-        let schema = channel.schema.as_ref().unwrap();
-        let s = writer
-            .add_schema(&schema.name, &schema.encoding, &schema.data)
-            .unwrap();
+        let s = (channel.schema.as_ref()).map_or(0, |schema| {
+            writer
+                .add_schema(&schema.name, &schema.encoding, &schema.data)
+                .unwrap()
+        });
         let id = writer
-            .add_channel(s, &channel.topic, "json", &channel.metadata)
+            .add_channel(
+                s,
+                &channel.topic,
+                &channel.message_encoding,
+                &channel.metadata,
+            )
             .unwrap();
         ids.insert(channel.topic.clone(), id);
     }
@@ -436,7 +443,8 @@ fn mutated_logs_never_panic() {
             Ok(())
         })
         .unwrap();
-    // By structure: one message's JSON mutated, written back into a log.
+    // By structure: one message's body mutated (JSON, protobuf or CBOR), written back
+    // into a log.
     let (messages, metadata) = messages(original);
     runner()
         .run(
@@ -454,11 +462,19 @@ fn mutated_logs_never_panic() {
         )
         .unwrap();
     println!(
-        "fuzz: {} logs mutated by bytes and {} by their messages' JSON ({} messages), no panic",
+        "fuzz: {} logs mutated by bytes and {} by their messages' bodies ({} messages), no panic",
         cases(),
         cases(),
         messages.len()
     );
+}
+
+/// A keyframe's CBOR body changed by `edit` on it as a JSON value.
+fn edit_keyframe(body: &mut Vec<u8>, edit: impl FnOnce(&mut serde_json::Value)) {
+    let mut keyframe: serde_json::Value = ciborium::from_reader(&body[..]).unwrap();
+    edit(&mut keyframe);
+    body.clear();
+    ciborium::into_writer(&keyframe, body).unwrap();
 }
 
 /// What the long runs found, kept: each was a panic or an abort.
@@ -518,10 +534,10 @@ fn regressions() {
         ),
     ] {
         let mut changed = messages.clone();
-        let mut keyframe: serde_json::Value = serde_json::from_slice(&changed[at].3).unwrap();
         let number = if array == "walls" { 1e308 } else { -1e308 };
-        keyframe[array][value][2] = serde_json::json!(number);
-        changed[at].3 = serde_json::to_vec(&keyframe).unwrap();
+        edit_keyframe(&mut changed[at].3, |k| {
+            k[array][value][2] = serde_json::json!(number)
+        });
         let path = scratch.join("keyframe.mcap");
         std::fs::write(&path, log_of(original, &changed, &metadata)).unwrap();
         let options = swesph::run::RunOptions {
@@ -536,10 +552,9 @@ fn regressions() {
     // A keyframe whose neighbour lists were "built from" a wall particle at 1e308 m (a
     // number of the section replaced): the grid's cell count wrapped round. It resumes.
     let mut changed = messages.clone();
-    apply(
-        &mut changed[at].3,
-        &Mutation::Number(9012502642696000914, "1e308"),
-    );
+    edit_keyframe(&mut changed[at].3, |k| {
+        k["sections"]["neighbour_lists"]["built_from"]["wall_x"][2] = serde_json::json!(1e308)
+    });
     let path = scratch.join("lists.mcap");
     std::fs::write(&path, log_of(original, &changed, &metadata)).unwrap();
     let options = swesph::run::RunOptions {

@@ -34,7 +34,7 @@ fn python_mcap_reads_the_run_log() {
     let log_path = dir.join("run.mcap");
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/read_run.py");
     let seen = common::python::json(&[script.as_os_str(), log_path.as_os_str()]);
-    println!("Python mcap reader: {seen}");
+    println!("Python mcap reader: {}", seen["counts"]);
     let ours = RunLog::read(&log_path).unwrap();
     assert_eq!(seen["counts"]["/particles"], ours.frames.len());
     assert_eq!(seen["counts"]["/gauges"], ours.gauges.len());
@@ -43,35 +43,52 @@ fn python_mcap_reads_the_run_log() {
     assert_eq!(ours.gauges.len(), 41, "gauges every 0.05 s");
     assert_eq!(seen["counts"]["/keyframes"], ours.keyframes.len());
     assert_eq!(ours.keyframes.len(), 1, "a keyframe at the end");
-    assert_eq!(seen["counts"]["/foxglove/particles"], ours.frames.len());
     assert_eq!(seen["counts"]["/foxglove/walls"], ours.frames.len());
-    // Frames, their clouds and wall updates; gauges, diagnostics, keyframes.
+    // Frames and wall updates; gauges, diagnostics, keyframes.
     let total =
-        3 * ours.frames.len() + ours.gauges.len() + ours.diagnostics.len() + ours.keyframes.len();
+        2 * ours.frames.len() + ours.gauges.len() + ours.diagnostics.len() + ours.keyframes.len();
     assert_eq!(seen["statistics_messages"], total);
+    assert_eq!(seen["compression"], serde_json::json!(["zstd"]));
     assert_eq!(
         seen["invalid_messages"], 0,
         "messages out of their schema: {}",
         seen["first_invalid"]
     );
     assert_eq!(
-        seen["schemas"]["/foxglove/particles"][0],
-        "foxglove.PointCloud"
+        seen["schemas"]["/particles"],
+        serde_json::json!(["foxglove.PointCloud", "protobuf", "protobuf"])
     );
     assert_eq!(
         seen["schemas"]["/foxglove/walls"][0],
         "foxglove.SceneUpdate"
     );
-    // The cloud is the frame in f32: the last frame's 375 columns (250 deep, 125 at the
-    // shallow side's 2 dx), then the walls' particles.
-    assert_eq!(ours.frames.last().unwrap().x.len(), 375);
-    assert_eq!(seen["cloud_fluid_points"], 375);
-    assert!(seen["cloud_points"].as_u64().unwrap() > 375);
-    // f32 rounding: x is at most 20 m here, depths under 1 m.
-    assert!(seen["cloud_x_error"].as_f64().unwrap() < 20.0 * f32::EPSILON as f64);
-    assert!(seen["cloud_depth_error"].as_f64().unwrap() < 1e-7);
-    assert_eq!(seen["schemas"]["/particles"][0], "swesph.ParticleFrame");
-    assert_eq!(seen["schemas"]["/particles"][1], "jsonschema");
+    assert_eq!(seen["schemas"]["/keyframes"][2], "cbor");
+    // The last frame, as protobuf's own decoder reads it: the 375 columns (250 deep, 125
+    // at the shallow side's 2 dx) with the default fields, in f32 from the domain's
+    // corner, as ours reads them.
+    let last = ours.frames.last().unwrap();
+    assert_eq!(seen["cloud_time"], 2.0);
+    assert_eq!(seen["cloud_frame_id"], "swesph");
+    assert_eq!(
+        seen["cloud_fields"],
+        serde_json::json!(["x", "y", "depth", "vx", "vy", "h", "mass", "bed"])
+    );
+    let column = |name: &str| -> Vec<f64> {
+        (seen["cloud"][name].as_array().unwrap().iter())
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    assert_eq!(last.x.len(), 375);
+    assert_eq!(column("x"), last.x);
+    assert_eq!(column("depth"), last.depth);
+    assert_eq!(column("h"), last.h);
+    // The keyframe, from cbor2: exact.
+    let keyframe = ours.keyframes.last().unwrap();
+    assert_eq!(seen["keyframe_time"], keyframe.time);
+    let x: Vec<f64> = (seen["keyframe_fluid_x"].as_array().unwrap().iter())
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(x, keyframe.fluid.x);
     assert_eq!(
         seen["metadata"],
         serde_json::json!(["command_line", "program", "scene"])
@@ -82,8 +99,6 @@ fn python_mcap_reads_the_run_log() {
             .unwrap()
             .starts_with("// Stoker")
     );
-    assert_eq!(seen["last_frame_time"], 2.0);
-    assert_eq!(seen["last_frame_particles"], 375);
 }
 
 /// A log whose run was killed (SIGKILL) reads in the Python reader's streaming mode up
@@ -91,7 +106,7 @@ fn python_mcap_reads_the_run_log() {
 #[test]
 fn python_mcap_reads_a_killed_run_to_its_last_chunk() {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("python-killed");
-    let log = common::killed_run(&dir, 3_000_000);
+    let log = common::killed_run(&dir, 1_500_000);
     let script = r#"
 import json, sys
 from mcap.reader import NonSeekingReader

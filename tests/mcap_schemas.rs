@@ -1,5 +1,6 @@
-//! Every message of every channel of a run log validates against the JSON schema its
-//! channel carries: the schemas are what a viewer reads the messages by.
+//! Every message of every JSON channel of a run log validates against the JSON schema
+//! its channel carries, and every point cloud decodes by its protobuf schema's type: the
+//! schemas are what a viewer reads the messages by.
 
 mod common;
 
@@ -59,28 +60,32 @@ fn check(schema: &Value, value: &Value, at: &str) -> Result<(), String> {
     }
 }
 
-/// Checks every message of a log against its channel's schema and counts them by topic;
-/// `keyframe` sees each keyframe.
-fn validate_log(
-    path: &std::path::Path,
-    mut keyframe: impl FnMut(&Value),
-) -> std::collections::BTreeMap<String, usize> {
+/// Checks every JSON message of a log against its channel's schema, decodes every point
+/// cloud, and counts the messages by topic.
+fn validate_log(path: &std::path::Path) -> std::collections::BTreeMap<String, usize> {
     let bytes = std::fs::read(path).unwrap();
     let mut counts = std::collections::BTreeMap::new();
     for message in mcap::MessageStream::new(&bytes).unwrap() {
         let message = message.unwrap();
-        let schema = message
-            .channel
-            .schema
-            .as_ref()
-            .expect("every channel has a schema");
-        assert_eq!(schema.encoding, "jsonschema");
-        let schema: Value = serde_json::from_slice(&schema.data).unwrap();
-        let value: Value = serde_json::from_slice(&message.data).unwrap();
         let topic = message.channel.topic.clone();
-        check(&schema, &value, &topic).unwrap_or_else(|e| panic!("{e}"));
-        if topic == "/keyframes" {
-            keyframe(&value);
+        let schema = message.channel.schema.as_ref();
+        match message.channel.message_encoding.as_str() {
+            "json" => {
+                let schema = schema.expect("a JSON channel has a schema");
+                assert_eq!(schema.encoding, "jsonschema");
+                let schema: Value = serde_json::from_slice(&schema.data).unwrap();
+                let value: Value = serde_json::from_slice(&message.data).unwrap();
+                check(&schema, &value, &topic).unwrap_or_else(|e| panic!("{e}"));
+            }
+            "protobuf" => {
+                let schema = schema.expect("a protobuf channel has a schema");
+                assert_eq!(
+                    (schema.name.as_str(), schema.encoding.as_str()),
+                    ("foxglove.PointCloud", "protobuf")
+                );
+                swesph_engine::record::cloud::unpack(&message.data).unwrap();
+            }
+            other => assert_eq!((topic.as_str(), other), ("/keyframes", "cbor")),
         }
         *counts.entry(topic).or_insert(0) += 1;
     }
@@ -103,7 +108,7 @@ fn every_message_validates_against_its_channels_schema() {
         ..Default::default()
     };
     swesph::run::run_scene(scene, "", &options).unwrap_or_else(|e| panic!("{e:#}"));
-    let counts = validate_log(&out.join("run.mcap"), |_| {});
+    let counts = validate_log(&out.join("run.mcap"));
     println!("validated against their schemas: {counts:?}");
     // A scene with open boundaries adds their plugin's section to its keyframes.
     let open = common::with(
@@ -112,11 +117,15 @@ fn every_message_validates_against_its_channels_schema() {
         Some(0.5),
     );
     swesph::run::run_scene(open, "", &options).unwrap_or_else(|e| panic!("{e:#}"));
-    let mut buffers = 0;
-    validate_log(&out.join("run.mcap"), |keyframe| {
-        let section = &keyframe["sections"]["open_boundaries"];
-        buffers += section["buffers"].as_array().map_or(0, Vec::len);
-    });
+    validate_log(&out.join("run.mcap"));
+    let log = swesph_engine::record::RunLog::read(&out.join("run.mcap")).unwrap();
+    let buffers: usize = (log.keyframes.iter())
+        .map(|k| {
+            k.sections["open_boundaries"]["buffers"]
+                .as_array()
+                .map_or(0, Vec::len)
+        })
+        .sum();
     assert_eq!(buffers, 2, "the keyframe holds both buffers");
     // The check itself can fail: a wrong type, a missing field, a stray field.
     let schema = serde_json::json!({"type": "object", "required": ["time"],
@@ -149,7 +158,6 @@ fn every_message_validates_against_its_channels_schema() {
         "/lines",
         "/diagnostics",
         "/keyframes",
-        "/foxglove/particles",
         "/foxglove/bed",
         "/foxglove/walls",
     ] {

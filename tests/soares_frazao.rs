@@ -18,11 +18,13 @@ const MEASURED: &str = "data/soares_frazao_2007/building_gauges_h.txt";
 
 #[test]
 fn the_obstacle_dam_break_follows_the_measured_gauges() {
-    let scene = common::with(
+    let mut scene = common::with(
         common::scene("soares_frazao_2007_obstacle.ron"),
         None,
         Some(10.0),
     );
+    // Frames to the bit: a column on a wall's face stays on it (f32 puts one 2e-7 m in).
+    scene.outputs.precision = swesph_engine::scene::Precision::F64;
     let out = std::env::temp_dir().join(format!("swesph-soares-{}", std::process::id()));
     let options = RunOptions {
         out: out.clone(),

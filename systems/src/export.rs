@@ -4,24 +4,31 @@ use std::fmt::Write as _;
 
 use swesph_engine::record::{ParticleFrame, RunLog};
 
-/// The fluid particles of a frame, columns `x,y,depth,vx,vy,h,mass,bed`. Numbers are written
-/// in Rust's shortest round-trip form, so equal states give equal bytes.
+/// The fluid particles of a frame, columns `x,y,depth,vx,vy,h,mass,bed`, those the
+/// log records. Numbers are written in Rust's shortest round-trip form, so equal states
+/// give equal bytes.
 pub fn frame_csv(frame: &ParticleFrame) -> String {
-    let mut out = String::from("x,y,depth,vx,vy,h,mass,bed\n");
-    for i in 0..frame.x.len() {
-        writeln!(
-            out,
-            "{},{},{},{},{},{},{},{}",
-            frame.x[i],
-            frame.y[i],
-            frame.depth[i],
-            frame.vx[i],
-            frame.vy[i],
-            frame.h[i],
-            frame.mass[i],
-            frame.bed[i]
-        )
-        .expect("writing to a String");
+    let n = frame.x.len();
+    let columns: Vec<(&str, &[f64])> = [
+        ("x", &frame.x),
+        ("y", &frame.y),
+        ("depth", &frame.depth),
+        ("vx", &frame.vx),
+        ("vy", &frame.vy),
+        ("h", &frame.h),
+        ("mass", &frame.mass),
+        ("bed", &frame.bed),
+    ]
+    .into_iter()
+    .filter(|(_, values)| values.len() == n)
+    .map(|(name, values)| (name, values.as_slice()))
+    .collect();
+    let names: Vec<&str> = columns.iter().map(|c| c.0).collect();
+    let mut out = names.join(",") + "\n";
+    for i in 0..n {
+        let row: Vec<String> = columns.iter().map(|(_, v)| v[i].to_string()).collect();
+        out.push_str(&row.join(","));
+        out.push('\n');
     }
     out
 }

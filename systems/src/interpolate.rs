@@ -9,6 +9,16 @@ use glam::DVec2;
 use rayon::prelude::*;
 use swesph_engine::kernel::{SUPPORT, Wendland};
 use swesph_engine::record::ParticleFrame;
+use swesph_engine::scene::FrameField;
+
+/// What E12 reads of a frame's columns.
+pub const NEEDS: [FrameField; 5] = [
+    FrameField::Depth,
+    FrameField::Velocity,
+    FrameField::H,
+    FrameField::Mass,
+    FrameField::Bed,
+];
 
 /// The volume fraction from which a point is in the water (E12): 1 inside, 1/2 on its
 /// edge.

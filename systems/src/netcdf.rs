@@ -47,6 +47,8 @@ pub fn write(log: &RunLog, scene: &Scene, cell: f64, path: &Path) -> Result<Netc
     if !(cell.is_finite() && cell > 0.0) {
         bail!("--grid must be a positive cell size (m), not {cell}");
     }
+    log.require("replay --netcdf (E12)", &crate::interpolate::NEEDS)
+        .map_err(anyhow::Error::msg)?;
     let (lo, hi) = reach(log, scene);
     let layout = MapLayout::boxed(scene, lo, hi, cell);
     let g = layout.grid;

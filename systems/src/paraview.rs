@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 use anyhow::{Context, Result};
 use glam::DVec2;
 use swesph_engine::record::{ParticleFrame, RunLog};
-use swesph_engine::scene::{BuiltBed, Scene};
+use swesph_engine::scene::{BuiltBed, FrameField, Scene};
 use vtkio::model::{
     Attribute, Attributes, ByteOrder, DataSet, Extent, PolyDataPiece, StructuredGridPiece, Version,
     VertexNumbers, Vtk,
@@ -26,6 +26,9 @@ pub struct VtkFile {
 /// their times, and, where the recorded scene has them, `bed.vts` and `walls.vtp` (the
 /// walls where they were spawned; moving walls and gates are not followed in time).
 pub fn export(log: &RunLog, scene: Option<&Scene>, bed: Option<&BuiltBed>) -> Result<Vec<VtkFile>> {
+    let needs = [FrameField::Depth, FrameField::Velocity, FrameField::Bed];
+    log.require("replay --vtk", &needs)
+        .map_err(anyhow::Error::msg)?;
     let mut files = Vec::with_capacity(log.frames.len() + 3);
     let mut series = Vec::with_capacity(log.frames.len());
     for (i, frame) in log.frames.iter().enumerate() {
@@ -87,15 +90,19 @@ fn frame_data(frame: &ParticleFrame) -> DataSet {
     let speed: Vec<f64> = (0..n)
         .map(|i| DVec2::new(frame.vx[i], frame.vy[i]).length())
         .collect();
-    let point = vec![
+    let mut point = vec![
         array("depth", 1, frame.depth.clone()),
         array("surface", 1, surface),
         array("velocity", 3, velocity),
         array("speed", 1, speed),
-        array("h", 1, frame.h.clone()),
-        array("mass", 1, frame.mass.clone()),
-        array("bed", 1, frame.bed.clone()),
     ];
+    // Where the log records them.
+    for (name, values) in [("h", &frame.h), ("mass", &frame.mass)] {
+        if values.len() == n {
+            point.push(array(name, 1, values.clone()));
+        }
+    }
+    point.push(array("bed", 1, frame.bed.clone()));
     DataSet::inline(PolyDataPiece {
         points: points.into(),
         verts: Some(cells((0..n).map(|i| vec![i as u64]))),

@@ -1,5 +1,5 @@
-//! The Python tools users read results with (the `mcap` reader with `jsonschema`,
-//! `rasterio` with `numpy`, VTK's readers as ParaView has them, `xarray` with `netCDF4`), installed into one virtual environment under the target
+//! The Python tools users read results with (the `mcap` reader with `jsonschema`, its
+//! protobuf decoder and `cbor2`, `rasterio` with `numpy`, VTK's readers as ParaView has them, `xarray` with `netCDF4`), installed into one virtual environment under the target
 //! folder on first use, however many tests ask at once. Set SWESPH_PYTHON to a Python
 //! that has them to skip the install.
 
@@ -7,8 +7,11 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The packages, pinned: what the tests were written against.
-const PACKAGES: [&str; 7] = [
+const PACKAGES: [&str; 10] = [
     "mcap==1.6.0",
+    "mcap-protobuf-support==0.6.0",
+    "protobuf==7.37.1",
+    "cbor2==6.3.0",
     "jsonschema==4.26.0",
     "rasterio==1.4.3",
     "numpy==2.4.6",
@@ -16,8 +19,7 @@ const PACKAGES: [&str; 7] = [
     "xarray==2026.9.0",
     "netCDF4==1.7.6",
 ];
-const IMPORTS: &str =
-    "import mcap, jsonschema, rasterio, numpy, vtkmodules.vtkIOXML, xarray, netCDF4";
+const IMPORTS: &str = "import mcap, mcap_protobuf, cbor2, jsonschema, rasterio, numpy, vtkmodules.vtkIOXML, xarray, netCDF4";
 
 /// The Python with every package.
 pub fn python() -> PathBuf {

@@ -3,8 +3,10 @@
 
 mod bench;
 mod compare;
+mod map_view;
 mod plan_view;
 mod plot;
+mod progress;
 mod replay;
 mod run;
 mod validation_docs;
@@ -17,6 +19,7 @@ use clap::{Parser, Subcommand};
 use swesph::run::RunOptions;
 
 use crate::compare::CompareArgs;
+use crate::map_view::MapArgs;
 use crate::replay::ReplayArgs;
 
 /// Depth-averaged (shallow-water) SPH: dam breaks, floods, tsunami inundation.
@@ -110,6 +113,8 @@ enum Command {
     Replay(ReplayArgs),
     /// What a run log holds: channels, message counts, time range, scene, program.
     Info { run: PathBuf },
+    /// Draw a raster (a flood map, a DEM; GeoTIFF or ESRI ASCII) as a PNG.
+    Map(MapArgs),
     /// Score a run's point gauges against measured depth series (E10: A_s, P_s), with
     /// the arrival and peak errors; optionally plot every gauge into one PNG.
     Compare(CompareArgs),
@@ -220,6 +225,7 @@ fn main() -> ExitCode {
             swesph::info::LogInfo::read(&run).map(|info| print!("{info}"))
         }
         Some(Command::Compare(args)) => compare::compare(&args),
+        Some(Command::Map(args)) => map_view::map(&args),
         Some(Command::Bench {
             validation: Some(dir),
             reference_dir,

@@ -1,14 +1,20 @@
-//! `swesph replay --png`: a frame of a run as a picture. In 2-D, a plan view of the
-//! depth: every fluid particle as a dot coloured by its depth (viridis), the walls grey,
+//! `swesph replay --png`: a frame of a run as a picture. In 2-D, a plan view: the depth
+//! (or the speed) as a field, E12 at every pixel with the dry ones left blank, over the
+//! bed as shaded relief; or every column as a dot coloured by its depth. The walls grey,
 //! the gauges as labelled crosses, a colour bar and the time. In 1-D, the water surface
 //! and the bed along the channel. A sequence of frames (`--frames`, `--gif`) shares one
-//! [`View`], so that its pictures line up.
+//! [`View`] and one [`Style`], so that its pictures line up.
+
+use std::sync::OnceLock;
 
 use anyhow::Result;
 use glam::DVec2;
 use plotters::prelude::*;
+use swesph::interpolate::{PointGrid, WET_VOLUME};
+use swesph_engine::kernel::Wendland;
 use swesph_engine::record::ParticleFrame;
-use swesph_engine::scene::Scene;
+use swesph_engine::resources::Physics;
+use swesph_engine::scene::{Elevation, Scene, bed_elevation_at};
 
 use crate::plot::{FONT, Image, Panel, Series, panels, render};
 
@@ -23,6 +29,7 @@ pub struct View {
     lo: DVec2,
     hi: DVec2,
     top: f64,
+    fastest: f64,
 }
 
 fn dimension(scene: Option<&Scene>) -> usize {
@@ -42,6 +49,7 @@ impl View {
             lo: DVec2::splat(f64::INFINITY),
             hi: DVec2::splat(f64::NEG_INFINITY),
             top: 1e-6,
+            fastest: 1e-6,
         };
         let mut take = |p: DVec2| {
             if p.x >= x_min && p.x <= x_max {
@@ -60,6 +68,8 @@ impl View {
                 }
             }
             view.top = f.depth.iter().copied().fold(view.top, f64::max);
+            let speeds = f.vx.iter().zip(&f.vy).map(|(u, v)| u.hypot(*v));
+            view.fastest = speeds.fold(view.fastest, f64::max);
         }
         if !one_d {
             walls_of(scene).into_iter().flatten().for_each(take);
@@ -91,17 +101,95 @@ impl View {
     }
 }
 
-/// The frame drawn in `view`; `scene` (the log's own) supplies walls and gauges. In 1-D,
-/// `measured` (x, surface elevation) is drawn over the simulated surface.
+/// What a plan view shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Show {
+    /// The depth as a field over the bed's shaded relief.
+    Depth,
+    /// The speed as a field over the bed's shaded relief.
+    Speed,
+    /// Every column as a dot coloured by its depth.
+    Dots,
+}
+
+/// How a sequence of plan views is drawn: what it shows, and the bed's relief, shaded
+/// once for the whole sequence (the pixels are the same in each picture).
+pub struct Style {
+    show: Show,
+    /// The scene with its rasters, where they load: the bed the relief is shaded from.
+    bed: Option<Scene>,
+    relief: OnceLock<Option<Vec<u8>>>,
+}
+
+impl Style {
+    /// Showing `show`, the relief of `bed`'s bed under it.
+    pub fn new(show: Show, bed: Option<Scene>) -> Self {
+        Self {
+            show,
+            bed,
+            relief: OnceLock::new(),
+        }
+    }
+
+    /// The grey of each point of `grid` (row-major from the south-west): the bed lit from
+    /// the north-west at 45 degrees; None on a flat bed or one that does not load.
+    fn relief(&self, grid: &PointGrid) -> Option<&[u8]> {
+        let shaded = || {
+            let scene = self.bed.as_ref()?;
+            if matches!(scene.bed.elevation, Elevation::Flat) {
+                return None;
+            }
+            let (nx, ny) = (grid.ncols, grid.nrows);
+            let mut z = Vec::with_capacity(nx * ny);
+            for row in 0..ny {
+                for col in 0..nx {
+                    z.push(bed_elevation_at(scene, grid.point(col, row)).ok()?);
+                }
+            }
+            Some(hillshade(&z, nx, ny, grid.cell))
+        };
+        self.relief.get_or_init(shaded).as_deref()
+    }
+}
+
+/// Lambertian shading of the elevations `z` (nx by ny, row-major from the south-west,
+/// `cell` apart): light from azimuth 315 degrees (north-west) at 45 degrees altitude,
+/// slopes by central differences; grey levels 60 to 250.
+fn hillshade(z: &[f64], nx: usize, ny: usize, cell: f64) -> Vec<u8> {
+    let at = |c: usize, r: usize| z[r * nx + c];
+    let (azimuth, altitude) = (315f64.to_radians(), 45f64.to_radians());
+    let light = glam::DVec3::new(
+        altitude.cos() * azimuth.sin(),
+        altitude.cos() * azimuth.cos(),
+        altitude.sin(),
+    );
+    let mut grey = Vec::with_capacity(nx * ny);
+    for r in 0..ny {
+        for c in 0..nx {
+            let (c0, c1) = (c.saturating_sub(1), (c + 1).min(nx - 1));
+            let (r0, r1) = (r.saturating_sub(1), (r + 1).min(ny - 1));
+            let dzdx = (at(c1, r) - at(c0, r)) / (cell * (c1 - c0).max(1) as f64);
+            let dzdy = (at(c, r1) - at(c, r0)) / (cell * (r1 - r0).max(1) as f64);
+            let normal = glam::DVec3::new(-dzdx, -dzdy, 1.0).normalize();
+            grey.push((60.0 + 190.0 * normal.dot(light).max(0.0)) as u8);
+        }
+    }
+    grey
+}
+
+/// The frame drawn in `view` as `style` says; `scene` (the log's own) supplies walls and
+/// gauges. In 1-D, `measured` (x, surface elevation) is drawn over the simulated
+/// surface.
 pub fn frame_image(
     frame: &ParticleFrame,
     scene: Option<&Scene>,
     view: &View,
+    style: &Style,
     measured: &[(f64, f64)],
 ) -> Result<Image> {
     match dimension(scene) {
         1 => profile(frame, scene, view, measured),
-        _ => plan(frame, scene, view),
+        _ => plan(frame, scene, view, style),
     }
 }
 
@@ -116,9 +204,47 @@ fn walls_of(scene: Option<&Scene>) -> Vec<Vec<DVec2>> {
         .collect()
 }
 
-fn plan(frame: &ParticleFrame, scene: Option<&Scene>, view: &View) -> Result<Image> {
+/// E12 of `frame` at the centre of every pixel of a plotting area `pixels` wide and
+/// high over `lo`..`hi`: the grid, and at each point the volume fraction and the depth
+/// or speed.
+fn field(
+    frame: &ParticleFrame,
+    dimension: usize,
+    (lo, hi): (DVec2, DVec2),
+    pixels: (u32, u32),
+    show: Show,
+) -> (PointGrid, Vec<(f64, f64)>) {
+    // No coarser than a pixel along either axis, so that no pixel is missed.
+    let size = hi - lo;
+    let cell = (size.x / pixels.0.max(1) as f64).min(size.y / pixels.1.max(1) as f64);
+    let grid = PointGrid {
+        ncols: (size.x / cell).floor().max(1.0) as usize,
+        nrows: (size.y / cell).floor().max(1.0) as usize,
+        origin: lo + DVec2::splat(0.5 * cell),
+        cell,
+    };
+    let (w, h) = (grid.ncols, grid.nrows);
+    let kernel = Wendland::new(dimension);
+    let rho_w = Physics::new(dimension, 9.81).water_density;
+    let mut values = vec![(0.0, 0.0); w * h];
+    grid.sums(frame, &kernel, rho_w, &mut values, |v, sum| {
+        let at = sum.sample();
+        let value = match show {
+            Show::Speed => at.velocity.length(),
+            _ => at.depth,
+        };
+        *v = (sum.volume, value);
+    });
+    (grid, values)
+}
+
+fn plan(frame: &ParticleFrame, scene: Option<&Scene>, view: &View, style: &Style) -> Result<Image> {
     let walls = walls_of(scene);
-    let View { lo, hi, top } = *view;
+    let View { lo, hi, .. } = *view;
+    let (top, what) = match style.show {
+        Show::Speed => (view.fastest, "speed (m/s)"),
+        _ => (view.top, "depth (m)"),
+    };
     let size = (hi - lo).max(DVec2::splat(1e-6));
     let scale = (PLAN_WIDTH / size.x).min(PLAN_HEIGHT_MAX / size.y);
     let (plan_w, plan_h) = ((size.x * scale) as u32, (size.y * scale) as u32);
@@ -127,11 +253,15 @@ fn plan(frame: &ParticleFrame, scene: Option<&Scene>, view: &View) -> Result<Ima
     let spacing = scene.map_or(0.0, |s| s.numerics.particle_spacing);
     let dot = ((0.5 * spacing * scale).round() as i32).max(1);
     let name = scene.map_or("run", |s| s.name.as_str());
+    let caption = match style.show {
+        Show::Speed => "speed",
+        _ => "depth",
+    };
     render(width, height, |root| {
         let (plan, bar) = root.split_horizontally(plan_w + 90);
         let mut chart = ChartBuilder::on(&plan)
             .caption(
-                format!("{name}: depth at t = {:.3} s", frame.time),
+                format!("{name}: {caption} at t = {:.3} s", frame.time),
                 (FONT, 22),
             )
             .margin(10)
@@ -145,10 +275,32 @@ fn plan(frame: &ParticleFrame, scene: Option<&Scene>, view: &View) -> Result<Ima
             .y_desc("y (m)")
             .label_style((FONT, 14))
             .draw()?;
-        chart.draw_series((0..frame.x.len()).map(|i| {
-            let colour = ViridisRGB::get_color_normalized(frame.depth[i], 0.0, top);
-            Circle::new((frame.x[i], frame.y[i]), dot, colour.filled())
-        }))?;
+        if style.show == Show::Dots {
+            chart.draw_series((0..frame.x.len()).map(|i| {
+                let colour = ViridisRGB::get_color_normalized(frame.depth[i], 0.0, top);
+                Circle::new((frame.x[i], frame.y[i]), dot, colour.filled())
+            }))?;
+        } else {
+            let area = chart.plotting_area();
+            let pixels = area.dim_in_pixel();
+            let (grid, values) = field(frame, 2, (lo, hi), pixels, style.show);
+            let relief = style.relief(&grid);
+            for row in 0..grid.nrows {
+                for col in 0..grid.ncols {
+                    let k = row * grid.ncols + col;
+                    let (volume, value) = values[k];
+                    let colour = if volume >= WET_VOLUME {
+                        ViridisRGB::get_color_normalized(value, 0.0, top)
+                    } else if let Some(grey) = relief {
+                        RGBColor(grey[k], grey[k], grey[k])
+                    } else {
+                        continue;
+                    };
+                    let p = grid.point(col, row);
+                    area.draw_pixel((p.x, p.y), &colour)?;
+                }
+            }
+        }
         chart.draw_series(walls.iter().map(|outline| {
             Polygon::new(
                 outline.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>(),
@@ -164,33 +316,35 @@ fn plan(frame: &ParticleFrame, scene: Option<&Scene>, view: &View) -> Result<Ima
                 (FONT, 15).into_font().color(&RED),
             )])?;
         }
-        colour_bar(&bar, top)
+        colour_bar(&bar, (0.0, top), what)
     })
 }
 
-/// A vertical viridis bar from 0 to `top` m with its scale.
-fn colour_bar(area: &DrawingArea<BitMapBackend, plotters::coord::Shift>, top: f64) -> Result<()> {
+/// A vertical viridis bar from `lo` to `hi` with its scale, `what` it measures.
+pub fn colour_bar(
+    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    (lo, hi): (f64, f64),
+    what: &str,
+) -> Result<()> {
     let mut chart = ChartBuilder::on(area)
         .margin_top(40)
         .margin_bottom(44)
         .margin_right(60)
         .y_label_area_size(80)
-        .build_cartesian_2d(0.0..1.0, 0.0..top)?;
+        .build_cartesian_2d(0.0..1.0, lo..hi)?;
     chart
         .configure_mesh()
         .disable_mesh()
         .disable_x_axis()
-        .y_desc("depth (m)")
+        .y_desc(what)
         .y_label_formatter(&|v| format!("{v:.3}"))
         .label_style((FONT, 14))
         .draw()?;
     let steps = 200;
     chart.draw_series((0..steps).map(|k| {
-        let (a, b) = (
-            top * k as f64 / steps as f64,
-            top * (k + 1) as f64 / steps as f64,
-        );
-        let colour = ViridisRGB::get_color_normalized(0.5 * (a + b), 0.0, top);
+        let at = |k: usize| lo + (hi - lo) * k as f64 / steps as f64;
+        let (a, b) = (at(k), at(k + 1));
+        let colour = ViridisRGB::get_color_normalized(0.5 * (a + b), lo, hi);
         Rectangle::new([(0.0, a), (1.0, b)], colour.filled())
     }))?;
     Ok(())

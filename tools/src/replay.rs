@@ -9,11 +9,11 @@ use clap::Args;
 use plotters::style::colors::BLUE;
 use swesph::engine::record::RunLog;
 use swesph::engine::scene::build_bed;
-use swesph::engine::scene::parse_scene_layout;
+use swesph::engine::scene::{FrameField, parse_scene_layout};
 use swesph::export::{frame_csv, gauges_csv, lines_csv};
 use swesph::run::RecordedScene;
 
-use crate::plan_view::{View, frame_image};
+use crate::plan_view::{Show, Style, View, frame_image};
 use crate::plot::{Panel, Series, panels_png};
 
 /// What `swesph replay` writes: at least one of its outputs.
@@ -65,6 +65,11 @@ pub struct ReplayArgs {
     /// Animate every recorded frame into one looping GIF, on the axes of --frames.
     #[arg(long)]
     gif: Option<PathBuf>,
+    /// What a 2-D --png, --frames and --gif draw: the depth or the speed as a field
+    /// (E12 at every pixel, dry pixels blank, over the bed's shaded relief), or every
+    /// column as a dot coloured by its depth.
+    #[arg(long, value_enum, default_value_t = Show::Depth)]
+    show: Show,
     /// Write every frame for ParaView: DIR/frames/frame_NNNN.vtp (the columns, with
     /// depth, surface, velocity, speed, h, mass and bed), DIR/run.pvd (the series, with
     /// the frames' times), DIR/bed.vts (the bed particles' grid) and DIR/walls.vtp.
@@ -109,6 +114,15 @@ pub fn replay(args: &ReplayArgs) -> Result<()> {
             frame.time
         );
     }
+    let pictures = args.png.is_some() || args.frames.is_some() || args.gif.is_some();
+    if pictures {
+        let needs = match args.show {
+            Show::Dots => &[FrameField::Depth, FrameField::Bed][..],
+            _ => &swesph::interpolate::NEEDS,
+        };
+        log.require("replay --png, --frames and --gif", needs)
+            .map_err(anyhow::Error::msg)?;
+    }
     let scene = (log.metadata.get("scene"))
         .and_then(|m| m.get("text"))
         .and_then(|text| parse_scene_layout(text, "the log's scene").ok());
@@ -129,16 +143,22 @@ pub fn replay(args: &ReplayArgs) -> Result<()> {
             .collect(),
         None => Vec::new(),
     };
+    // The bed the relief is shaded from: the recorded scene with its rasters, where they
+    // load.
+    let bed = (pictures && args.show != Show::Dots)
+        .then(|| RecordedScene::of(&log, &args.run).ok().map(|r| r.scene))
+        .flatten();
+    let style = Style::new(args.show, bed);
     if let (Some(t), Some(path)) = (args.at, &args.png) {
         let frame = log.frame_nearest(t);
         let view =
             (View::of([frame], scene.as_ref(), x_range).including(&measured)).with_y_range(y_range);
-        let picture = frame_image(frame, scene.as_ref(), &view, &measured)?;
+        let picture = frame_image(frame, scene.as_ref(), &view, &style, &measured)?;
         write_new(path, picture.png()?, args.force)?;
         println!("wrote {} (t = {} s)", path.display(), frame.time);
     }
     let view = View::of(&log.frames, scene.as_ref(), x_range).with_y_range(y_range);
-    let image = |frame| frame_image(frame, scene.as_ref(), &view, &[]);
+    let image = |frame| frame_image(frame, scene.as_ref(), &view, &style, &[]);
     if let Some(dir) = &args.frames {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("{}: cannot create", dir.display()))?;

@@ -6,7 +6,6 @@ use std::sync::Arc;
 
 use anyhow::Result;
 use bevy_ecs::world::World;
-use indicatif::{ProgressBar, ProgressStyle};
 use swesph::engine::scene::{load_scene_with, parse_scene, spawn_scene};
 use swesph::run::{
     Interrupted, LogWriteFailed, RunOptions, Summary, apply_overrides, check_capacity, describe,
@@ -16,23 +15,14 @@ use swesph::scenes::DEFAULT_SCENE;
 
 use crate::command_line;
 
-/// Runs `go` under `options` with a progress bar and a Ctrl-C that stops the run
-/// cleanly, then prints the summary.
+/// Runs `go` under `options` with its progress shown (a bar, or lines in a batch log)
+/// and a Ctrl-C that stops the run cleanly, then prints the summary.
 fn attended(
     mut options: RunOptions,
     go: impl FnOnce(&RunOptions) -> Result<Summary>,
 ) -> Result<()> {
-    let bar = ProgressBar::new(0);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {msg} simulated {pos}/{len} ms, eta {eta}")
-            .expect("valid template"),
-    );
-    let shown = bar.clone();
-    let ms = |t: f64| (t * 1e3).round() as u64;
-    options.progress = Some(Arc::new(move |time, end| {
-        shown.set_length(ms(end));
-        shown.set_position(ms(time));
-    }));
+    let (progress, bar) = crate::progress::shown();
+    options.progress = Some(progress);
     options.stop = Some(stop_on_signals()?);
     let above = bar.clone();
     options.warn = Some(Arc::new(move |w| {

@@ -1,66 +1,20 @@
-//! The run's state in two of Foxglove's well-known message types, so that a log opens
-//! in Foxglove's 3D panel as it is: the particles as a `foxglove.PointCloud` (position,
-//! depth, velocity and kind packed per point, bytes base64 in JSON) and the walls as a
-//! `foxglove.SceneUpdate` of outlines. Foxglove knows a type by its schema's name; the
-//! schemas embedded here are self-contained (Foxglove does not follow `$ref`) and list
-//! exactly the fields written.
+//! The run's walls and bed in Foxglove's well-known message types, so that a log opens
+//! in Foxglove's 3D panel as it is: the walls as a `foxglove.SceneUpdate` of outlines
+//! (JSON), the bed particles as a `foxglove.PointCloud` (protobuf, packed by
+//! [`super::cloud`], as the particle frames are). Foxglove knows a type by its schema's
+//! name; the JSON schemas embedded here are self-contained (Foxglove does not follow
+//! `$ref`) and list exactly the fields written.
 
-use base64::Engine as _;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
-/// Every particle of a frame: fluid columns and wall particles.
-pub const CLOUD_TOPIC: &str = "/foxglove/particles";
 /// The bed particles, once: they do not move.
 pub const BED_TOPIC: &str = "/foxglove/bed";
 /// The outlines of the wall pieces present, where they are.
 pub const WALLS_TOPIC: &str = "/foxglove/walls";
 /// The frame every message is drawn in.
 pub const FRAME_ID: &str = "swesph";
-
-/// What a point of a cloud is, in its `kind` field.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u8)]
-pub enum PointKind {
-    /// A fluid column.
-    Fluid = 0,
-    /// A wall particle.
-    Wall = 1,
-    /// A bed particle.
-    Bed = 2,
-}
-
-/// One point of a cloud. z is the water surface (depth + bed) for fluid, the bed for bed
-/// particles and 0 for wall particles, so that the 3D panel draws the water as a surface.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CloudPoint {
-    /// x and y (m).
-    pub position: DVec2,
-    /// Height drawn (m): the surface for fluid, the bed for bed particles, 0 for walls.
-    pub z: f64,
-    /// Depth (m); 0 for bed particles.
-    pub depth: f64,
-    /// Velocity (m/s).
-    pub velocity: DVec2,
-    /// What the point is.
-    pub kind: PointKind,
-}
-
-/// The packed layout of a point: seven little-endian f32 and the kind as a u8, padded
-/// to 32 bytes. (name, byte offset, Foxglove NumericType: 7 = FLOAT32, 1 = UINT8.)
-pub const POINT_FIELDS: [(&str, u32, u8); 8] = [
-    ("x", 0, 7),
-    ("y", 4, 7),
-    ("z", 8, 7),
-    ("depth", 12, 7),
-    ("vx", 16, 7),
-    ("vy", 20, 7),
-    ("speed", 24, 7),
-    ("kind", 28, 1),
-];
-/// Bytes per packed point.
-pub const POINT_STRIDE: u32 = 32;
 
 /// `time` of Foxglove's schemas: seconds and nanoseconds since the epoch (here t = 0 of the run).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -130,66 +84,6 @@ impl Pose {
             w: 1.0,
         },
     };
-}
-
-/// `foxglove.PackedElementField`: one field of a packed point.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PackedElementField {
-    /// Its name.
-    pub name: String,
-    /// Its byte offset in the point.
-    pub offset: u32,
-    /// Foxglove's NumericType (7 FLOAT32, 1 UINT8).
-    #[serde(rename = "type")]
-    pub numeric_type: u8,
-}
-
-/// `foxglove.PointCloud`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PointCloud {
-    /// The frame's time.
-    pub timestamp: Time,
-    /// The coordinate frame, [`FRAME_ID`].
-    pub frame_id: String,
-    /// Where the cloud sits in the frame: the identity.
-    pub pose: Pose,
-    /// Bytes per point.
-    pub point_stride: u32,
-    /// The layout of a point.
-    pub fields: Vec<PackedElementField>,
-    /// The packed points, base64.
-    pub data: String,
-}
-
-impl PointCloud {
-    /// The cloud of `points` at time `time` (s), packed as [`POINT_FIELDS`] says.
-    pub fn new(time: f64, points: &[CloudPoint]) -> Self {
-        let mut bytes = Vec::with_capacity(points.len() * POINT_STRIDE as usize);
-        for p in points {
-            let speed = p.velocity.length();
-            for v in [p.position.x, p.position.y, p.z, p.depth]
-                .into_iter()
-                .chain([p.velocity.x, p.velocity.y, speed])
-            {
-                bytes.extend_from_slice(&(v as f32).to_le_bytes());
-            }
-            bytes.extend_from_slice(&[p.kind as u8, 0, 0, 0]);
-        }
-        Self {
-            timestamp: Time::of(time),
-            frame_id: FRAME_ID.into(),
-            pose: Pose::IDENTITY,
-            point_stride: POINT_STRIDE,
-            fields: (POINT_FIELDS.iter())
-                .map(|&(name, offset, numeric_type)| PackedElementField {
-                    name: name.into(),
-                    offset,
-                    numeric_type,
-                })
-                .collect(),
-            data: base64::engine::general_purpose::STANDARD.encode(bytes),
-        }
-    }
 }
 
 /// `foxglove.Color`, components in [0, 1].
@@ -440,33 +334,6 @@ fn with_schema_header(mut schema: Value) -> String {
     schema.to_string()
 }
 
-/// The JSON schema of `foxglove.PointCloud`, as Foxglove publishes it.
-pub fn point_cloud_schema() -> String {
-    let numeric_type = one_of(&[
-        ("UNKNOWN", 0),
-        ("UINT8", 1),
-        ("INT8", 2),
-        ("UINT16", 3),
-        ("INT16", 4),
-        ("UINT32", 5),
-        ("INT32", 6),
-        ("FLOAT32", 7),
-        ("FLOAT64", 8),
-    ]);
-    with_schema_header(object(
-        Some("foxglove.PointCloud"),
-        json!({
-            "timestamp": time(),
-            "frame_id": {"type": "string"},
-            "pose": pose(),
-            "point_stride": unsigned(),
-            "fields": {"type": "array", "items": object(Some("foxglove.PackedElementField"),
-                json!({"name": {"type": "string"}, "offset": unsigned(), "type": numeric_type}))},
-            "data": {"type": "string", "contentEncoding": "base64"},
-        }),
-    ))
-}
-
 /// The JSON schema of `foxglove.SceneUpdate`, as Foxglove publishes it.
 pub fn scene_update_schema() -> String {
     let color = object(
@@ -524,50 +391,6 @@ pub fn scene_update_schema() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn a_cloud_packs_each_point_at_its_fields_offsets() {
-        let points = [
-            CloudPoint {
-                position: DVec2::new(1.5, -2.0),
-                z: 0.25,
-                depth: 0.2,
-                velocity: DVec2::new(3.0, 4.0),
-                kind: PointKind::Fluid,
-            },
-            CloudPoint {
-                position: DVec2::new(7.0, 8.0),
-                z: 0.0,
-                depth: 0.1,
-                velocity: DVec2::ZERO,
-                kind: PointKind::Wall,
-            },
-        ];
-        let cloud = PointCloud::new(1.25, &points);
-        assert_eq!(
-            cloud.timestamp,
-            Time {
-                sec: 1,
-                nsec: 250_000_000
-            }
-        );
-        let bytes = base64::engine::general_purpose::STANDARD
-            .decode(&cloud.data)
-            .unwrap();
-        assert_eq!(bytes.len(), 2 * POINT_STRIDE as usize);
-        let f32_at = |point: usize, field: &str| {
-            let (_, offset, _) = POINT_FIELDS.iter().find(|f| f.0 == field).unwrap();
-            let at = point * POINT_STRIDE as usize + *offset as usize;
-            f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap())
-        };
-        assert_eq!(f32_at(0, "x"), 1.5);
-        assert_eq!(f32_at(0, "y"), -2.0);
-        assert_eq!(f32_at(0, "z"), 0.25);
-        assert_eq!(f32_at(0, "speed"), 5.0);
-        assert_eq!(f32_at(1, "x"), 7.0);
-        assert_eq!(bytes[POINT_STRIDE as usize + 28], PointKind::Wall as u8);
-        assert_eq!(cloud.fields.len(), POINT_FIELDS.len());
-    }
 
     #[test]
     fn a_removed_piece_is_a_deletion_and_the_others_are_entities() {

@@ -1,9 +1,12 @@
-//! The MCAP run log: particle frames, gauge samples and diagnostics as JSON messages
-//! with embedded JSON schemas, the same frames in Foxglove's well-known types
-//! ([`foxglove`]), and the scene text, program version and command line as metadata.
+//! The MCAP run log, in zstd chunks: particle frames as Foxglove point clouds in
+//! protobuf ([`cloud`]), the one copy both Foxglove and swesph read; keyframes as CBOR,
+//! exact; gauge samples, diagnostics and the walls' outlines ([`foxglove`]) as JSON with
+//! embedded JSON schemas; the scene text, program version and command line as metadata.
 //! The messages are here; `schema` holds their JSON schemas, `writer` the recorder and
-//! `reader` the reader of that layout.
+//! `reader` the reader of that layout, which reads the JSON frames and keyframes of
+//! earlier logs too.
 
+pub mod cloud;
 pub mod foxglove;
 mod reader;
 mod schema;
@@ -16,6 +19,8 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::scene::FrameField;
+
 /// The particle frames' channel.
 pub const PARTICLES_TOPIC: &str = "/particles";
 /// The point gauges' channel.
@@ -27,7 +32,8 @@ pub const DIAGNOSTICS_TOPIC: &str = "/diagnostics";
 /// The keyframes' channel.
 pub const KEYFRAMES_TOPIC: &str = "/keyframes";
 
-/// State of every fluid particle at one time.
+/// State of every fluid particle at one time. Read from a log, an array the log's
+/// frames do not record (`outputs.fields`) is empty.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct ParticleFrame {
     /// t (s).
@@ -227,7 +233,8 @@ fn one_length(what: &str, time: f64, arrays: &[&[f64]]) -> Result<(), String> {
 }
 
 impl ParticleFrame {
-    /// Its arrays are one per particle: the error says which message is ragged.
+    /// Its arrays are one per particle, or empty where not recorded: the error says
+    /// which message is ragged.
     pub fn check(&self) -> Result<(), String> {
         let arrays = [
             &self.x,
@@ -239,7 +246,38 @@ impl ParticleFrame {
             &self.mass,
             &self.bed,
         ];
-        one_length("particle frame", self.time, &arrays.map(|a| a.as_slice()))
+        let n = self.x.len();
+        let recorded = arrays.map(|a| a.as_slice());
+        let recorded: Vec<&[f64]> = (recorded.iter().enumerate())
+            .filter(|(k, a)| *k < 2 || !a.is_empty() || n == 0)
+            .map(|(_, a)| *a)
+            .collect();
+        one_length("particle frame", self.time, &recorded)
+    }
+
+    /// Whether the frame holds `fields` (all of them, for frames made by a simulation);
+    /// if not, a line naming what is missing, for `what` to report.
+    pub fn require(&self, what: &str, fields: &[FrameField]) -> Result<(), String> {
+        let n = self.x.len();
+        let missing: Vec<String> = (fields.iter())
+            .filter(|f| match f {
+                FrameField::Depth => self.depth.len() != n,
+                FrameField::Velocity => self.vx.len() != n || self.vy.len() != n,
+                FrameField::H => self.h.len() != n,
+                FrameField::Mass => self.mass.len() != n,
+                FrameField::Bed | FrameField::Surface => self.bed.len() != n,
+                FrameField::Speed => false,
+            })
+            .map(|f| format!("{f:?}"))
+            .collect();
+        if missing.is_empty() {
+            return Ok(());
+        }
+        Err(format!(
+            "{what} needs {} in the frames, which this log's scene left out of \
+             outputs.fields",
+            missing.join(" and ")
+        ))
     }
 }
 
@@ -357,6 +395,11 @@ mod tests {
             command_line: "test",
             gauge_names: &[],
             line_names: &[],
+            frames: cloud::CloudLayout::new(
+                &FrameField::DEFAULT,
+                crate::scene::Precision::F64,
+                glam::DVec2::ZERO,
+            ),
         };
         let mut recorder = Recorder::create(&path, &info).unwrap();
         let frames: Vec<ParticleFrame> = (0..30).map(|k| frame(k as f64 * 0.1, 2000)).collect();
@@ -366,6 +409,10 @@ mod tests {
         end(recorder);
         let log = RunLog::read(&path).unwrap();
         std::fs::remove_dir_all(&dir).unwrap();
+        // No diagnostics: the frames' steps are not in the log.
+        let frames = (frames.into_iter())
+            .map(|f| ParticleFrame { step: 0, ..f })
+            .collect();
         (frames, log)
     }
 

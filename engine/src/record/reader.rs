@@ -7,13 +7,20 @@ use std::path::Path;
 use mcap::records::Record;
 
 use super::*;
+use crate::scene::FrameField;
 
 /// What a log that its run did not close says of itself: read to its last complete
 /// chunk.
 const NOT_CLOSED: &str = "not closed by its run (killed?); read to its last complete chunk";
 
-/// The most a chunk can grow by decompression: LZ4's limit is about 255 to 1.
-const MAX_CHUNK_RATIO: u64 = 256;
+/// The most a chunk can grow by decompression: LZ4's limit is about 255 to 1; zstd's
+/// about 32,000 to 1 (a run-length block of 128 KiB in 4 bytes).
+fn max_chunk_ratio(compression: &[u8]) -> u64 {
+    match compression {
+        b"lz4" => 256,
+        _ => 1 << 16,
+    }
+}
 
 /// Where the data section stops being trustworthy: the offset of the first chunk whose
 /// header declares more bytes than its compressed data can hold (the mcap reader would
@@ -42,7 +49,7 @@ fn corrupt_chunk(bytes: &[u8]) -> Option<(usize, String)> {
                 compressed
             } else {
                 compressed
-                    .saturating_mul(MAX_CHUNK_RATIO)
+                    .saturating_mul(max_chunk_ratio(compression))
                     .saturating_add(1024)
             };
             if uncompressed > most || compressed > length {
@@ -111,6 +118,11 @@ fn open_chunk(
         "" => records.extend_from_slice(data),
         "lz4" => {
             lz4::Decoder::new(data)?
+                .take(header.uncompressed_size)
+                .read_to_end(&mut records)?;
+        }
+        "zstd" => {
+            zstd::Decoder::new(data)?
                 .take(header.uncompressed_size)
                 .read_to_end(&mut records)?;
         }
@@ -280,7 +292,11 @@ impl RunLog {
             };
             match topic {
                 PARTICLES_TOPIC => {
-                    let frame: ParticleFrame = serde_json::from_slice(&data).map_err(json)?;
+                    let frame = match channel.message_encoding.as_str() {
+                        // A log of swesph before its frames were point clouds.
+                        "json" => serde_json::from_slice(&data).map_err(json)?,
+                        _ => cloud::unpack_frame(&data, t).map_err(ragged)?,
+                    };
                     frame.check().map_err(ragged)?;
                     log.frames.push(frame)
                 }
@@ -299,7 +315,12 @@ impl RunLog {
                     log.lines.push(sample)
                 }
                 KEYFRAMES_TOPIC => {
-                    let keyframe: Keyframe = serde_json::from_slice(&data).map_err(json)?;
+                    let keyframe: Keyframe = match channel.message_encoding.as_str() {
+                        "json" => serde_json::from_slice(&data).map_err(json)?,
+                        _ => ciborium::from_reader(&data[..]).map_err(|e| {
+                            ragged(format!("the keyframe at t = {t} s is not valid CBOR ({e})"))
+                        })?,
+                    };
                     keyframe.check().map_err(ragged)?;
                     log.keyframes.push(keyframe)
                 }
@@ -319,6 +340,7 @@ impl RunLog {
             Err(ReadError::Mcap(e)) if closed => return Err(mcap_err(e)),
             Err(ReadError::Mcap(_)) => {}
         }
+        log.time_frames_by_diagnostics();
         if let Some((at, why)) = corrupt {
             log.truncated = Some(format!("corrupt from byte {at} ({why}); read up to there"));
         } else if !closed {
@@ -336,6 +358,28 @@ impl RunLog {
             });
         }
         Ok(log)
+    }
+
+    /// A point cloud's time is whole nanoseconds and holds no step: each frame takes
+    /// both from the diagnostics written with it, where there are any.
+    fn time_frames_by_diagnostics(&mut self) {
+        let nanos = |t: f64| (t * 1e9).round() as u64;
+        let by_time: BTreeMap<u64, (f64, u64)> = (self.diagnostics.iter())
+            .map(|d| (nanos(d.time), (d.time, d.step)))
+            .collect();
+        for frame in &mut self.frames {
+            if let Some(&(time, step)) = by_time.get(&nanos(frame.time)) {
+                (frame.time, frame.step) = (time, step);
+            }
+        }
+    }
+
+    /// Whether every frame holds `fields`, which `what` reads; if not, a line saying
+    /// what is missing.
+    pub fn require(&self, what: &str, fields: &[FrameField]) -> Result<(), String> {
+        (self.frames.iter())
+            .try_for_each(|f| f.require(what, fields))
+            .map_err(|e| format!("{}: {e}", self.path))
     }
 
     /// The frame nearest time t (the earlier one on a tie).

@@ -25,14 +25,6 @@ fn array_schema(title: &str, numbers: &[&str], integers: &[&str]) -> String {
     .to_string()
 }
 
-pub(super) fn particle_schema() -> String {
-    array_schema(
-        "swesph.ParticleFrame",
-        &["x", "y", "depth", "vx", "vy", "h", "mass", "bed"],
-        &["step"],
-    )
-}
-
 pub(super) fn gauge_schema() -> String {
     array_schema("swesph.GaugeSample", &["depth", "vx", "vy"], &[])
 }
@@ -43,39 +35,6 @@ pub(super) fn line_schema() -> String {
         &["x", "y", "depth", "surface", "vx", "vy"],
         &["line"],
     )
-}
-
-pub(super) fn keyframe_schema() -> String {
-    let numbers = serde_json::json!({"type": "array", "items": {"type": "number"}});
-    let state = serde_json::json!({
-        "type": "object",
-        "properties": {
-            "x": numbers, "y": numbers, "vx": numbers, "vy": numbers,
-            "mass": numbers, "density": numbers, "h": numbers, "alpha": numbers,
-        },
-        "required": ["x", "y", "vx", "vy", "mass", "density", "h", "alpha"],
-    });
-    let number = serde_json::json!({"type": "number"});
-    let integer = serde_json::json!({"type": "integer"});
-    serde_json::json!({
-        "$schema": "https://json-schema.org/draft/2020-12/schema",
-        "title": "swesph.Keyframe",
-        "type": "object",
-        "properties": {
-            "time": number, "step": integer, "dt": number,
-            "next_frame": number, "next_gauge": number, "next_keyframe": number,
-            "fluid": state, "walls": state,
-            "law_scale": numbers, "law_max": numbers,
-            "sections": {
-                "type": "object",
-                "description": "each plugin's own state, by the plugin's name",
-                "additionalProperties": true,
-            },
-        },
-        "required": ["time", "step", "dt", "next_frame", "next_gauge", "next_keyframe",
-                     "fluid", "walls", "law_scale", "law_max", "sections"],
-    })
-    .to_string()
 }
 
 pub(super) fn diagnostics_schema() -> String {

@@ -3,12 +3,16 @@
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
+use std::sync::Arc;
 use std::sync::mpsc::{SyncSender, sync_channel};
 use std::thread::JoinHandle;
 
 use mcap::records::{MessageHeader, Metadata};
 use serde::Serialize;
 
+use ::foxglove::messages::PointCloud;
+
+use super::cloud::{self, CloudLayout};
 use super::schema::*;
 use super::*;
 
@@ -31,38 +35,42 @@ pub struct RunInfo<'a> {
     pub gauge_names: &'a [String],
     /// The line gauges' names, in order.
     pub line_names: &'a [String],
+    /// How the particle frames are packed.
+    pub frames: CloudLayout,
 }
 
 /// Messages waiting for the writer thread at most: a few frames.
 const QUEUED_MESSAGES: usize = 8;
 
-/// A message body, encoded as JSON by the writer thread.
-trait Body: Send {
-    fn json(&self) -> Vec<u8>;
+/// A message body, encoded by the writer thread.
+type Body = Box<dyn FnOnce() -> Vec<u8> + Send>;
+
+/// A serde message as JSON.
+fn json(message: impl Serialize + Send + 'static) -> Body {
+    Box::new(move || serde_json::to_vec(&message).expect("plain data serialises"))
 }
 
-impl<T: Serialize + Send> Body for T {
-    fn json(&self) -> Vec<u8> {
-        serde_json::to_vec(self).expect("plain data serialises")
-    }
-}
+/// The zstd level of the log's chunks: zstd's default, the best size for the time of
+/// the levels measured (docs/speed.md, "Log size").
+const ZSTD_LEVEL: u32 = 3;
 
 /// Writes a run log. Messages are handed, as they are, to a thread of the recorder's
-/// own, which encodes them as JSON, writes them and compresses the log's chunks, so the
-/// step goes on meanwhile. The log's bytes do not depend on it: one thread writes the
-/// messages in the order they were made.
+/// own, which encodes them (frames as protobuf point clouds, keyframes as CBOR, the rest
+/// as JSON), writes them and compresses the log's chunks, so the step goes on meanwhile.
+/// The log's bytes do not depend on it: one thread writes the messages in the order they
+/// were made.
 pub struct Recorder {
     path: String,
-    queue: Option<SyncSender<(MessageHeader, Box<dyn Body>)>>,
+    queue: Option<SyncSender<(MessageHeader, Body)>>,
     /// Writes every message it is handed, then closes the log with its summary and index
     /// once the queue is dropped; stops at the first error and returns it.
     writing: Option<JoinHandle<Result<(), mcap::McapError>>>,
+    layout: Arc<CloudLayout>,
     particles: u16,
     gauges: u16,
     lines: u16,
     diagnostics: u16,
     keyframes: u16,
-    cloud: u16,
     bed: u16,
     walls: u16,
     sequence: u32,
@@ -85,7 +93,10 @@ impl Recorder {
             source,
         };
         let mut writer = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Lz4))
+            .compression(Some(mcap::Compression::Zstd))
+            .compression_level(ZSTD_LEVEL)
+            // In the writer thread alone: the step has the cores.
+            .compression_threads(0)
             .profile("")
             .create(BufWriter::new(file))
             .map_err(mcap_err)?;
@@ -103,14 +114,17 @@ impl Recorder {
                 serde_json::to_string(names).expect("strings serialise"),
             )])
         };
-        let particles = channel(
-            &mut writer,
-            PARTICLES_TOPIC,
-            "swesph.ParticleFrame",
-            particle_schema(),
-            BTreeMap::new(),
-        )
-        .map_err(mcap_err)?;
+        let cloud_schema = <PointCloud as ::foxglove::Encode>::get_schema()
+            .expect("foxglove's types have schemas");
+        let cloud_channel = |writer: &mut mcap::Writer<_>, topic: &str| {
+            let schema = writer.add_schema(
+                &cloud_schema.name,
+                &cloud_schema.encoding,
+                &cloud_schema.data,
+            )?;
+            writer.add_channel(schema, topic, "protobuf", &BTreeMap::new())
+        };
+        let particles = cloud_channel(&mut writer, PARTICLES_TOPIC).map_err(mcap_err)?;
         let gauges = channel(
             &mut writer,
             GAUGES_TOPIC,
@@ -135,30 +149,11 @@ impl Recorder {
             BTreeMap::new(),
         )
         .map_err(mcap_err)?;
-        let keyframes = channel(
-            &mut writer,
-            KEYFRAMES_TOPIC,
-            "swesph.Keyframe",
-            keyframe_schema(),
-            BTreeMap::new(),
-        )
-        .map_err(mcap_err)?;
-        let cloud = channel(
-            &mut writer,
-            foxglove::CLOUD_TOPIC,
-            "foxglove.PointCloud",
-            foxglove::point_cloud_schema(),
-            BTreeMap::new(),
-        )
-        .map_err(mcap_err)?;
-        let bed = channel(
-            &mut writer,
-            foxglove::BED_TOPIC,
-            "foxglove.PointCloud",
-            foxglove::point_cloud_schema(),
-            BTreeMap::new(),
-        )
-        .map_err(mcap_err)?;
+        // CBOR, schemaless (an MCAP well-known encoding): exact f64 and the plugins'
+        // sections as they are.
+        let keyframes =
+            (writer.add_channel(0, KEYFRAMES_TOPIC, "cbor", &BTreeMap::new())).map_err(mcap_err)?;
+        let bed = cloud_channel(&mut writer, foxglove::BED_TOPIC).map_err(mcap_err)?;
         let walls = channel(
             &mut writer,
             foxglove::WALLS_TOPIC,
@@ -195,13 +190,13 @@ impl Recorder {
                 })
                 .map_err(mcap_err)?;
         }
-        let (queue, messages) = sync_channel::<(MessageHeader, Box<dyn Body>)>(QUEUED_MESSAGES);
+        let (queue, messages) = sync_channel::<(MessageHeader, Body)>(QUEUED_MESSAGES);
         let writing = std::thread::Builder::new()
             .name("swesph-recorder".into())
             .spawn(move || {
                 let mut writer = writer;
                 for (header, body) in messages {
-                    writer.write_to_known_channel(&header, &body.json())?;
+                    writer.write_to_known_channel(&header, &body())?;
                     // A keyframe ends its chunk, on disk: a run killed after it resumes
                     // from it.
                     if header.channel_id == keyframes {
@@ -218,24 +213,19 @@ impl Recorder {
             path: p,
             queue: Some(queue),
             writing: Some(writing),
+            layout: Arc::new(info.frames.clone()),
             particles,
             gauges,
             lines,
             diagnostics,
             keyframes,
-            cloud,
             bed,
             walls,
             sequence: 0,
         })
     }
 
-    fn write(
-        &mut self,
-        channel_id: u16,
-        time: f64,
-        body: impl Serialize + Send + 'static,
-    ) -> Result<(), RecordError> {
+    fn write(&mut self, channel_id: u16, time: f64, body: Body) -> Result<(), RecordError> {
         self.sequence += 1;
         let header = MessageHeader {
             channel_id,
@@ -247,7 +237,7 @@ impl Recorder {
             .queue
             .as_ref()
             .expect("a recorder writes until finished");
-        if queue.send((header, Box::new(body))).is_err() {
+        if queue.send((header, body)).is_err() {
             // The writer thread stopped at an error: report it.
             return Err(self.close().unwrap_err());
         }
@@ -272,43 +262,42 @@ impl Recorder {
         }
     }
 
-    /// Queues a particle frame.
+    /// Queues a particle frame, packed as the log's layout says.
     pub fn write_frame(&mut self, frame: ParticleFrame) -> Result<(), RecordError> {
-        self.write(self.particles, frame.time, frame)
+        let (layout, time) = (Arc::clone(&self.layout), frame.time);
+        let body = move || cloud::encode(&layout.pack_frame(&frame));
+        self.write(self.particles, time, Box::new(body))
     }
 
     /// Queues a point gauge sample.
     pub fn write_gauges(&mut self, sample: GaugeSample) -> Result<(), RecordError> {
-        self.write(self.gauges, sample.time, sample)
+        self.write(self.gauges, sample.time, json(sample))
     }
 
     /// Queues a line gauge sample.
     pub fn write_line(&mut self, sample: LineSample) -> Result<(), RecordError> {
-        self.write(self.lines, sample.time, sample)
+        self.write(self.lines, sample.time, json(sample))
     }
 
     /// Queues a keyframe.
     pub fn write_keyframe(&mut self, k: Keyframe) -> Result<(), RecordError> {
-        self.write(self.keyframes, k.time, k)
+        let time = k.time;
+        let body = move || {
+            let mut bytes = Vec::new();
+            ciborium::into_writer(&k, &mut bytes).expect("plain data serialises");
+            bytes
+        };
+        self.write(self.keyframes, time, Box::new(body))
     }
 
     /// Queues diagnostics.
     pub fn write_diagnostics(&mut self, d: Diagnostics) -> Result<(), RecordError> {
-        self.write(self.diagnostics, d.time, d)
+        self.write(self.diagnostics, d.time, json(d))
     }
 
-    /// A frame of every particle, for Foxglove's 3D panel.
-    pub fn write_cloud(
-        &mut self,
-        time: f64,
-        cloud: foxglove::PointCloud,
-    ) -> Result<(), RecordError> {
-        self.write(self.cloud, time, cloud)
-    }
-
-    /// The bed particles, once.
-    pub fn write_bed(&mut self, time: f64, cloud: foxglove::PointCloud) -> Result<(), RecordError> {
-        self.write(self.bed, time, cloud)
+    /// The bed particles, once: x, y and their elevation as z.
+    pub fn write_bed(&mut self, time: f64, cloud: PointCloud) -> Result<(), RecordError> {
+        self.write(self.bed, time, Box::new(move || cloud::encode(&cloud)))
     }
 
     /// Queues the wall pieces' outlines.
@@ -317,7 +306,7 @@ impl Recorder {
         time: f64,
         update: foxglove::SceneUpdate,
     ) -> Result<(), RecordError> {
-        self.write(self.walls, time, update)
+        self.write(self.walls, time, json(update))
     }
 
     /// Writes the summary and index; a log is complete only after this.

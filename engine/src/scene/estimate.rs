@@ -2,7 +2,7 @@
 //! areas, memory and log size from per-particle costs measured on this project's
 //! scenes, so that a run too big for its machine is refused before it allocates.
 
-use super::{Scene, bed_grid};
+use super::{FrameField, Precision, Scene, bed_grid};
 
 /// A field and what is wrong with it.
 type Problem = (String, String);
@@ -15,12 +15,14 @@ const MEMORY_PER_FLUID: f64 = 1_900.0;
 const MEMORY_PER_WALL: f64 = 1_000.0;
 const MEMORY_PER_BED: f64 = 300.0;
 const MEMORY_BASE: f64 = 10e6;
-/// Log bytes per fluid column and per wall particle in each frame (the particle
-/// frame and the Foxglove cloud, compressed; measured 100-160 B per column), and per
-/// column in a keyframe.
-const LOG_PER_FLUID_FRAME: f64 = 130.0;
-const LOG_PER_WALL_FRAME: f64 = 70.0;
-const LOG_PER_FLUID_KEYFRAME: f64 = 150.0;
+/// Log bytes per value a frame records of a column (x, y and the scene's fields), in
+/// f32 and in f64, compressed (measured in f32: 1.6 B on the radial dam break, 2.6 B on
+/// the DEM basin, 3.5 B on Monai: still water compresses, moving water hardly), and per
+/// fluid column in a keyframe (its walls' and lists' share included: 57 B on the radial
+/// dam break, 89 B on the DEM basin).
+const LOG_PER_F32_VALUE: f64 = 2.5;
+const LOG_PER_F64_VALUE: f64 = 6.0;
+const LOG_PER_FLUID_KEYFRAME: f64 = 70.0;
 /// Log bytes per gauge value (depth, vx, vy of a point; depth, surface, vx, vy of a
 /// line's point) per sample.
 const LOG_PER_GAUGE_VALUE: f64 = 10.0;
@@ -79,8 +81,15 @@ impl Scene {
             + MEMORY_PER_FLUID * fluid_particles
             + MEMORY_PER_WALL * wall_particles
             + MEMORY_PER_BED * bed_particles;
-        let log_bytes = frames
-            * (LOG_PER_FLUID_FRAME * fluid_particles + LOG_PER_WALL_FRAME * wall_particles)
+        let values = 2
+            + (o.fields.iter())
+                .map(|f| if *f == FrameField::Velocity { 2 } else { 1 })
+                .sum::<usize>();
+        let per_value = match o.precision {
+            Precision::F32 => LOG_PER_F32_VALUE,
+            Precision::F64 => LOG_PER_F64_VALUE,
+        };
+        let log_bytes = frames * per_value * values as f64 * fluid_particles
             + keyframes * LOG_PER_FLUID_KEYFRAME * fluid_particles
             + gauge_samples * LOG_PER_GAUGE_VALUE * gauge_values as f64;
         Ok(Estimate {

@@ -573,6 +573,59 @@ pub struct Outputs {
     /// The map grid, the depth that counts as flooded, and the formats.
     #[serde(default)]
     pub map_settings: MapSettings,
+    /// What each particle frame records of every column besides x and y; default
+    /// [`FrameField::DEFAULT`], what swesph's exports read.
+    #[serde(default = "default_frame_fields")]
+    pub fields: Vec<FrameField>,
+    /// The frames' number format: F32 (default; 4 bytes a value) or F64 (every bit).
+    /// Keyframes are always exact.
+    #[serde(default)]
+    pub precision: Precision,
+}
+
+fn default_frame_fields() -> Vec<FrameField> {
+    FrameField::DEFAULT.to_vec()
+}
+
+/// A quantity a particle frame can record for each column (x and y always).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub enum FrameField {
+    /// Depth d (m).
+    Depth,
+    /// Velocity, x and y (m/s).
+    Velocity,
+    /// Smoothing length h (m).
+    H,
+    /// Mass (kg).
+    Mass,
+    /// Bed elevation under the column (m).
+    Bed,
+    /// Water surface, bed plus depth (m): the height Foxglove's 3D panel draws.
+    Surface,
+    /// Speed |v| (m/s), for colouring in Foxglove.
+    Speed,
+}
+
+impl FrameField {
+    /// What the frames record unless the scene says otherwise: all that swesph's exports
+    /// and interpolation (E12) read.
+    pub const DEFAULT: [FrameField; 5] = [
+        FrameField::Depth,
+        FrameField::Velocity,
+        FrameField::H,
+        FrameField::Mass,
+        FrameField::Bed,
+    ];
+}
+
+/// The number format of the particle frames.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Precision {
+    /// 4-byte floats, positions from the domain's lower corner.
+    #[default]
+    F32,
+    /// 8-byte floats, every bit of the run.
+    F64,
 }
 
 /// A flood map: what each cell of the map grid keeps over a run.
@@ -701,6 +754,8 @@ impl Default for Outputs {
             runup_lines: Vec::new(),
             maps: Vec::new(),
             map_settings: MapSettings::default(),
+            fields: default_frame_fields(),
+            precision: Precision::default(),
         }
     }
 }

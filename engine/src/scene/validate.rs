@@ -332,6 +332,13 @@ impl Scene {
                 format!("{field:?} is listed twice"),
             )?;
         }
+        for (i, field) in o.fields.iter().enumerate() {
+            require(
+                !o.fields[..i].contains(field),
+                format!("outputs.fields[{i}]"),
+                format!("{field:?} is listed twice"),
+            )?;
+        }
         let settings = &o.map_settings;
         positive(settings.wet_depth, "outputs.map_settings.wet_depth")?;
         if let Some(g) = settings.grid {

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
 use swesph_engine::record::{Keyframe, Recorder, RunInfo, RunLog};
-use swesph_engine::resources::{MassBudget, Safeguards};
+use swesph_engine::resources::{MassBudget, Safeguards, SimClock};
 use swesph_engine::scene::{
     DEFAULT_CHECKPOINT_EVERY, Discretisation, MapField, Scene, SpawnReport,
 };
@@ -24,8 +24,35 @@ use crate::inundation::Inundation;
 use crate::open_boundaries::OpenBoundaries;
 use crate::simulation::{Due, Simulation};
 
-/// Told the simulated time and the end time after each step.
-pub type Progress = Arc<dyn Fn(f64, f64) + Send + Sync>;
+/// How far a run has come, told after each step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunProgress {
+    /// Simulated time now (s).
+    pub time: f64,
+    /// Where this run started: 0, or a resumed run's keyframe (s).
+    pub start: f64,
+    /// Where it ends (s).
+    pub end: f64,
+    /// Steps taken since it started.
+    pub steps: u64,
+    /// The fluid columns of each of those steps, summed.
+    pub particle_steps: u64,
+}
+
+impl RunProgress {
+    /// The share of the simulated time done, 0 to 1.
+    pub fn done(&self) -> f64 {
+        let span = self.end - self.start;
+        if span > 0.0 {
+            ((self.time - self.start) / span).clamp(0.0, 1.0)
+        } else {
+            1.0
+        }
+    }
+}
+
+/// Told how far the run has come after each step.
+pub type Progress = Arc<dyn Fn(&RunProgress) + Send + Sync>;
 
 /// Told a warning about the scene, one line.
 pub type Warn = Arc<dyn Fn(&str) + Send + Sync>;
@@ -43,7 +70,7 @@ pub struct RunOptions {
     pub threads: Option<usize>,
     /// Replace an existing run in `out`.
     pub force: bool,
-    /// Told the simulated time and the end time after each step (a progress bar).
+    /// Told how far the run has come after each step (a progress bar, a log line).
     pub progress: Option<Progress>,
     /// Plugins of the program's own, installed after the scene's; a resumed run needs
     /// the same ones to continue the same way.
@@ -489,6 +516,7 @@ pub fn create_recorder(
             command_line,
             gauge_names: &gauge_names,
             line_names: &line_names,
+            frames: sim.cloud_layout(),
         },
     )?)
 }
@@ -512,12 +540,10 @@ pub fn write_due_outputs(recorder: &mut Recorder, sim: &mut Simulation, due: Due
     Ok(())
 }
 
-/// A frame of the run: the particles on their own channel and, for Foxglove, as a point
-/// cloud with the walls where they are.
+/// A frame of the run, and for Foxglove the walls where they are.
 fn write_frame(recorder: &mut Recorder, sim: &mut Simulation) -> Result<()> {
     let time = sim.clock().time;
     recorder.write_frame(sim.frame())?;
-    recorder.write_cloud(time, sim.point_cloud())?;
     if let Some(walls) = sim.wall_update() {
         recorder.write_walls(time, walls)?;
     }
@@ -533,6 +559,8 @@ struct Recording<'a> {
     checkpoint_every: Duration,
     /// The fluid columns of each step, summed.
     particle_steps: u64,
+    /// The clock where the run started.
+    start: SimClock,
     /// The fluid columns at the start and the open boundaries' budget then: only open
     /// boundaries change the number of columns, and their budget counts what they add
     /// and remove, so no step queries the world.
@@ -591,7 +619,14 @@ impl Recording<'_> {
                 )));
             }
             if let Some(progress) = &self.options.progress {
-                progress(sim.clock().time, sim.end_time());
+                let clock = sim.clock();
+                progress(&RunProgress {
+                    time: clock.time,
+                    start: self.start.time,
+                    end: sim.end_time(),
+                    steps: clock.step - self.start.step,
+                    particle_steps: self.particle_steps,
+                });
             }
         }
     }
@@ -646,6 +681,7 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
         options,
         checkpoint_every: Duration::from_secs_f64(checkpoint_every),
         particle_steps: 0,
+        start,
         fluid_start: fluid_start as u64,
         budget_start,
     };
@@ -656,7 +692,7 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
         particle_steps,
         ..
     } = recording;
-    let lost = |e: anyhow::Error, clock: swesph_engine::resources::SimClock| {
+    let lost = |e: anyhow::Error, clock: SimClock| {
         LogWriteFailed(format!(
             "{e:#}; the run stopped at t = {} s (step {}), its log readable up to its last complete chunk",
             clock.time, clock.step

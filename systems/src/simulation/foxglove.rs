@@ -1,66 +1,35 @@
-//! The simulation's state as Foxglove's 3D panel draws it (see
-//! `swesph_engine::record::foxglove`): a point cloud of every fluid and wall particle,
-//! one of the bed particles, and the wall pieces' outlines where they are now.
+//! The simulation's state as Foxglove's 3D panel draws it beside the frames (see
+//! `swesph_engine::record::foxglove`): a point cloud of the bed particles, and the wall
+//! pieces' outlines where they are now.
 
 use bevy_ecs::prelude::*;
-use swesph_engine::components::{
-    BedElevation, BedParticle, BedSample, Density, FluidColumn, Position, Velocity, WallParticle,
-};
-use swesph_engine::record::foxglove::{
-    CloudPoint, PointCloud, PointKind, SceneUpdate, WallOutline,
-};
-use swesph_engine::resources::{Physics, WallGeometry};
+use swesph_engine::components::{BedElevation, BedParticle, Position};
+use swesph_engine::record::cloud::{CloudLayout, PointCloud};
+use swesph_engine::record::foxglove::{SceneUpdate, WallOutline};
+use swesph_engine::resources::WallGeometry;
+use swesph_engine::scene::domain;
 
 use super::Simulation;
 
 impl Simulation {
-    /// Fluid columns (z = surface) and wall particles (z = 0), in table order.
-    pub fn point_cloud(&mut self) -> PointCloud {
-        let rho_w = self.world.resource::<Physics>().water_density;
-        let mut points = Vec::new();
-        let mut fluid = self.world.query_filtered::<(
-            &Position,
-            &Velocity,
-            &Density,
-            Option<&BedSample>,
-        ), With<FluidColumn>>();
-        for (x, v, rho, bed) in fluid.iter(&self.world) {
-            let depth = rho.0 / rho_w;
-            points.push(CloudPoint {
-                position: x.0,
-                z: depth + bed.map_or(0.0, |b| b.0.elevation),
-                depth,
-                velocity: v.0,
-                kind: PointKind::Fluid,
-            });
-        }
-        let mut walls = (self.world)
-            .query_filtered::<(&Position, &Velocity, &Density), (With<WallParticle>, Without<FluidColumn>)>();
-        for (x, v, rho) in walls.iter(&self.world) {
-            points.push(CloudPoint {
-                position: x.0,
-                z: 0.0,
-                depth: rho.0 / rho_w,
-                velocity: v.0,
-                kind: PointKind::Wall,
-            });
-        }
-        PointCloud::new(self.clock().time, &points)
+    /// How the log packs this scene's frames: its `outputs.fields` and precision, f32
+    /// positions from the domain's lower corner.
+    pub fn cloud_layout(&self) -> CloudLayout {
+        let outputs = &self.scene.outputs;
+        CloudLayout::new(&outputs.fields, outputs.precision, domain(&self.scene).0)
     }
 
     /// The bed particles at their elevation, or None on a flat bed.
     pub fn bed_cloud(&mut self) -> Option<PointCloud> {
         let mut q = (self.world).query_filtered::<(&Position, &BedElevation), With<BedParticle>>();
-        let points: Vec<CloudPoint> = (q.iter(&self.world))
-            .map(|(x, b)| CloudPoint {
-                position: x.0,
-                z: b.0,
-                depth: 0.0,
-                velocity: glam::DVec2::ZERO,
-                kind: PointKind::Bed,
-            })
-            .collect();
-        (!points.is_empty()).then(|| PointCloud::new(self.clock().time, &points))
+        let (mut x, mut y, mut z) = (Vec::new(), Vec::new(), Vec::new());
+        for (p, b) in q.iter(&self.world) {
+            x.push(p.0.x);
+            y.push(p.0.y);
+            z.push(b.0);
+        }
+        let time = self.clock().time;
+        (!x.is_empty()).then(|| self.cloud_layout().pack_bed(time, &x, &y, &z))
     }
 
     /// Every wall piece where it is now, a removed one as a deletion; None for a scene
