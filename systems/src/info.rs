@@ -12,7 +12,7 @@ use swesph_engine::scene::parse_scene_layout;
 pub struct ChannelInfo {
     /// The channel's topic.
     pub topic: String,
-    /// Its schema's name.
+    /// Its schema's name, or its message encoding where it has no schema (`cbor`).
     pub schema: String,
     /// Messages on it.
     pub messages: u64,
@@ -67,10 +67,8 @@ impl LogInfo {
         let mut channels: Vec<ChannelInfo> = (summary.channels.values())
             .map(|c| ChannelInfo {
                 topic: c.topic.clone(),
-                schema: c
-                    .schema
-                    .as_ref()
-                    .map_or_else(String::new, |s| s.name.clone()),
+                schema: (c.schema.as_ref())
+                    .map_or_else(|| c.message_encoding.clone(), |s| s.name.clone()),
                 messages: stats
                     .channel_message_counts
                     .get(&c.id)

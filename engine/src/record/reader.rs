@@ -178,7 +178,8 @@ pub struct RunLog {
     pub keyframes: Vec<Keyframe>,
     /// Metadata records by name.
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
-    /// Every channel read, Foxglove's included: topic -> (schema name, messages).
+    /// Every channel read, Foxglove's included: topic -> (schema name, or the message
+    /// encoding of a schemaless channel; messages).
     pub channels: BTreeMap<String, (String, u64)>,
     /// The first and last message times (s), over every channel.
     pub time_range: Option<(f64, f64)>,
@@ -272,7 +273,8 @@ impl RunLog {
             };
             let channel = (channels.get(header.channel_id))
                 .ok_or(mcap::McapError::UnknownChannel(0, header.channel_id))?;
-            let schema = (channel.schema.as_ref()).map_or_else(String::new, |s| s.name.clone());
+            let schema = (channel.schema.as_ref())
+                .map_or_else(|| channel.message_encoding.clone(), |s| s.name.clone());
             log.channels
                 .entry(channel.topic.clone())
                 .or_insert((schema, 0))
