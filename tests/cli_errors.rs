@@ -15,6 +15,10 @@ fn bad_input_is_a_one_line_error_naming_where() {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/dam_break_dry_1d.ron"),
     )
     .unwrap();
+    let with_terms = |terms: &str| {
+        let end = good.rfind(')').unwrap();
+        format!("{}    source_terms: [{terms}],\n)", &good[..end])
+    };
     let cases = [
         (variant(&dir, "truncated.ron", &good[..good.len() / 2]), ":"),
         (
@@ -32,6 +36,31 @@ fn bad_input_is_a_one_line_error_naming_where() {
         (
             dir.join("missing.ron").to_str().unwrap().to_string(),
             "cannot read",
+        ),
+        // Source terms (E13): unknown, out of range, or meaningless in the scene.
+        (
+            variant(&dir, "tides.ron", &with_terms("Tides(period: 12.0)")),
+            "Tides",
+        ),
+        (
+            variant(&dir, "drag.ron", &with_terms("LinearFriction(k: -1.0)")),
+            "source_terms[0].k: a drag rate must be 0 or more (1/s), got -1",
+        ),
+        (
+            variant(&dir, "no_k.ron", &with_terms("LinearFriction()")),
+            "k",
+        ),
+        (
+            variant(&dir, "coriolis_1d.ron", &with_terms("Coriolis(f: 1e-4)")),
+            "source_terms[0]: Coriolis turns the flow sideways: it needs dimension 2",
+        ),
+        (
+            variant(
+                &dir,
+                "damping.ron",
+                &with_terms("Damping(from: (2.0, 0.0), to: (2.0, 0.0), rate: 1.0)"),
+            ),
+            "source_terms[0].to: must differ from `from`",
         ),
     ];
     for (path, what) in &cases {

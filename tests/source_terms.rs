@@ -113,3 +113,164 @@ fn a_run_with_a_plugin_resumes_only_with_it() {
     );
     assert_eq!(resumed.unwrap().simulated_time, 0.2);
 }
+
+/// A free patch given a uniform velocity u0 on a flat frictionless bed turns on the
+/// inertial circle of `Coriolis(f: ...)`: the internal forces cancel in pairs, so the
+/// centre of mass obeys dV/dt = -f k x V exactly, a circle of radius u0 / f and period
+/// 2 pi / f, to the right of the initial velocity (f > 0). Measured over 5 periods at two
+/// CFL numbers: the errors shrink at the integrator's order (E9, second).
+#[test]
+fn coriolis_turns_a_free_patch_on_its_inertial_circle() {
+    // A rotating table's f: f dt stays small (f dt = 0.0055 at CFL 0.2).
+    let (f, u0) = (0.5, 0.05);
+    let period = std::f64::consts::TAU / f;
+    let run = |cfl: f64| {
+        let text = format!(
+            "Scene(version: 1, name: \"inertial_circle\", dimension: 2,
+                numerics: (particle_spacing: 0.01, cfl: {cfl}),
+                fluid: [(shape: Box(min: (0.0, 0.0), max: (0.2, 0.2)), depth: 0.05,
+                         velocity: ({u0}, 0.0))],
+                source_terms: [Coriolis(f: {f})],
+                end_time: {})",
+            5.0 * period
+        );
+        let scene = swesph_engine::scene::parse_scene(&text, "inertial_circle").unwrap();
+        let mut sim = Simulation::new(scene);
+        let names = system_names(&mut sim.world, EvaluateForces);
+        assert!(
+            names.iter().any(|n| n.ends_with("add_coriolis")),
+            "{names:?}"
+        );
+        let x0 = centre_of_mass(&mut sim);
+        // Turning right from +x: the centre lies u0 / f to the south.
+        let (radius, centre) = (u0 / f, x0 - DVec2::new(0.0, u0 / f));
+        let (mut angle, mut last, mut radii) = (0.0, 0.0f64, Vec::new());
+        while !sim.finished() {
+            sim.due_outputs();
+            sim.step().unwrap();
+            let r = centre_of_mass(&mut sim) - centre;
+            radii.push(r.length());
+            // Clockwise from north: the angle f t.
+            let now = r.x.atan2(r.y);
+            let turn = (now - last + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
+            (angle, last) = (angle + turn, now);
+        }
+        let measured_period = std::f64::consts::TAU * sim.clock().time / angle;
+        let period_error = (measured_period / period - 1.0).abs();
+        // The orbit's radius against u0 / f, at its worst over the 5 periods.
+        let radius_error = (radii.iter())
+            .map(|r| (r / radius - 1.0).abs())
+            .fold(0.0, f64::max);
+        println!(
+            "Coriolis, CFL {cfl}: {} steps, radius within {radius_error:.2e} of {radius} m, period {measured_period:.9} s against {period:.9} ({period_error:.2e})",
+            sim.clock().step
+        );
+        (radius_error, period_error)
+    };
+    let (coarse, fine) = (run(0.1), run(0.05));
+    // Measured: radius 1.24e-3 and 3.1e-4, period 9.2e-5 and 2.3e-5; f dt grows to 0.008
+    // at CFL 0.1 as the patch thins and its time step lengthens.
+    assert!(coarse.0 < 2e-3 && coarse.1 < 1e-4, "{coarse:?}");
+    assert!(fine.0 < 5e-4 && fine.1 < 3e-5, "{fine:?}");
+    let orders = ((coarse.0 / fine.0).log2(), (coarse.1 / fine.1).log2());
+    println!(
+        "observed orders: radius {:.2}, period {:.2}",
+        orders.0, orders.1
+    );
+    assert!((1.7..2.3).contains(&orders.0), "{orders:?}");
+    assert!((1.7..2.3).contains(&orders.1), "{orders:?}");
+}
+
+/// `LinearFriction(k: ...)` on a free patch moving at u0: the internal forces cancel in
+/// pairs, so the momentum decays as M u0 exp(-k t) exactly; the integrator (E9) keeps it
+/// to second order in k dt. `Damping` beyond the patch leaves it alone until it arrives.
+#[test]
+fn linear_drag_decays_the_momentum_exponentially() {
+    let (k, u0, end) = (0.5, 0.05, 4.0f64);
+    let text = format!(
+        "Scene(version: 1, name: \"drag\", dimension: 2,
+            numerics: (particle_spacing: 0.01),
+            fluid: [(shape: Box(min: (0.0, 0.0), max: (0.2, 0.2)), depth: 0.05,
+                     velocity: ({u0}, 0.0))],
+            walls: [Box(min: (6.0, -1.0), max: (6.1, 1.0))], // far off: the domain
+            source_terms: [LinearFriction(k: {k}), Damping(from: (5.0, 0.0), to: (6.0, 0.0), rate: 1.0)],
+            end_time: {end})"
+    );
+    let scene = swesph_engine::scene::parse_scene(&text, "drag").unwrap();
+    // Without the wall the zone would start outside the domain: refused, saying so.
+    let alone = text.replace("walls: [Box(min: (6.0, -1.0), max: (6.1, 1.0))],", "");
+    let refused = swesph_engine::scene::parse_scene(&alone, "drag")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        refused.contains("source_terms[1].from") && refused.contains("outside the domain"),
+        "{refused}"
+    );
+    let mut sim = Simulation::new(scene);
+    let names = system_names(&mut sim.world, EvaluateForces);
+    let at = |s: &str| names.iter().position(|n| n.ends_with(s)).unwrap();
+    assert!(
+        at("add_linear_friction") < at("add_damping"),
+        "in the scene's order: {names:?}"
+    );
+    let (mass, _) = sim.totals();
+    while !sim.finished() {
+        sim.due_outputs();
+        sim.step().unwrap();
+    }
+    let (_, momentum) = sim.totals();
+    let exact = mass * u0 * (-k * end).exp();
+    let error = (momentum.x / exact - 1.0).abs();
+    println!(
+        "linear drag k = {k}/s over {end} s ({} steps): momentum {:.9e} against {exact:.9e} ({error:.1e}), sideways {:.1e}",
+        sim.clock().step,
+        momentum.x,
+        momentum.y.abs() / exact
+    );
+    // Measured 8.5e-4: second order in k dt, which reaches 0.012 here (163 steps).
+    assert!(error < 2.5e-3, "{error}");
+    assert!(momentum.y.abs() < 1e-9 * exact);
+}
+
+/// A scene's source terms go into its log with the scene as run: `swesph info` lists
+/// them, and a run resumed from a keyframe ends where the run made in one go does.
+#[test]
+fn source_terms_are_recorded_listed_and_resumed_to_the_bit() {
+    use swesph::run::{RunOptions, resume, run_scene};
+    let text = "Scene(version: 1, name: \"forced\", dimension: 2,
+        numerics: (particle_spacing: 0.02),
+        fluid: [(shape: Box(min: (0.0, 0.0), max: (0.4, 0.4)), depth: 0.05,
+                 velocity: (0.05, 0.0))],
+        source_terms: [Coriolis(latitude: 45.0), LinearFriction(k: 0.1),
+                       Damping(from: (0.2, 0.0), to: (0.4, 0.0), rate: 0.5)],
+        end_time: 1.0,
+        outputs: (frame_interval: 0.5, keyframe_interval: 0.5))";
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("forced");
+    let _ = std::fs::remove_dir_all(&dir);
+    let scene = swesph_engine::scene::parse_scene(text, "forced").unwrap();
+    let options = |out: &str, until: Option<f64>| RunOptions {
+        out: dir.join(out),
+        until,
+        ..Default::default()
+    };
+    run_scene(scene.clone(), text, &options("whole", None)).unwrap();
+    run_scene(scene, text, &options("half", Some(0.5))).unwrap();
+    resume(&dir.join("half/run.mcap"), &options("resumed", Some(1.0))).unwrap();
+    let info = swesph::info::LogInfo::read(&dir.join("whole/run.mcap"))
+        .unwrap()
+        .to_string();
+    println!("{info}");
+    assert!(
+        info.contains(
+            "source terms: Coriolis (latitude 45 degrees, f = 1.0313e-4 1/s), \
+             LinearFriction (k = 0.1 1/s), Damping ((0.2, 0) to (0.4, 0), rate 0.5 1/s)"
+        ),
+        "{info}"
+    );
+    let last = |run: &str| {
+        let log = swesph_engine::record::RunLog::read(&dir.join(run).join("run.mcap")).unwrap();
+        log.keyframes.last().unwrap().clone()
+    };
+    assert_eq!(last("resumed"), last("whole"));
+}

@@ -35,6 +35,8 @@ pub struct LogInfo {
     pub channels: Vec<ChannelInfo>,
     /// The point gauges, in the order of the `/gauges` arrays.
     pub gauges: Vec<String>,
+    /// The scene's source terms (E13), with their parameters.
+    pub source_terms: Vec<String>,
     /// Compressed chunks.
     pub chunks: u32,
     /// First and last message times (s).
@@ -92,6 +94,7 @@ impl LogInfo {
             command_line: None,
             channels,
             gauges,
+            source_terms: Vec::new(),
             chunks: stats.chunk_count,
             time_range: (
                 stats.message_start_time as f64 * 1e-9,
@@ -104,7 +107,10 @@ impl LogInfo {
                 .with_context(|| format!("{p}: metadata {}", index.name))?;
             let value = |key: &str| record.metadata.get(key).cloned();
             match record.name.as_str() {
-                "scene" => info.scene = value("text").map(|text| scene_name(&text)),
+                "scene" => {
+                    info.scene = value("text").map(|text| scene_name(&text));
+                    info.source_terms = value("as_run").map_or_else(Vec::new, |t| source_terms(&t));
+                }
                 "program" => info.program = value("version"),
                 "command_line" => info.command_line = value("args"),
                 _ => {}
@@ -134,6 +140,7 @@ impl LogInfo {
                 })
                 .collect(),
             gauges: log.gauge_names.clone(),
+            source_terms: meta("scene", "as_run").map_or_else(Vec::new, |t| source_terms(&t)),
             chunks: 0,
             time_range: log.time_range.unwrap_or((f64::NAN, f64::NAN)),
             truncated: log.truncated.clone(),
@@ -145,6 +152,14 @@ impl LogInfo {
 fn scene_name(text: &str) -> String {
     parse_scene_layout(text, "the log's scene")
         .map_or_else(|_| "(unreadable scene text)".into(), |s| s.name)
+}
+
+/// The source terms of the scene as run (E13), each with its parameters.
+fn source_terms(as_run: &str) -> Vec<String> {
+    parse_scene_layout(as_run, "the log's scene").map_or_else(
+        |_| Vec::new(),
+        |s| s.source_terms.iter().map(|t| t.to_string()).collect(),
+    )
 }
 
 impl fmt::Display for LogInfo {
@@ -171,6 +186,9 @@ impl fmt::Display for LogInfo {
             "  time:         {:.3} to {:.3} s",
             self.time_range.0, self.time_range.1
         )?;
+        if !self.source_terms.is_empty() {
+            writeln!(f, "  source terms: {}", self.source_terms.join(", "))?;
+        }
         if !self.gauges.is_empty() {
             let listed: Vec<String> = (self.gauges.iter().enumerate())
                 .map(|(i, g)| format!("[{i}] {g}"))

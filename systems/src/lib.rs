@@ -41,6 +41,7 @@ pub mod run;
 pub mod safeguards;
 pub mod scenes;
 pub mod simulation;
+pub mod source_terms;
 pub mod stability;
 pub mod validation;
 pub mod wall_motion;

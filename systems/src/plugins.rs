@@ -7,8 +7,8 @@ use bevy_ecs::prelude::*;
 use bevy_ecs::system::RunSystemOnce;
 
 use crate::{
-    bed, density, friction, gates, integrate, momentum, neighbours, open_boundaries, stability,
-    wall_motion, walls,
+    bed, density, friction, gates, integrate, momentum, neighbours, open_boundaries, source_terms,
+    stability, wall_motion, walls,
 };
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -344,6 +344,10 @@ pub fn plugins_for(scene: &Scene) -> Vec<Arc<dyn Plugin>> {
         plugins.push(Arc::new(FrictionPlugin {
             roughness_map: matches!(roughness, Roughness::Raster { .. }),
         }));
+    }
+    if !scene.source_terms.is_empty() {
+        let terms = scene.source_terms.clone();
+        plugins.push(Arc::new(source_terms::SourceTermsPlugin(terms)));
     }
     plugins.push(Arc::new(IntegratorPlugin));
     plugins

@@ -50,6 +50,77 @@ pub struct Scene {
     /// What the run records.
     #[serde(default)]
     pub outputs: Outputs,
+    /// Forcing beyond gravity and bed friction (method, E13), added to the
+    /// accelerations in this order.
+    #[serde(default)]
+    pub source_terms: Vec<SourceTerm>,
+}
+
+/// A source term: an acceleration added to every fluid column (E13). None writes
+/// positions, velocities or densities.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum SourceTerm {
+    /// The Coriolis acceleration on an f-plane, -f k x v: with f > 0 (the northern
+    /// hemisphere) it turns the flow to the right. Give `f` (1/s) or `latitude`
+    /// (degrees, f = 2 Omega sin(latitude)).
+    Coriolis {
+        /// The Coriolis parameter (1/s).
+        #[serde(default)]
+        f: Option<f64>,
+        /// The latitude (degrees north).
+        #[serde(default)]
+        latitude: Option<f64>,
+    },
+    /// Linear drag -k v (Sampson's), k in 1/s.
+    LinearFriction {
+        /// The drag rate (1/s).
+        k: f64,
+    },
+    /// An absorbing zone, -sigma(x) v: sigma rises smoothly (smoothstep) from 0 on the
+    /// line through `from` across `from` -> `to` to `rate` on the line through `to`, and
+    /// stays `rate` beyond it (towards walls that stand in for open sea).
+    Damping {
+        /// Where the zone starts (m).
+        from: DVec2,
+        /// Where it reaches its full rate (m).
+        to: DVec2,
+        /// sigma at and beyond `to` (1/s).
+        rate: f64,
+    },
+}
+
+impl std::fmt::Display for SourceTerm {
+    /// The term with its parameters, as `swesph info` lists it.
+    fn fmt(&self, out: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let at = crate::geometry::format_point;
+        match *self {
+            SourceTerm::Coriolis { f: Some(f), .. } => write!(out, "Coriolis (f = {f} 1/s)"),
+            SourceTerm::Coriolis { latitude, .. } => {
+                let lat = latitude.unwrap_or(0.0);
+                let f = 2.0 * EARTH_ROTATION * lat.to_radians().sin();
+                write!(out, "Coriolis (latitude {lat} degrees, f = {f:.4e} 1/s)")
+            }
+            SourceTerm::LinearFriction { k } => write!(out, "LinearFriction (k = {k} 1/s)"),
+            SourceTerm::Damping { from, to, rate } => {
+                write!(out, "Damping ({} to {}, rate {rate} 1/s)", at(from), at(to))
+            }
+        }
+    }
+}
+
+/// The Earth's rotation rate (rad/s), for `Coriolis(latitude: ...)`.
+pub const EARTH_ROTATION: f64 = 7.2921e-5;
+
+impl SourceTerm {
+    /// The term's name, as a scene writes it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            SourceTerm::Coriolis { .. } => "Coriolis",
+            SourceTerm::LinearFriction { .. } => "LinearFriction",
+            SourceTerm::Damping { .. } => "Damping",
+        }
+    }
 }
 
 impl Scene {

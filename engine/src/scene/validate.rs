@@ -2,7 +2,7 @@
 //! with its value, so that the loader can report `file: field: message`.
 
 use super::open_boundary::{BoundaryCondition, OpenBoundary, Series};
-use super::schema::{BedShape, Elevation, Roughness, SCENE_VERSION, Scene, Wave};
+use super::schema::{BedShape, Elevation, Roughness, SCENE_VERSION, Scene, SourceTerm, Wave};
 use crate::geometry::{Shape, format_point as point};
 
 /// A check's failure: the field and what is wrong with it.
@@ -359,6 +359,83 @@ impl Scene {
                     cells.x, cells.y
                 ),
             )?;
+        }
+        self.check_source_terms()
+    }
+
+    /// Each source term (E13): its parameters in range, a kind at most once (Damping
+    /// zones excepted), a damping zone starting inside the domain.
+    fn check_source_terms(&self) -> Check {
+        let (lo, hi) = super::domain(self);
+        for (i, term) in self.source_terms.iter().enumerate() {
+            let field = format!("source_terms[{i}]");
+            let earlier = &self.source_terms[..i];
+            require(
+                matches!(term, SourceTerm::Damping { .. })
+                    || !earlier.iter().any(|t| t.name() == term.name()),
+                field.clone(),
+                format!("{} is listed twice", term.name()),
+            )?;
+            match *term {
+                SourceTerm::Coriolis { f, latitude } => {
+                    require(
+                        self.dimension == 2,
+                        field.clone(),
+                        "Coriolis turns the flow sideways: it needs dimension 2",
+                    )?;
+                    match (f, latitude) {
+                        (Some(f), None) => require(
+                            f.is_finite(),
+                            format!("{field}.f"),
+                            format!("must be a finite number (1/s), got {f}"),
+                        )?,
+                        (None, Some(lat)) => require(
+                            lat.is_finite() && lat.abs() <= 90.0,
+                            format!("{field}.latitude"),
+                            format!("must lie in -90 to 90 degrees, got {lat}"),
+                        )?,
+                        _ => require(
+                            false,
+                            field.clone(),
+                            "give f (1/s) or latitude (degrees), one of them",
+                        )?,
+                    }
+                }
+                SourceTerm::LinearFriction { k } => require(
+                    k.is_finite() && k >= 0.0,
+                    format!("{field}.k"),
+                    format!("a drag rate must be 0 or more (1/s), got {k}"),
+                )?,
+                SourceTerm::Damping { from, to, rate } => {
+                    finite2(from, &format!("{field}.from"))?;
+                    finite2(to, &format!("{field}.to"))?;
+                    require(
+                        rate.is_finite() && rate >= 0.0,
+                        format!("{field}.rate"),
+                        format!("a damping rate must be 0 or more (1/s), got {rate}"),
+                    )?;
+                    require(
+                        from != to,
+                        format!("{field}.to"),
+                        "must differ from `from`: the zone rises from one to the other",
+                    )?;
+                    let inside = |p: glam::DVec2| {
+                        p.x >= lo.x
+                            && p.x <= hi.x
+                            && (self.dimension == 1 || (p.y >= lo.y && p.y <= hi.y))
+                    };
+                    require(
+                        inside(from),
+                        format!("{field}.from"),
+                        format!(
+                            "{} lies outside the domain, {} to {}",
+                            point(from),
+                            point(lo),
+                            point(hi)
+                        ),
+                    )?;
+                }
+            }
         }
         Ok(())
     }

@@ -1,0 +1,181 @@
+//! The scene's source terms (E13), each a system of its own in
+//! [`ForceStage::SourceTerms`] that only adds to the fluid columns' accelerations, run in
+//! the order the scene lists them, and scheduled only where the scene names them.
+
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+use rayon::prelude::*;
+use swesph_engine::components::{Acceleration, FluidColumn, Position, Velocity};
+use swesph_engine::parallel::MIN_PARALLEL_LEN;
+use swesph_engine::scene::{EARTH_ROTATION, SourceTerm};
+use swesph_engine::schedule::{EvaluateForces, ForceStage, Plugin, add_systems};
+use swesph_engine::tables::one_table;
+
+/// The Coriolis parameter f (1/s) of the scene's f-plane.
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct Coriolis(pub f64);
+
+/// The linear drag rate k (1/s).
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct LinearFriction(pub f64);
+
+/// An absorbing zone: sigma rises from 0 on the line through `from` to `rate` on the
+/// line through `to`, across the direction from one to the other.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DampingZone {
+    /// Where it starts (m).
+    pub from: DVec2,
+    /// From `from` to where it reaches `rate` (m).
+    pub across: DVec2,
+    /// The full rate (1/s).
+    pub rate: f64,
+}
+
+impl DampingZone {
+    /// sigma(x) of E13: smoothstep of the distance across the zone, 0 before it and
+    /// `rate` beyond it.
+    pub fn sigma(&self, x: DVec2) -> f64 {
+        let s = ((x - self.from).dot(self.across) / self.across.length_squared()).clamp(0.0, 1.0);
+        self.rate * s * s * (3.0 - 2.0 * s)
+    }
+}
+
+/// The scene's damping zones, in its order.
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct DampingZones(pub Vec<DampingZone>);
+
+/// What a source term reads and adds to: each column's position, velocity and
+/// acceleration.
+pub type SourceQuery<'w, 's> = Query<
+    'w,
+    's,
+    (
+        &'static Position,
+        &'static Velocity,
+        &'static mut Acceleration,
+    ),
+    With<FluidColumn>,
+>;
+
+/// Adds `term(x, v)` to every column's acceleration.
+fn add_to_accelerations(fluid: &mut SourceQuery, term: impl Fn(DVec2, DVec2) -> DVec2 + Sync) {
+    let tables = fluid.contiguous_iter_mut().expect("dense query");
+    if let Some((x, v, mut a)) = one_table(tables) {
+        (x, v, a.bypass_change_detection())
+            .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
+            .for_each(|(x, v, a)| a.0 += term(x.0, v.0));
+    }
+}
+
+/// E13, Coriolis: a += -f k x v = f (v_y, -v_x).
+pub fn add_coriolis(f: Res<Coriolis>, mut fluid: SourceQuery) {
+    let f = f.0;
+    add_to_accelerations(&mut fluid, |_, v| f * DVec2::new(v.y, -v.x));
+}
+
+/// E13, linear drag: a += -k v.
+pub fn add_linear_friction(k: Res<LinearFriction>, mut fluid: SourceQuery) {
+    let k = k.0;
+    add_to_accelerations(&mut fluid, |_, v| -k * v);
+}
+
+/// E13, absorbing zones: a += -sigma(x) v, each zone in turn.
+pub fn add_damping(zones: Res<DampingZones>, mut fluid: SourceQuery) {
+    add_to_accelerations(&mut fluid, |x, v| {
+        let sigma: f64 = zones.0.iter().map(|z| z.sigma(x)).sum();
+        -sigma * v
+    });
+}
+
+/// The i-th kind of source term in the scene's order: the sets chain them.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct SceneSourceTerm(pub usize);
+
+/// The scene's source terms: a system per kind, in the order the scene first names each,
+/// after one another in [`ForceStage::SourceTerms`]. A program's own source term there
+/// orders itself after `SceneSourceTerm(n - 1)`.
+pub struct SourceTermsPlugin(pub Vec<SourceTerm>);
+
+impl SourceTermsPlugin {
+    /// The first term of each kind the scene names, in its order.
+    fn kinds(&self) -> Vec<&SourceTerm> {
+        let mut kinds: Vec<&SourceTerm> = Vec::new();
+        for term in &self.0 {
+            if !kinds.iter().any(|k| k.name() == term.name()) {
+                kinds.push(term);
+            }
+        }
+        kinds
+    }
+}
+
+impl Plugin for SourceTermsPlugin {
+    fn build(&self, world: &mut World) {
+        let mut zones = DampingZones::default();
+        for term in &self.0 {
+            match *term {
+                SourceTerm::Coriolis { f, latitude } => {
+                    let f = f.unwrap_or_else(|| {
+                        2.0 * EARTH_ROTATION * latitude.unwrap_or(0.0).to_radians().sin()
+                    });
+                    world.insert_resource(Coriolis(f));
+                }
+                SourceTerm::LinearFriction { k } => world.insert_resource(LinearFriction(k)),
+                SourceTerm::Damping { from, to, rate } => zones.0.push(DampingZone {
+                    from,
+                    across: to - from,
+                    rate,
+                }),
+            }
+        }
+        world.insert_resource(zones);
+        let kinds = self.kinds();
+        for (k, kind) in kinds.iter().enumerate() {
+            let set = SceneSourceTerm(k);
+            let mut schedules = world.resource_mut::<Schedules>();
+            match k {
+                0 => schedules.configure_sets(EvaluateForces, set.in_set(ForceStage::SourceTerms)),
+                _ => schedules.configure_sets(
+                    EvaluateForces,
+                    set.in_set(ForceStage::SourceTerms)
+                        .after(SceneSourceTerm(k - 1)),
+                ),
+            };
+            match kind {
+                SourceTerm::Coriolis { .. } => {
+                    add_systems(world, EvaluateForces, add_coriolis.in_set(set))
+                }
+                SourceTerm::LinearFriction { .. } => {
+                    add_systems(world, EvaluateForces, add_linear_friction.in_set(set))
+                }
+                SourceTerm::Damping { .. } => {
+                    add_systems(world, EvaluateForces, add_damping.in_set(set))
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_damping_zone_rises_smoothly_from_nothing_to_its_rate() {
+        let zone = DampingZone {
+            from: DVec2::new(8.0, 0.0),
+            across: DVec2::new(2.0, 0.0),
+            rate: 3.0,
+        };
+        assert_eq!(zone.sigma(DVec2::new(7.0, 5.0)), 0.0);
+        assert_eq!(zone.sigma(DVec2::new(9.0, -1.0)), 1.5);
+        assert_eq!(zone.sigma(DVec2::new(10.0, 0.0)), 3.0);
+        assert_eq!(zone.sigma(DVec2::new(12.0, 0.0)), 3.0);
+        // Smoothstep: flat at both edges.
+        let slope = |x: f64| {
+            (zone.sigma(DVec2::new(x + 1e-6, 0.0)) - zone.sigma(DVec2::new(x, 0.0))) / 1e-6
+        };
+        assert!(slope(8.0).abs() < 1e-5 && slope(10.0 - 1e-6).abs() < 1e-5);
+    }
+}
