@@ -274,3 +274,92 @@ fn source_terms_are_recorded_listed_and_resumed_to_the_bit() {
     };
     assert_eq!(last("resumed"), last("whole"));
 }
+
+/// `WindStress` over a closed 1-D basin sets the surface up downwind until the pressure
+/// gradient holds the stress: d eta / dx = tau / (rho_w g d), tau = rho_air C_d U10^2
+/// (the seiches damped by a linear drag, which holds nothing once the water is still).
+#[test]
+fn wind_sets_the_surface_up_against_a_closed_basin() {
+    let (u10, c_d, depth) = (20.0, 2e-3, 0.1);
+    let text = format!(
+        "Scene(version: 1, name: \"setup\", dimension: 1,
+            numerics: (particle_spacing: 0.02),
+            fluid: [(shape: Box(min: (0.0, 0.0), max: (10.0, 0.0)), depth: {depth})],
+            walls: [Box(min: (-0.1, 0.0), max: (0.0, 0.0)), Box(min: (10.0, 0.0), max: (10.1, 0.0))],
+            source_terms: [
+                WindStress(x: Table([(0.0, {u10})]), y: Table([(0.0, 0.0)]), drag: Constant({c_d})),
+                LinearFriction(k: 0.5),
+            ],
+            end_time: 40.0)"
+    );
+    let scene = swesph_engine::scene::parse_scene(&text, "setup").unwrap();
+    let mut sim = Simulation::new(scene);
+    let names = system_names(&mut sim.world, EvaluateForces);
+    assert!(
+        names.iter().any(|n| n.ends_with("add_wind_stress")),
+        "{names:?}"
+    );
+    while !sim.finished() {
+        sim.due_outputs();
+        sim.step().unwrap();
+    }
+    // The surface's slope by least squares over the columns 1 m or more from the walls.
+    let f = sim.frame();
+    let inner: Vec<(f64, f64)> = (0..f.x.len())
+        .filter(|&i| f.x[i] > 1.0 && f.x[i] < 9.0)
+        .map(|i| (f.x[i], f.depth[i] + f.bed[i]))
+        .collect();
+    let n = inner.len() as f64;
+    let (mx, my) = inner
+        .iter()
+        .fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
+    let (sxy, sxx) = inner.iter().fold((0.0, 0.0), |(a, b), p| {
+        (a + (p.0 - mx) * (p.1 - my), b + (p.0 - mx).powi(2))
+    });
+    let slope = sxy / sxx;
+    let tau = 1.225 * c_d * u10 * u10;
+    let exact = tau / (1000.0 * 9.81 * my);
+    let error = (slope / exact - 1.0).abs();
+    let speed = f.vx.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    println!(
+        "wind set-up, U10 {u10} m/s, C_d {c_d}: slope {slope:.4e} against {exact:.4e} ({error:.1e}), fastest column {speed:.1e} m/s after 40 s"
+    );
+    // Measured 4.5e-4.
+    assert!(error < 1.5e-3, "{error}");
+}
+
+/// The wind's series can be files beside the scene, read as the open boundaries' are; a
+/// file that does not parse is a one-line error naming the field and the line.
+#[test]
+fn a_wind_series_is_read_from_a_file_beside_the_scene() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("wind_file");
+    let _ = std::fs::create_dir_all(&dir);
+    std::fs::write(dir.join("wind.txt"), "t u10x u10y\n0 0 0\n10 15 -5\n").unwrap();
+    let scene = |file: &str, column: usize| {
+        format!(
+            "Scene(version: 1, name: \"wind\", dimension: 2,
+                numerics: (particle_spacing: 0.05),
+                fluid: [(shape: Box(min: (0.0, 0.0), max: (1.0, 1.0)), depth: 0.1)],
+                source_terms: [WindStress(x: File(file: \"{file}\"),
+                                          y: File(file: \"{file}\", column: {column}))],
+                end_time: 0.1)"
+        )
+    };
+    std::fs::write(dir.join("wind.ron"), scene("wind.txt", 2)).unwrap();
+    let (loaded, _) = swesph_engine::scene::load_scene(&dir.join("wind.ron")).unwrap();
+    let swesph_engine::scene::SourceTerm::WindStress { x, y, .. } = &loaded.source_terms[0] else {
+        panic!("{:?}", loaded.source_terms)
+    };
+    assert_eq!((x.at(5.0), y.at(5.0)), (7.5, -2.5));
+    std::fs::write(dir.join("bad.txt"), "0 0 0\n10 fifteen 0\n").unwrap();
+    std::fs::write(dir.join("bad.ron"), scene("bad.txt", 2)).unwrap();
+    let err = swesph_engine::scene::load_scene(&dir.join("bad.ron"))
+        .unwrap_err()
+        .to_string();
+    println!("{err}");
+    assert!(
+        err.contains("source_terms[0].x") && err.contains("bad.txt"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1);
+}

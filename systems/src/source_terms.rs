@@ -5,9 +5,10 @@
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 use rayon::prelude::*;
-use swesph_engine::components::{Acceleration, FluidColumn, Position, Velocity};
+use swesph_engine::components::{Acceleration, Density, FluidColumn, Position, Velocity};
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
-use swesph_engine::scene::{EARTH_ROTATION, SourceTerm};
+use swesph_engine::resources::{Physics, SimClock};
+use swesph_engine::scene::{EARTH_ROTATION, Series, SourceTerm, WindDrag};
 use swesph_engine::schedule::{EvaluateForces, ForceStage, Plugin, add_systems};
 use swesph_engine::tables::one_table;
 
@@ -18,6 +19,37 @@ pub struct Coriolis(pub f64);
 /// The linear drag rate k (1/s).
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct LinearFriction(pub f64);
+
+/// The wind of `WindStress` (E13): U10 in time, the drag law, rho_air, the fade depth.
+#[derive(Resource, Clone, Debug, PartialEq)]
+pub struct Wind {
+    /// U10 along x (m/s).
+    pub x: Series,
+    /// U10 along y (m/s).
+    pub y: Series,
+    /// C_d.
+    pub drag: WindDrag,
+    /// rho_air (kg/m^3).
+    pub air_density: f64,
+    /// The depth below which the stress fades (m).
+    pub fade_depth: f64,
+}
+
+impl Wind {
+    /// The stress tau = rho_air C_d |U10| U10 at time t (Pa).
+    pub fn stress(&self, t: f64) -> DVec2 {
+        let u10 = DVec2::new(self.x.at(t), self.y.at(t));
+        let speed = u10.length();
+        self.air_density * self.drag.at(speed) * speed * u10
+    }
+
+    /// The acceleration it gives a column of depth d: tau / (rho_w d) above the fade
+    /// depth d_f, tau d / (rho_w d_f^2) below it, to nothing at d = 0 (E13).
+    pub fn acceleration(&self, tau: DVec2, rho_w: f64, depth: f64) -> DVec2 {
+        let d_f = self.fade_depth;
+        tau * (depth / d_f).min(1.0) / (rho_w * depth.max(d_f))
+    }
+}
 
 /// An absorbing zone: sigma rises from 0 on the line through `from` to `rate` on the
 /// line through `to`, across the direction from one to the other.
@@ -80,6 +112,27 @@ pub fn add_linear_friction(k: Res<LinearFriction>, mut fluid: SourceQuery) {
     add_to_accelerations(&mut fluid, |_, v| -k * v);
 }
 
+/// What the wind's acceleration reads: each column's density, and its acceleration.
+pub type WindQuery<'w, 's> =
+    Query<'w, 's, (&'static Density, &'static mut Acceleration), With<FluidColumn>>;
+
+/// E13, wind stress: a += tau(t) / (rho_w d), faded below the fade depth.
+pub fn add_wind_stress(
+    wind: Res<Wind>,
+    clock: Res<SimClock>,
+    physics: Res<Physics>,
+    mut fluid: WindQuery,
+) {
+    let (tau, rho_w) = (wind.stress(clock.time), physics.water_density);
+    let tables = fluid.contiguous_iter_mut().expect("dense query");
+    if let Some((rho, mut a)) = one_table(tables) {
+        (rho, a.bypass_change_detection())
+            .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
+            .for_each(|(rho, a)| a.0 += wind.acceleration(tau, rho_w, rho.0 / rho_w));
+    }
+}
+
 /// E13, absorbing zones: a += -sigma(x) v, each zone in turn.
 pub fn add_damping(zones: Res<DampingZones>, mut fluid: SourceQuery) {
     add_to_accelerations(&mut fluid, |x, v| {
@@ -122,6 +175,19 @@ impl Plugin for SourceTermsPlugin {
                     world.insert_resource(Coriolis(f));
                 }
                 SourceTerm::LinearFriction { k } => world.insert_resource(LinearFriction(k)),
+                SourceTerm::WindStress {
+                    ref x,
+                    ref y,
+                    drag,
+                    air_density,
+                    fade_depth,
+                } => world.insert_resource(Wind {
+                    x: x.clone(),
+                    y: y.clone(),
+                    drag,
+                    air_density,
+                    fade_depth,
+                }),
                 SourceTerm::Damping { from, to, rate } => zones.0.push(DampingZone {
                     from,
                     across: to - from,
@@ -149,6 +215,9 @@ impl Plugin for SourceTermsPlugin {
                 SourceTerm::LinearFriction { .. } => {
                     add_systems(world, EvaluateForces, add_linear_friction.in_set(set))
                 }
+                SourceTerm::WindStress { .. } => {
+                    add_systems(world, EvaluateForces, add_wind_stress.in_set(set))
+                }
                 SourceTerm::Damping { .. } => {
                     add_systems(world, EvaluateForces, add_damping.in_set(set))
                 }
@@ -160,6 +229,26 @@ impl Plugin for SourceTermsPlugin {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_wind_fades_on_thin_water_and_wu_s_drag_grows_with_speed() {
+        let wind = Wind {
+            x: Series::Table(vec![(0.0, 10.0)]),
+            y: Series::Table(vec![(0.0, 0.0)]),
+            drag: WindDrag::Wu,
+            air_density: 1.2,
+            fade_depth: 0.01,
+        };
+        // Wu (1982) at 10 m/s: C_d = 1.45e-3; tau = 1.2 x 1.45e-3 x 100 Pa.
+        let tau = wind.stress(3.0);
+        assert!((tau.x - 0.174).abs() < 1e-12 && tau.y == 0.0, "{tau}");
+        let a = |d: f64| wind.acceleration(tau, 1000.0, d).x;
+        assert_eq!(a(0.0), 0.0);
+        assert!((a(0.1) - 0.174 / 100.0).abs() < 1e-15);
+        // Continuous at the fade depth, linear below it.
+        assert!((a(0.01) - 0.174 / 10.0).abs() < 1e-15);
+        assert!((a(0.005) - a(0.01) / 2.0).abs() < 1e-15);
+    }
 
     #[test]
     fn a_damping_zone_rises_smoothly_from_nothing_to_its_rate() {

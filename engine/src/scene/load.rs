@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use super::open_boundary::Series;
 use super::raster::Raster;
-use super::schema::{Elevation, RasterFormat, Roughness, Scene};
+use super::schema::{Elevation, RasterFormat, Roughness, Scene, SourceTerm};
 use super::validate::Check;
 use super::{compose, ron_tree};
 
@@ -159,26 +159,38 @@ fn read_rasters(scene: &mut Scene, folder: &Path) -> Check {
     Ok(())
 }
 
-/// Reads the time series files the open boundaries name, relative to `folder`.
+/// Reads the time series files the open boundaries and the wind name, relative to
+/// `folder`.
 fn read_series(scene: &mut Scene, folder: &Path) -> Check {
+    let mut named: Vec<(String, &mut Series)> = Vec::new();
     for (i, boundary) in scene.open_boundaries.iter_mut().enumerate() {
         let switched = boundary.switch.as_mut().map(|s| (".switch.to", &mut s.to));
         let conditions = std::iter::once((".condition", &mut boundary.condition)).chain(switched);
         for (slot, condition) in conditions {
-            if let Some(Series::File {
-                file,
-                column,
-                scale,
-                points,
-            }) = condition.series_mut()
-            {
-                let field = format!("open_boundaries[{i}]{slot}");
-                let text = std::fs::read_to_string(folder.join(&*file))
-                    .map_err(|e| (field.clone(), format!("{file}: cannot read: {e}")))?;
-                let read = Series::parse(&text, *column, *scale)
-                    .map_err(|e| (field, format!("{file}: {e}")))?;
-                *points = Some(Arc::new(read));
+            if let Some(series) = condition.series_mut() {
+                named.push((format!("open_boundaries[{i}]{slot}"), series));
             }
+        }
+    }
+    for (i, term) in scene.source_terms.iter_mut().enumerate() {
+        if let SourceTerm::WindStress { x, y, .. } = term {
+            named.push((format!("source_terms[{i}].x"), x));
+            named.push((format!("source_terms[{i}].y"), y));
+        }
+    }
+    for (field, series) in named {
+        if let Series::File {
+            file,
+            column,
+            scale,
+            points,
+        } = series
+        {
+            let text = std::fs::read_to_string(folder.join(&*file))
+                .map_err(|e| (field.clone(), format!("{file}: cannot read: {e}")))?;
+            let read = Series::parse(&text, *column, *scale)
+                .map_err(|e| (field, format!("{file}: {e}")))?;
+            *points = Some(Arc::new(read));
         }
     }
     Ok(())

@@ -77,6 +77,25 @@ pub enum SourceTerm {
         /// The drag rate (1/s).
         k: f64,
     },
+    /// Wind stress on the surface, tau = rho_air C_d |U10| U10, as the acceleration
+    /// tau / (rho_w d), faded below `fade_depth` (E13). U10, the wind at 10 m, is a
+    /// series per component (Table or File, as the open boundaries read them), uniform
+    /// in space.
+    WindStress {
+        /// U10 along x (m/s) in time.
+        x: super::Series,
+        /// U10 along y (m/s) in time.
+        y: super::Series,
+        /// The drag coefficient: Wu's law (default) or a constant.
+        #[serde(default)]
+        drag: WindDrag,
+        /// rho_air (kg/m^3).
+        #[serde(default = "default_air_density")]
+        air_density: f64,
+        /// Below this depth the stress fades linearly to nothing (m).
+        #[serde(default = "default_fade_depth")]
+        fade_depth: f64,
+    },
     /// An absorbing zone, -sigma(x) v: sigma rises smoothly (smoothstep) from 0 on the
     /// line through `from` across `from` -> `to` to `rate` on the line through `to`, and
     /// stays `rate` beyond it (towards walls that stand in for open sea).
@@ -102,11 +121,43 @@ impl std::fmt::Display for SourceTerm {
                 write!(out, "Coriolis (latitude {lat} degrees, f = {f:.4e} 1/s)")
             }
             SourceTerm::LinearFriction { k } => write!(out, "LinearFriction (k = {k} 1/s)"),
+            SourceTerm::WindStress { drag, .. } => match drag {
+                WindDrag::Wu => write!(out, "WindStress (C_d by Wu 1982)"),
+                WindDrag::Constant(c) => write!(out, "WindStress (C_d = {c})"),
+            },
             SourceTerm::Damping { from, to, rate } => {
                 write!(out, "Damping ({} to {}, rate {rate} 1/s)", at(from), at(to))
             }
         }
     }
+}
+
+/// The wind's drag coefficient C_d.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub enum WindDrag {
+    /// Wu (1982): C_d = (0.8 + 0.065 |U10|) 1e-3, |U10| in m/s.
+    #[default]
+    Wu,
+    /// A constant C_d.
+    Constant(f64),
+}
+
+impl WindDrag {
+    /// C_d at a wind speed of `speed` (m/s).
+    pub fn at(&self, speed: f64) -> f64 {
+        match *self {
+            WindDrag::Wu => (0.8 + 0.065 * speed) * 1e-3,
+            WindDrag::Constant(c) => c,
+        }
+    }
+}
+
+fn default_air_density() -> f64 {
+    1.225
+}
+
+fn default_fade_depth() -> f64 {
+    0.01
 }
 
 /// The Earth's rotation rate (rad/s), for `Coriolis(latitude: ...)`.
@@ -118,6 +169,7 @@ impl SourceTerm {
         match self {
             SourceTerm::Coriolis { .. } => "Coriolis",
             SourceTerm::LinearFriction { .. } => "LinearFriction",
+            SourceTerm::WindStress { .. } => "WindStress",
             SourceTerm::Damping { .. } => "Damping",
         }
     }

@@ -2,7 +2,9 @@
 //! with its value, so that the loader can report `file: field: message`.
 
 use super::open_boundary::{BoundaryCondition, OpenBoundary, Series};
-use super::schema::{BedShape, Elevation, Roughness, SCENE_VERSION, Scene, SourceTerm, Wave};
+use super::schema::{
+    BedShape, Elevation, Roughness, SCENE_VERSION, Scene, SourceTerm, Wave, WindDrag,
+};
 use crate::geometry::{Shape, format_point as point};
 
 /// A check's failure: the field and what is wrong with it.
@@ -406,6 +408,25 @@ impl Scene {
                     format!("{field}.k"),
                     format!("a drag rate must be 0 or more (1/s), got {k}"),
                 )?,
+                SourceTerm::WindStress {
+                    ref x,
+                    ref y,
+                    drag,
+                    air_density,
+                    fade_depth,
+                } => {
+                    check_series(x, &format!("{field}.x"))?;
+                    check_series(y, &format!("{field}.y"))?;
+                    if let WindDrag::Constant(c) = drag {
+                        require(
+                            c.is_finite() && c >= 0.0,
+                            format!("{field}.drag"),
+                            format!("a drag coefficient must be 0 or more, got {c}"),
+                        )?;
+                    }
+                    positive(air_density, &format!("{field}.air_density"))?;
+                    positive(fade_depth, &format!("{field}.fade_depth"))?;
+                }
                 SourceTerm::Damping { from, to, rate } => {
                     finite2(from, &format!("{field}.from"))?;
                     finite2(to, &format!("{field}.to"))?;
@@ -611,6 +632,11 @@ fn check_condition(condition: &BoundaryCondition, field: &str) -> Check {
     let Some(series) = condition.series() else {
         return Ok(());
     };
+    check_series(series, field)
+}
+
+/// A series: its file's column and scale, and at least one finite point in time order.
+fn check_series(series: &Series, field: &str) -> Check {
     if let Series::File { column, scale, .. } = series {
         require(
             *column >= 1,
