@@ -275,6 +275,99 @@ fn source_terms_are_recorded_listed_and_resumed_to_the_bit() {
     assert_eq!(last("resumed"), last("whole"));
 }
 
+/// The surface's slope and mean by least squares over the columns 1 m or more from the
+/// walls of a 10 m basin.
+fn surface_slope(f: &swesph_engine::record::ParticleFrame) -> (f64, f64) {
+    let inner: Vec<(f64, f64)> = (0..f.x.len())
+        .filter(|&i| f.x[i] > 1.0 && f.x[i] < 9.0)
+        .map(|i| (f.x[i], f.depth[i] + f.bed[i]))
+        .collect();
+    let n = inner.len() as f64;
+    let (mx, my) = inner
+        .iter()
+        .fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
+    let (sxy, sxx) = inner.iter().fold((0.0, 0.0), |(a, b), p| {
+        (a + (p.0 - mx) * (p.1 - my), b + (p.0 - mx).powi(2))
+    });
+    (sxy / sxx, my)
+}
+
+/// The inverse barometer: a uniform pressure gradient tilts the water of a closed 10 m
+/// basin, 0.1 m deep, by d eta / dx = -(d p_a / dx) / (rho_w g) (its seiches damped by a
+/// linear drag, which holds nothing once the water is still).
+#[test]
+fn a_pressure_gradient_tilts_a_closed_basin() {
+    let gradient = 10.0;
+    let text = format!(
+        "Scene(version: 1, name: \"barometer\", dimension: 1,
+            numerics: (particle_spacing: 0.02),
+            fluid: [(shape: Box(min: (0.0, 0.0), max: (10.0, 0.0)), depth: 0.1)],
+            walls: [Box(min: (-0.1, 0.0), max: (0.0, 0.0)), Box(min: (10.0, 0.0), max: (10.1, 0.0))],
+            source_terms: [AtmosphericPressure(gradient: ({gradient}, 0.0)), LinearFriction(k: 0.5)],
+            end_time: 40.0)"
+    );
+    let scene = swesph_engine::scene::parse_scene(&text, "barometer").unwrap();
+    let mut sim = Simulation::new(scene);
+    while !sim.finished() {
+        sim.due_outputs();
+        sim.step().unwrap();
+    }
+    let (slope, _) = surface_slope(&sim.frame());
+    let exact = -gradient / (1000.0 * 9.81);
+    let error = (slope / exact - 1.0).abs();
+    println!("inverse barometer, 10 Pa/m: slope {slope:.4e} against {exact:.4e} ({error:.1e})");
+    // Measured 8.2e-5 (1 % asked for).
+    assert!(error < 2.5e-4, "{error}");
+}
+
+/// Proudman's forced wave: a low raises the sea under it (the inverse barometer, Delta p
+/// / (rho_w g) at rest), and a Gaussian low of Delta p moving at U over water of depth d
+/// (1-D) carries a rise of Delta p / (rho_w g (1 - U^2 / (g d))), once the free waves its
+/// start sent out have run off. At U / sqrt(g d) = 0.5 that is 4/3 of the static rise;
+/// towards resonance (0.9) it keeps growing.
+#[test]
+fn a_moving_low_carries_proudman_s_forced_rise() {
+    let (depth, dp, radius) = (1.0f64, 200.0, 5.0);
+    let c = (9.81 * depth).sqrt();
+    let dip = |froude: f64, time: f64| {
+        let u = froude * c;
+        let (x0, x1) = (30.0, 30.0 + u * time);
+        let text = format!(
+            "Scene(version: 1, name: \"proudman\", dimension: 1,
+                numerics: (particle_spacing: 0.1),
+                fluid: [(shape: Box(min: (0.0, 0.0), max: (120.0, 0.0)), depth: {depth})],
+                walls: [Box(min: (-0.5, 0.0), max: (0.0, 0.0)), Box(min: (120.0, 0.0), max: (120.5, 0.0))],
+                source_terms: [AtmosphericPressure(low: (path: [(0.0, ({x0}, 0.0)), ({time}, ({x1}, 0.0))],
+                                                         radius: {radius}, depth: {dp}))],
+                end_time: {time})"
+        );
+        let scene = swesph_engine::scene::parse_scene(&text, "proudman").unwrap();
+        let mut sim = Simulation::new(scene);
+        while !sim.finished() {
+            sim.due_outputs();
+            sim.step().unwrap();
+        }
+        // The highest surface within R / 2 of the low's centre.
+        let f = sim.frame();
+        (0..f.x.len())
+            .filter(|&i| (f.x[i] - x1).abs() < radius / 2.0)
+            .map(|i| f.depth[i] - depth)
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let stat = dp / (1000.0 * 9.81);
+    // The free waves leave the low at c (1 -+ Fr): 25 s puts the faster 5 R behind.
+    let half = dip(0.5, 25.0);
+    let exact = stat / (1.0 - 0.25);
+    let error = (half / exact - 1.0).abs();
+    let near = dip(0.9, 25.0);
+    println!(
+        "Proudman: rise {half:.5} m against {exact:.5} m at Fr 0.5 ({error:.1e}); at Fr 0.9 {near:.5} m, {:.2} times the static {stat:.5} m",
+        near / stat
+    );
+    assert!(error < 0.03, "{error}");
+    assert!(near / stat > 2.0, "the forced rise grows towards resonance");
+}
+
 /// `WindStress` over a closed 1-D basin sets the surface up downwind until the pressure
 /// gradient holds the stress: d eta / dx = tau / (rho_w g d), tau = rho_air C_d U10^2
 /// (the seiches damped by a linear drag, which holds nothing once the water is still).
@@ -303,20 +396,8 @@ fn wind_sets_the_surface_up_against_a_closed_basin() {
         sim.due_outputs();
         sim.step().unwrap();
     }
-    // The surface's slope by least squares over the columns 1 m or more from the walls.
     let f = sim.frame();
-    let inner: Vec<(f64, f64)> = (0..f.x.len())
-        .filter(|&i| f.x[i] > 1.0 && f.x[i] < 9.0)
-        .map(|i| (f.x[i], f.depth[i] + f.bed[i]))
-        .collect();
-    let n = inner.len() as f64;
-    let (mx, my) = inner
-        .iter()
-        .fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
-    let (sxy, sxx) = inner.iter().fold((0.0, 0.0), |(a, b), p| {
-        (a + (p.0 - mx) * (p.1 - my), b + (p.0 - mx).powi(2))
-    });
-    let slope = sxy / sxx;
+    let (slope, my) = surface_slope(&f);
     let tau = 1.225 * c_d * u10 * u10;
     let exact = tau / (1000.0 * 9.81 * my);
     let error = (slope / exact - 1.0).abs();

@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use swesph_engine::components::{Acceleration, Density, FluidColumn, Position, Velocity};
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Physics, SimClock};
-use swesph_engine::scene::{EARTH_ROTATION, Series, SourceTerm, WindDrag};
+use swesph_engine::scene::{EARTH_ROTATION, PressureLow, Series, SourceTerm, WindDrag};
 use swesph_engine::schedule::{EvaluateForces, ForceStage, Plugin, add_systems};
 use swesph_engine::tables::one_table;
 
@@ -133,6 +133,29 @@ pub fn add_wind_stress(
     }
 }
 
+/// The atmosphere's pressure of `AtmosphericPressure` (E13).
+#[derive(Resource, Clone, Debug, PartialEq)]
+pub struct AtmosphericPressure {
+    /// A uniform gradient (Pa/m).
+    pub gradient: DVec2,
+    /// A moving low.
+    pub low: Option<PressureLow>,
+}
+
+/// E13, atmospheric pressure: a += -grad(p_a)(x, t) / rho_w.
+pub fn add_pressure_gradient(
+    pressure: Res<AtmosphericPressure>,
+    clock: Res<SimClock>,
+    physics: Res<Physics>,
+    mut fluid: SourceQuery,
+) {
+    let (t, rho_w) = (clock.time, physics.water_density);
+    add_to_accelerations(&mut fluid, |x, _| {
+        let low = (pressure.low.as_ref()).map_or(DVec2::ZERO, |l| l.gradient(x, t));
+        -(pressure.gradient + low) / rho_w
+    });
+}
+
 /// E13, absorbing zones: a += -sigma(x) v, each zone in turn.
 pub fn add_damping(zones: Res<DampingZones>, mut fluid: SourceQuery) {
     add_to_accelerations(&mut fluid, |x, v| {
@@ -188,6 +211,12 @@ impl Plugin for SourceTermsPlugin {
                     air_density,
                     fade_depth,
                 }),
+                SourceTerm::AtmosphericPressure { gradient, ref low } => {
+                    world.insert_resource(AtmosphericPressure {
+                        gradient: gradient.unwrap_or(DVec2::ZERO),
+                        low: low.clone(),
+                    })
+                }
                 SourceTerm::Damping { from, to, rate } => zones.0.push(DampingZone {
                     from,
                     across: to - from,
@@ -217,6 +246,9 @@ impl Plugin for SourceTermsPlugin {
                 }
                 SourceTerm::WindStress { .. } => {
                     add_systems(world, EvaluateForces, add_wind_stress.in_set(set))
+                }
+                SourceTerm::AtmosphericPressure { .. } => {
+                    add_systems(world, EvaluateForces, add_pressure_gradient.in_set(set))
                 }
                 SourceTerm::Damping { .. } => {
                     add_systems(world, EvaluateForces, add_damping.in_set(set))

@@ -96,6 +96,16 @@ pub enum SourceTerm {
         #[serde(default = "default_fade_depth")]
         fade_depth: f64,
     },
+    /// The atmosphere's pressure on the surface, as the acceleration -grad(p_a) / rho_w
+    /// (E13): a uniform gradient, a moving Gaussian low, or both.
+    AtmosphericPressure {
+        /// A uniform grad(p_a) (Pa/m).
+        #[serde(default)]
+        gradient: Option<DVec2>,
+        /// A low p_a = -depth exp(-r^2 / radius^2) about a centre that moves along a path.
+        #[serde(default)]
+        low: Option<PressureLow>,
+    },
     /// An absorbing zone, -sigma(x) v: sigma rises smoothly (smoothstep) from 0 on the
     /// line through `from` across `from` -> `to` to `rate` on the line through `to`, and
     /// stays `rate` beyond it (towards walls that stand in for open sea).
@@ -125,10 +135,45 @@ impl std::fmt::Display for SourceTerm {
                 WindDrag::Wu => write!(out, "WindStress (C_d by Wu 1982)"),
                 WindDrag::Constant(c) => write!(out, "WindStress (C_d = {c})"),
             },
+            SourceTerm::AtmosphericPressure { gradient, ref low } => {
+                let mut parts = Vec::new();
+                if let Some(g) = gradient {
+                    parts.push(format!("gradient {} Pa/m", at(g)));
+                }
+                if let Some(low) = low {
+                    parts.push(format!(
+                        "a low of {} Pa, radius {} m",
+                        low.depth, low.radius
+                    ));
+                }
+                write!(out, "AtmosphericPressure ({})", parts.join(", "))
+            }
             SourceTerm::Damping { from, to, rate } => {
                 write!(out, "Damping ({} to {}, rate {rate} 1/s)", at(from), at(to))
             }
         }
+    }
+}
+
+/// A moving Gaussian low of the atmospheric pressure.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PressureLow {
+    /// Where its centre is in time: points (t, (x, y)), straight between them, held
+    /// before the first and after the last (m).
+    pub path: Path,
+    /// Its e-folding radius R (m).
+    pub radius: f64,
+    /// How far the pressure falls at its centre, Delta p (Pa).
+    pub depth: f64,
+}
+
+impl PressureLow {
+    /// grad(p_a) at x and time t (Pa/m): 2 Delta p (x - c) / R^2 exp(-|x - c|^2 / R^2).
+    pub fn gradient(&self, x: DVec2, t: f64) -> DVec2 {
+        let r = x - self.path.at(t).0;
+        let r2 = self.radius * self.radius;
+        2.0 * self.depth / r2 * (-r.length_squared() / r2).exp() * r
     }
 }
 
@@ -170,6 +215,7 @@ impl SourceTerm {
             SourceTerm::Coriolis { .. } => "Coriolis",
             SourceTerm::LinearFriction { .. } => "LinearFriction",
             SourceTerm::WindStress { .. } => "WindStress",
+            SourceTerm::AtmosphericPressure { .. } => "AtmosphericPressure",
             SourceTerm::Damping { .. } => "Damping",
         }
     }

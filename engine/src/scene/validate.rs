@@ -417,6 +417,11 @@ impl Scene {
                 } => {
                     check_series(x, &format!("{field}.x"))?;
                     check_series(y, &format!("{field}.y"))?;
+                    require(
+                        self.dimension == 2 || y.points().iter().all(|p| p.1 == 0.0),
+                        format!("{field}.y"),
+                        "must be 0 in 1-D: the columns move along x only",
+                    )?;
                     if let WindDrag::Constant(c) = drag {
                         require(
                             c.is_finite() && c >= 0.0,
@@ -426,6 +431,30 @@ impl Scene {
                     }
                     positive(air_density, &format!("{field}.air_density"))?;
                     positive(fade_depth, &format!("{field}.fade_depth"))?;
+                }
+                SourceTerm::AtmosphericPressure { gradient, ref low } => {
+                    require(
+                        gradient.is_some() || low.is_some(),
+                        field.clone(),
+                        "give a gradient (Pa/m), a low, or both",
+                    )?;
+                    let along_x = |p: glam::DVec2| self.dimension == 2 || p.y == 0.0;
+                    let one_d = "must lie along x in 1-D (y = 0): the columns move along x only";
+                    if let Some(g) = gradient {
+                        finite2(g, &format!("{field}.gradient"))?;
+                        require(along_x(g), format!("{field}.gradient"), one_d)?;
+                    }
+                    if let Some(low) = low {
+                        check_path(&low.path, &format!("{field}.low.path"))?;
+                        let on_line = low.path.0.iter().all(|p| along_x(p.1));
+                        require(on_line, format!("{field}.low.path"), one_d)?;
+                        positive(low.radius, &format!("{field}.low.radius"))?;
+                        require(
+                            low.depth.is_finite(),
+                            format!("{field}.low.depth"),
+                            format!("must be a finite pressure (Pa), got {}", low.depth),
+                        )?;
+                    }
                 }
                 SourceTerm::Damping { from, to, rate } => {
                     finite2(from, &format!("{field}.from"))?;
