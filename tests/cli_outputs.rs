@@ -319,21 +319,30 @@ fn coloured(pixels: &[[u8; 3]]) -> usize {
         .count()
 }
 
+/// The DEM basin run to 1 s, once for the tests that draw it: its folder.
+fn dem_basin_to_1_s() -> &'static std::path::Path {
+    static RUN: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
+    RUN.get_or_init(|| {
+        let run = scratch("dem_basin_1s").join("run");
+        ok(swesph(&[
+            "run",
+            "scenes/dem_example.ron",
+            "--until",
+            "1",
+            "--out",
+            run.to_str().unwrap(),
+        ]));
+        run
+    })
+}
+
 /// A 2-D frame drawn as a field: E12 at every pixel fills the water where the dots
 /// leave gaps, and the dry bed shows as shaded relief (the DEM basin's mound lit from
 /// the north-west, so greys of many levels).
 #[test]
 fn replay_draws_the_depth_as_a_field_over_the_shaded_bed() {
     let dir = scratch("field_picture");
-    let run = dir.join("run");
-    ok(swesph(&[
-        "run",
-        "scenes/dem_example.ron",
-        "--until",
-        "1",
-        "--out",
-        run.to_str().unwrap(),
-    ]));
+    let run = dem_basin_to_1_s();
     let log = run.join("run.mcap");
     let draw = |show: &str| {
         let png = dir.join(format!("{show}.png"));
@@ -372,15 +381,7 @@ fn replay_draws_the_depth_as_a_field_over_the_shaded_bed() {
 #[test]
 fn map_draws_a_flood_map_with_its_cells_with_data() {
     let dir = scratch("map_picture");
-    let run = dir.join("run");
-    ok(swesph(&[
-        "run",
-        "scenes/dem_example.ron",
-        "--until",
-        "1",
-        "--out",
-        run.to_str().unwrap(),
-    ]));
+    let run = dem_basin_to_1_s();
     let tif = run.join("max_depth.tif");
     let png = dir.join("max_depth.png");
     let said = ok(swesph(&[

@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use swesph_engine::components::{Acceleration, Density, FluidColumn, Position, Velocity};
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Physics, SimClock};
-use swesph_engine::scene::{EARTH_ROTATION, PressureLow, Series, SourceTerm, WindDrag};
+use swesph_engine::scene::{PressureLow, Series, SourceTerm, WindDrag, coriolis_parameter};
 use swesph_engine::schedule::{EvaluateForces, ForceStage, Plugin, add_systems};
 use swesph_engine::tables::one_table;
 
@@ -192,10 +192,7 @@ impl Plugin for SourceTermsPlugin {
         for term in &self.0 {
             match *term {
                 SourceTerm::Coriolis { f, latitude } => {
-                    let f = f.unwrap_or_else(|| {
-                        2.0 * EARTH_ROTATION * latitude.unwrap_or(0.0).to_radians().sin()
-                    });
-                    world.insert_resource(Coriolis(f));
+                    world.insert_resource(Coriolis(coriolis_parameter(f, latitude)))
                 }
                 SourceTerm::LinearFriction { k } => world.insert_resource(LinearFriction(k)),
                 SourceTerm::WindStress {

@@ -9,13 +9,9 @@ use clap::Args;
 use plotters::prelude::*;
 use swesph::engine::scene::{MapField, Raster};
 
-use crate::plan_view::colour_bar;
-use crate::plot::{FONT, Image, render};
+use crate::plan_view::{colour_bar, plan_figure};
+use crate::plot::Image;
 use crate::replay::write_new;
-
-/// Width of the map's drawing area at most (pixels); the height follows its shape.
-const MAP_WIDTH: f64 = 1500.0;
-const MAP_HEIGHT_MAX: f64 = 900.0;
 
 /// `swesph map`.
 #[derive(Args)]
@@ -47,10 +43,7 @@ fn quantity(path: &Path) -> String {
 
 /// The raster drawn on its own grid, `what` it holds on the colour bar, `name` above.
 pub fn map_image(raster: &Raster, name: &str, what: &str) -> Result<Image> {
-    let (lo, hi) = raster.bounds();
-    let size = hi - lo;
-    let scale = (MAP_WIDTH / size.x).min(MAP_HEIGHT_MAX / size.y);
-    let (map_w, map_h) = ((size.x * scale) as u32, (size.y * scale) as u32);
+    let bounds = raster.bounds();
     let values = || {
         (0..raster.nrows)
             .flat_map(|r| (0..raster.ncols).map(move |c| raster.value(c, r)))
@@ -67,21 +60,7 @@ pub fn map_image(raster: &Raster, name: &str, what: &str) -> Result<Image> {
         .crs
         .as_ref()
         .map_or("no coordinate system".into(), |c| c.to_string());
-    render(map_w + 260, map_h + 110, |root| {
-        let (plan, bar) = root.split_horizontally(map_w + 90);
-        let mut chart = ChartBuilder::on(&plan)
-            .caption(format!("{name} ({crs})"), (FONT, 22))
-            .margin(10)
-            .x_label_area_size(34)
-            .y_label_area_size(70)
-            .build_cartesian_2d(lo.x..hi.x, lo.y..hi.y)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .label_style((FONT, 14))
-            .draw()?;
+    plan_figure(bounds, &format!("{name} ({crs})"), |chart, bar| {
         let half = 0.5 * raster.cell;
         chart.draw_series((0..raster.nrows).flat_map(|r| {
             (0..raster.ncols).filter_map(move |c| {
@@ -99,7 +78,7 @@ pub fn map_image(raster: &Raster, name: &str, what: &str) -> Result<Image> {
                 })
             })
         }))?;
-        colour_bar(&bar, range, what)
+        colour_bar(bar, range, what)
     })
 }
 

@@ -238,35 +238,37 @@ fn field(
     (grid, values)
 }
 
-fn plan(frame: &ParticleFrame, scene: Option<&Scene>, view: &View, style: &Style) -> Result<Image> {
-    let walls = walls_of(scene);
-    let View { lo, hi, .. } = *view;
-    let (top, what) = match style.show {
-        Show::Speed => (view.fastest, "speed (m/s)"),
-        _ => (view.top, "depth (m)"),
-    };
+/// The chart of a plan: x and y in metres.
+pub type PlanChart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Pixels per metre of a plan of `lo`..`hi`: at most PLAN_WIDTH wide and PLAN_HEIGHT_MAX
+/// high.
+pub fn plan_scale(lo: DVec2, hi: DVec2) -> f64 {
     let size = (hi - lo).max(DVec2::splat(1e-6));
-    let scale = (PLAN_WIDTH / size.x).min(PLAN_HEIGHT_MAX / size.y);
+    (PLAN_WIDTH / size.x).min(PLAN_HEIGHT_MAX / size.y)
+}
+
+/// A plan figure of `lo`..`hi` at [`plan_scale`] under `caption`, its axes in metres, and
+/// an area for a colour bar beside it: `draw` fills both.
+pub fn plan_figure(
+    (lo, hi): (DVec2, DVec2),
+    caption: &str,
+    draw: impl FnOnce(&mut PlanChart, &DrawingArea<BitMapBackend, plotters::coord::Shift>) -> Result<()>,
+) -> Result<Image> {
+    let scale = plan_scale(lo, hi);
+    let size = (hi - lo).max(DVec2::splat(1e-6));
     let (plan_w, plan_h) = ((size.x * scale) as u32, (size.y * scale) as u32);
-    let (width, height) = (plan_w + 260, plan_h + 110);
-    // A dot about as wide as the particle spacing, at least two pixels.
-    let spacing = scene.map_or(0.0, |s| s.numerics.particle_spacing);
-    let dot = ((0.5 * spacing * scale).round() as i32).max(1);
-    let name = scene.map_or("run", |s| s.name.as_str());
-    let caption = match style.show {
-        Show::Speed => "speed",
-        _ => "depth",
-    };
-    render(width, height, |root| {
+    render(plan_w + 260, plan_h + 110, |root| {
         let (plan, bar) = root.split_horizontally(plan_w + 90);
         let mut chart = ChartBuilder::on(&plan)
-            .caption(
-                format!("{name}: {caption} at t = {:.3} s", frame.time),
-                (FONT, 22),
-            )
+            .caption(caption, (FONT, 22))
             .margin(10)
             .x_label_area_size(34)
-            .y_label_area_size(50)
+            .y_label_area_size(70)
             .build_cartesian_2d(lo.x..hi.x, lo.y..hi.y)?;
         chart
             .configure_mesh()
@@ -275,6 +277,27 @@ fn plan(frame: &ParticleFrame, scene: Option<&Scene>, view: &View, style: &Style
             .y_desc("y (m)")
             .label_style((FONT, 14))
             .draw()?;
+        draw(&mut chart, &bar)
+    })
+}
+
+fn plan(frame: &ParticleFrame, scene: Option<&Scene>, view: &View, style: &Style) -> Result<Image> {
+    let walls = walls_of(scene);
+    let View { lo, hi, .. } = *view;
+    let (top, what) = match style.show {
+        Show::Speed => (view.fastest, "speed (m/s)"),
+        _ => (view.top, "depth (m)"),
+    };
+    // A dot about as wide as the particle spacing, at least two pixels.
+    let spacing = scene.map_or(0.0, |s| s.numerics.particle_spacing);
+    let dot = ((0.5 * spacing * plan_scale(lo, hi)).round() as i32).max(1);
+    let name = scene.map_or("run", |s| s.name.as_str());
+    let caption = match style.show {
+        Show::Speed => "speed",
+        _ => "depth",
+    };
+    let caption = format!("{name}: {caption} at t = {:.3} s", frame.time);
+    plan_figure((lo, hi), &caption, |chart, bar| {
         if style.show == Show::Dots {
             chart.draw_series((0..frame.x.len()).map(|i| {
                 let colour = ViridisRGB::get_color_normalized(frame.depth[i], 0.0, top);
@@ -316,7 +339,7 @@ fn plan(frame: &ParticleFrame, scene: Option<&Scene>, view: &View, style: &Style
                 (FONT, 15).into_font().color(&RED),
             )])?;
         }
-        colour_bar(&bar, (0.0, top), what)
+        colour_bar(bar, (0.0, top), what)
     })
 }
 

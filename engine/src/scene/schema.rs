@@ -126,8 +126,8 @@ impl std::fmt::Display for SourceTerm {
         match *self {
             SourceTerm::Coriolis { f: Some(f), .. } => write!(out, "Coriolis (f = {f} 1/s)"),
             SourceTerm::Coriolis { latitude, .. } => {
+                let f = coriolis_parameter(None, latitude);
                 let lat = latitude.unwrap_or(0.0);
-                let f = 2.0 * EARTH_ROTATION * lat.to_radians().sin();
                 write!(out, "Coriolis (latitude {lat} degrees, f = {f:.4e} 1/s)")
             }
             SourceTerm::LinearFriction { k } => write!(out, "LinearFriction (k = {k} 1/s)"),
@@ -207,6 +207,12 @@ fn default_fade_depth() -> f64 {
 
 /// The Earth's rotation rate (rad/s), for `Coriolis(latitude: ...)`.
 pub const EARTH_ROTATION: f64 = 7.2921e-5;
+
+/// The Coriolis parameter of `Coriolis(f: ...)` or `Coriolis(latitude: ...)` (1/s):
+/// f as given, else 2 Omega sin(latitude).
+pub fn coriolis_parameter(f: Option<f64>, latitude: Option<f64>) -> f64 {
+    f.unwrap_or_else(|| 2.0 * EARTH_ROTATION * latitude.unwrap_or(0.0).to_radians().sin())
+}
 
 impl SourceTerm {
     /// The term's name, as a scene writes it.
