@@ -62,6 +62,10 @@ fn bad_input_is_a_one_line_error_naming_where() {
             ),
             "source_terms[0].to: must differ from `from`",
         ),
+        (
+            variant(&dir, "nameless.ron", &with_terms("Custom(name: \"\")")),
+            "source_terms[0].name: a custom term needs the name",
+        ),
     ];
     for (path, what) in &cases {
         for command in ["check", "run"] {

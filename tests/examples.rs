@@ -1,18 +1,17 @@
 //! The programs of `examples/`, run as a user runs them (cargo builds them with the
-//! tests): a user-written damping zone run to a log, resumed from its keyframe to the
-//! same bytes as a run made in one go, and the discharge that the log reader computes
-//! from that log against Ritter's.
+//! tests): a source term of the program's own that a scene names, run to a log and
+//! resumed from its keyframe to the same bytes as a run made in one go, and the
+//! discharge that the log reader computes from a log of Ritter's dam break.
 
 mod common;
 
 use std::path::Path;
 use std::process::Command;
 
-use common::cli::{ok, scratch};
+use common::cli::{ok, scratch, swesph, text, variant};
 
 use swesph::engine::record::RunLog;
 use swesph::export::frame_csv;
-
 /// An example's binary, which `cargo test` builds into `examples/` beside the tests.
 fn example(name: &str) -> Command {
     let deps = std::env::current_exe().expect("the test's path");
@@ -28,101 +27,184 @@ fn example(name: &str) -> Command {
     command
 }
 
-/// The last frame of a log as CSV (equal states give equal bytes), and the energy the
-/// damping zone had absorbed by then, from the last keyframe's section of its plugin.
-fn last_frame(log: &Path) -> (f64, String, f64) {
+/// The last frame of a log as CSV (equal states give equal bytes), the front (the
+/// furthest column wetter than 0.1 mm), and the energy the stems had taken by then,
+/// from the last keyframe's section of the term's plugin.
+fn last_frame(log: &Path) -> (f64, String, f64, f64) {
     let log = RunLog::read(log).unwrap();
     let frame = log.frames.last().unwrap();
     let keyframe = log.keyframes.last().unwrap();
     assert_eq!(keyframe.time, frame.time);
-    let absorbed = keyframe
+    let front = (frame.x.iter().zip(&frame.depth))
+        .filter(|&(_, &d)| d > 1e-4)
+        .map(|(&x, _)| x)
+        .fold(f64::MIN, f64::max);
+    let dissipated = keyframe
         .sections
-        .get("damping_zone")
-        .and_then(|s| s["absorbed_energy"].as_f64())
+        .get("vegetation")
+        .and_then(|s| s["dissipated_energy"].as_f64())
         .unwrap_or(f64::NAN);
-    (frame.time, frame_csv(frame), absorbed)
+    (frame.time, frame_csv(frame), front, dissipated)
 }
 
+const SCENE: &str = "examples/vegetation.ron";
+
 #[test]
-fn a_user_system_runs_to_a_log_and_resumes_to_the_same_bytes() {
-    let dir = scratch("example-damping");
-    let run = |name: &str, extra: &[&str]| {
+fn a_term_of_the_programs_own_named_by_a_scene_runs_and_resumes_to_the_same_bytes() {
+    let dir = scratch("example-vegetation");
+    let run = |name: &str, from: &str, extra: &[&str]| {
         let out = dir.join(name);
-        ok(example("damping_zone")
+        ok(example("vegetation")
+            .arg(from)
             .arg(&out)
             .args(extra)
             .output()
             .unwrap());
         out.join("run.mcap")
     };
-    // The reflected bore reaches the zone (x > 9 m) after about 11 s.
-    let whole = run("whole", &["--until", "16"]);
-    let first = run("first", &["--until", "12"]);
-    let first_log = first.to_str().unwrap();
-    let resumed = run("resumed", &["--resume", first_log, "--until", "16"]);
-    let (t, state, absorbed) = last_frame(&whole);
-    assert_eq!(t, 16.0);
-    let (_, resumed_state, resumed_absorbed) = last_frame(&resumed);
+    // The front reaches the stems (x = 6.5 m) after about 3.4 s.
+    let whole = run("whole", SCENE, &[]);
+    let first = run("first", SCENE, &["--until", "5"]);
+    let resumed = run(
+        "resumed",
+        first.to_str().unwrap(),
+        &["--resume", "--until", "8"],
+    );
+    let (t, state, front, dissipated) = last_frame(&whole);
+    assert_eq!(t, 8.0);
+    let (_, resumed_state, _, resumed_dissipated) = last_frame(&resumed);
     assert!(
         resumed_state == state,
         "the resumed run's last frame differs from the run made in one go"
     );
-    // The plugin's own state went through the keyframe: the count goes on from 12 s.
-    let (_, _, at_12) = last_frame(&first);
-    println!("energy absorbed by the zone: {at_12:.6e} J/m by 12 s, {absorbed:.6e} by 16 s");
-    assert!(at_12 > 0.0 && absorbed > at_12, "{at_12} then {absorbed}");
-    assert_eq!(resumed_absorbed.to_bits(), absorbed.to_bits());
+    // The term's own state went through the keyframe: the count goes on from 5 s.
+    let (_, _, _, at_5) = last_frame(&first);
+    assert_eq!(resumed_dissipated.to_bits(), dissipated.to_bits());
+    // The stems cannot take more than the reservoir's potential energy, rho g d0^2 L / 2.
+    let available = 0.5 * 1000.0 * 9.81 * 0.005f64.powi(2) * 5.0;
+    println!(
+        "energy taken by the stems: {at_5:.4e} J/m by 5 s, {dissipated:.4e} by 8 s, of {available:.4e} in the reservoir"
+    );
+    assert!(0.0 < at_5 && at_5 < dissipated && dissipated < available);
 
-    // The zone acts: the same run without it ends elsewhere.
-    let plain = dir.join("plain");
-    let args = [
-        "run",
-        "scenes/dam_break_dry_1d.ron",
-        "--dx",
-        "0.01",
-        "--until",
-        "16",
+    // swesph itself has no such term: it refuses the scene in one line naming the file,
+    // the entry and the example, before anything is written; its check warns.
+    let refused = swesph(&["run", SCENE, "--out", dir.join("cli").to_str().unwrap()]);
+    let said = text(&refused);
+    assert!(!refused.status.success(), "{said}");
+    assert_eq!(said.trim().lines().count(), 1, "{said}");
+    assert!(
+        said.contains(
+            "examples/vegetation.ron: source_terms[0]: \"vegetation\" is no built-in source term"
+        ) && said.contains("as examples/vegetation.rs does"),
+        "{said}"
+    );
+    assert!(
+        !dir.join("cli").exists(),
+        "the refused run wrote {}",
+        dir.join("cli").display()
+    );
+    let checked = ok(swesph(&["check", SCENE]));
+    assert!(
+        checked.contains("warning: examples/vegetation.ron: source_terms[0]: \"vegetation\""),
+        "{checked}"
+    );
+    // Nor can it resume the log, which names the term.
+    let out = swesph(&[
+        "resume",
+        whole.to_str().unwrap(),
         "--out",
-    ];
-    let out = Command::new(env!("CARGO_BIN_EXE_swesph"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .arg(&plain)
-        .output()
-        .unwrap();
-    ok(out);
-    let (_, undamped, no_zone) = last_frame(&plain.join("run.mcap"));
+        dir.join("x").to_str().unwrap(),
+    ]);
+    let said = text(&out);
     assert!(
-        no_zone.is_nan(),
-        "a run without the zone has no section of it"
+        !out.status.success() && said.contains("the scene's source_terms[0]"),
+        "{said}"
     );
-    assert_ne!(undamped, state, "the damping zone changed nothing");
+    // Its info lists the term with its parameters.
+    let info = ok(swesph(&["info", whole.to_str().unwrap()]));
+    assert!(
+        info.contains("source terms: Custom \"vegetation\""),
+        "{info}"
+    );
 
-    // swesph resume, which has no such plugin, refuses the zone's log rather than
-    // continuing without it.
-    let out = Command::new(env!("CARGO_BIN_EXE_swesph"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(["resume", whole.to_str().unwrap(), "--out"])
-        .arg(dir.join("without"))
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "{text}");
-    assert!(
-        text.contains("the run was made with the plugins [\"damping_zone::DampingZonePlugin\"]"),
-        "{text}"
-    );
+    // The stems act: without them the front is further on.
+    let plain = dir.join("plain");
+    ok(swesph(&[
+        "run",
+        SCENE,
+        "--set",
+        "source_terms=[]",
+        "--out",
+        plain.to_str().unwrap(),
+    ]));
+    let (_, undamped, free_front, none) = last_frame(&plain.join("run.mcap"));
+    println!("front at 8 s: {front:.3} m through the stems, {free_front:.3} m without them");
+    assert!(none.is_nan(), "a run without the term has no section of it");
+    assert_ne!(undamped, state);
+    assert!(front < free_front - 0.1, "{front} against {free_front}");
+}
+
+#[test]
+fn a_custom_terms_parameters_are_checked_before_anything_is_written() {
+    let dir = scratch("example-vegetation-params");
+    let body = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(SCENE)).unwrap();
+    for (name, from, to, expected) in [
+        (
+            "missing",
+            "drag: 1.0, ",
+            "",
+            "source_terms[0].params: Unexpected missing field named `drag`",
+        ),
+        (
+            "negative",
+            "drag: 1.0",
+            "drag: -1.0",
+            "source_terms[0].params: drag: must be 0 or more, got -1",
+        ),
+        (
+            "unknown",
+            "drag: 1.0",
+            "drag: 1.0, height: 2.0",
+            "source_terms[0].params: Unexpected field named `height`",
+        ),
+    ] {
+        let scene = variant(&dir, &format!("{name}.ron"), &body.replace(from, to));
+        let out = dir.join(name);
+        let refused = example("vegetation")
+            .arg(&scene)
+            .arg(&out)
+            .env("RUST_BACKTRACE", "0")
+            .output()
+            .unwrap();
+        let said = text(&refused);
+        assert!(!refused.status.success(), "{said}");
+        assert!(
+            said.contains(&format!("{scene}: {expected}")),
+            "{name}: {said}"
+        );
+        assert!(
+            !out.exists(),
+            "{name}: the refused run wrote {}",
+            out.display()
+        );
+    }
 }
 
 #[test]
 fn the_log_reader_finds_ritters_discharge_through_the_dam() {
     let dir = scratch("example-volume");
     let out = dir.join("run");
-    ok(example("damping_zone")
-        .arg(&out)
-        .args(["--until", "6"])
-        .output()
-        .unwrap());
+    ok(swesph(&[
+        "run",
+        "scenes/dam_break_dry_1d.ron",
+        "--dx",
+        "0.01",
+        "--until",
+        "6",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
     let log = out.join("run.mcap");
     let text = ok(example("volume_past_line")
         .arg(&log)
@@ -144,8 +226,9 @@ fn the_log_reader_finds_ritters_discharge_through_the_dam() {
     println!(
         "discharge through the dam, 1-6 s: {discharge:.5e} m^2/s against {exact:.5e} (relative {error:.1e})"
     );
-    // Measured 2e-4; the bound leaves room for the columns crossing at the window's ends.
-    assert!(error < 1e-3, "discharge {discharge} against {exact}");
+    // Measured 5.9e-6 at dx = 1 cm; the bound leaves room for the columns crossing at
+    // the window's ends.
+    assert!(error < 2e-5, "discharge {discharge} against {exact}");
     // Volume past the line only grows while water flows out of the reservoir.
     let volumes: Vec<f64> = (text.lines().skip(1))
         .filter_map(|l| l.split(',').nth(1)?.parse().ok())

@@ -233,6 +233,73 @@ fn linear_drag_decays_the_momentum_exponentially() {
     assert!(momentum.y.abs() < 1e-9 * exact);
 }
 
+/// A push of the program's own, which a scene names: a uniform acceleration from its
+/// parameters, in the set its place in the scene's list gives it.
+#[derive(Resource, Clone, Copy, serde::Deserialize)]
+struct Push {
+    x: f64,
+    y: f64,
+}
+
+fn add_push(push: Res<Push>, mut fluid: Query<&mut Acceleration, With<FluidColumn>>) {
+    let a = DVec2::new(push.x, push.y);
+    fluid.par_iter_mut().for_each(|mut acc| acc.0 += a);
+}
+
+/// A custom term runs in its place among the scene's built-in ones: drag, then a push,
+/// on a free patch, whose momentum then follows dP/dt = M a - k P exactly,
+/// P = M (u0 e^{-kt} + a (1 - e^{-kt}) / k); an unregistered name builds nothing.
+#[test]
+fn a_custom_term_takes_its_place_among_the_scenes_terms() {
+    use swesph::source_terms::{CustomTerms, SceneSourceTerm};
+    let (k, u0, end) = (0.5, 0.05, 2.0f64);
+    let push = DVec2::new(0.02, -0.01);
+    let text = format!(
+        "Scene(version: 1, name: \"push\", dimension: 2,
+            numerics: (particle_spacing: 0.01),
+            fluid: [(shape: Box(min: (0.0, 0.0), max: (0.2, 0.2)), depth: 0.05,
+                     velocity: ({u0}, 0.0))],
+            source_terms: [LinearFriction(k: {k}), Custom(name: \"push\", params: (x: {}, y: {}))],
+            end_time: {end})",
+        push.x, push.y
+    );
+    let scene = swesph_engine::scene::parse_scene(&text, "push").unwrap();
+    let refused = Simulation::builder(scene.clone()).try_build().err();
+    assert!(
+        refused
+            .as_deref()
+            .is_some_and(|e| e.starts_with("source_terms[1]: \"push\" is no built-in source term")),
+        "{refused:?}"
+    );
+    let mut terms = CustomTerms::default();
+    terms.register("push", |p: Push, set: SceneSourceTerm| {
+        assert_eq!(set, SceneSourceTerm(1), "the second kind the scene names");
+        Ok(move |world: &mut World| {
+            world.insert_resource(p);
+            swesph_engine::schedule::add_systems(world, EvaluateForces, add_push.in_set(set));
+        })
+    });
+    let mut sim = Simulation::builder(scene).custom_terms(terms).build();
+    let names = system_names(&mut sim.world, EvaluateForces);
+    let at = |s: &str| names.iter().position(|n| n.ends_with(s)).unwrap();
+    assert!(at("add_linear_friction") < at("add_push"), "{names:?}");
+    let (mass, _) = sim.totals();
+    while !sim.finished() {
+        sim.due_outputs();
+        sim.step().unwrap();
+    }
+    let (_, momentum) = sim.totals();
+    let decay = (-k * end).exp();
+    let exact = mass * (DVec2::new(u0, 0.0) * decay + push * (1.0 - decay) / k);
+    let error = (momentum - exact).length() / exact.length();
+    println!(
+        "linear drag then a custom push over {end} s ({} steps): momentum {momentum:?} against {exact:?} ({error:.1e})",
+        sim.clock().step
+    );
+    // Measured 8.4e-6, the integrator's error in k dt.
+    assert!(error < 3e-5, "{error}");
+}
+
 /// A scene's source terms go into its log with the scene as run: `swesph info` lists
 /// them, and a run resumed from a keyframe ends where the run made in one go does.
 #[test]

@@ -56,6 +56,7 @@ pub fn run(
     mut options: RunOptions,
 ) -> Result<()> {
     let (scene, text) = load_scene_with(scene_path, sets)?;
+    (options.source_terms.check(&scene, scene_path)).map_err(anyhow::Error::msg)?;
     options.out = out.unwrap_or_else(|| Path::new("runs").join(&scene.name));
     let sized = apply_overrides(scene.clone(), options.dx, options.until)?;
     let estimate = check_capacity(&sized, &options.out, options.no_size_check)?;
@@ -208,6 +209,9 @@ pub fn check(path: &Path, sets: &[String], dx: Option<f64>, no_size_check: bool)
     swesph::run::require_fluid(&report, &scene.name)?;
     for w in swesph::run::warnings(&scene, &report) {
         println!("warning: {w}");
+    }
+    if let Err(e) = swesph::source_terms::CustomTerms::default().check(&scene, path) {
+        println!("warning: {e}; swesph itself cannot run it");
     }
     println!(
         "{}: valid; {}-D, dx = {} m, {} fluid particles, {} wall particles, {} bed particles, {} gauges, end time {} s",

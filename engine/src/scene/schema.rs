@@ -117,6 +117,20 @@ pub enum SourceTerm {
         /// sigma at and beyond `to` (1/s).
         rate: f64,
     },
+    /// A term of a program's own, registered under `name`
+    /// (`swesph::source_terms::CustomTerms`); `params` is handed to it as written,
+    /// for it to read as its own parameters (`examples/vegetation.rs`).
+    Custom {
+        /// The name the program registered it under.
+        name: String,
+        /// Its parameters, any RON value: `(drag: 1.0, band: (6.5, 8.5))`.
+        #[serde(default = "no_params")]
+        params: ron::Value,
+    },
+}
+
+fn no_params() -> ron::Value {
+    ron::Value::Unit
 }
 
 impl std::fmt::Display for SourceTerm {
@@ -124,6 +138,13 @@ impl std::fmt::Display for SourceTerm {
     fn fmt(&self, out: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let at = crate::geometry::format_point;
         match *self {
+            SourceTerm::Custom {
+                ref name,
+                ref params,
+            } => {
+                let params = ron::to_string(params).map_err(|_| std::fmt::Error)?;
+                write!(out, "Custom \"{name}\" {params}")
+            }
             SourceTerm::Coriolis { f: Some(f), .. } => write!(out, "Coriolis (f = {f} 1/s)"),
             SourceTerm::Coriolis { latitude, .. } => {
                 let f = coriolis_parameter(None, latitude);
@@ -215,9 +236,10 @@ pub fn coriolis_parameter(f: Option<f64>, latitude: Option<f64>) -> f64 {
 }
 
 impl SourceTerm {
-    /// The term's name, as a scene writes it.
-    pub fn name(&self) -> &'static str {
+    /// The term's name, as a scene writes it (a custom term's, as registered).
+    pub fn name(&self) -> &str {
         match self {
+            SourceTerm::Custom { name, .. } => name,
             SourceTerm::Coriolis { .. } => "Coriolis",
             SourceTerm::LinearFriction { .. } => "LinearFriction",
             SourceTerm::WindStress { .. } => "WindStress",

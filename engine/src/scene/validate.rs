@@ -485,6 +485,13 @@ impl Scene {
                         ),
                     )?;
                 }
+                // What the program that registered it reads (its parameters) is the
+                // program's to check, before the run writes anything.
+                SourceTerm::Custom { ref name, .. } => require(
+                    !name.trim().is_empty(),
+                    format!("{field}.name"),
+                    "a custom term needs the name a program registered it under",
+                )?,
             }
         }
         Ok(())

@@ -23,6 +23,7 @@ pub use capacity::{available_disk, available_memory, check_capacity, describe};
 use crate::inundation::Inundation;
 use crate::open_boundaries::OpenBoundaries;
 use crate::simulation::{Due, Simulation};
+use crate::source_terms::CustomTerms;
 
 /// How far a run has come, told after each step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -75,6 +76,9 @@ pub struct RunOptions {
     /// Plugins of the program's own, installed after the scene's; a resumed run needs
     /// the same ones to continue the same way.
     pub plugins: Vec<Arc<dyn Plugin>>,
+    /// Source terms of the program's own, for a scene's `Custom` entries to name; a
+    /// resumed run needs them again.
+    pub source_terms: CustomTerms,
     /// The command line, recorded in the log.
     pub command_line: String,
     /// Once set (by Ctrl-C, SIGTERM or SIGHUP), the run stops after the step in hand and
@@ -136,6 +140,8 @@ pub fn resume(log: &Path, options: &RunOptions) -> Result<Summary> {
         text,
         folder,
     } = RecordedScene::of(&recorded, log)?;
+    (options.source_terms.plugins_for(&scene))
+        .map_err(|e| anyhow::anyhow!("{}: the scene's {e}", log.display()))?;
     // A plugin's systems change the run, with state of their own or not: resume only
     // with the ones the run was made with.
     let made_with: Vec<String> = (recorded.metadata.get("program"))
@@ -472,6 +478,8 @@ fn prepare_out_dir(out: &Path) -> Result<()> {
 /// error.
 pub fn run_scene(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<Summary> {
     let scene = apply_overrides(scene, options.dx, options.until)?;
+    (options.source_terms.plugins_for(&scene))
+        .map_err(|e| anyhow::anyhow!("scene {}: {e}", scene.name))?;
     if let Some(every) = options.checkpoint_every {
         ensure!(
             every.is_finite() && every > 0.0,
@@ -646,8 +654,10 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
         .or(scene.outputs.checkpoint_every)
         .unwrap_or(DEFAULT_CHECKPOINT_EVERY);
     let mut sim = Simulation::builder(scene)
+        .custom_terms(options.source_terms.clone())
         .plugins(options.plugins.iter().cloned())
-        .build();
+        .try_build()
+        .map_err(anyhow::Error::msg)?;
     require_fluid(&sim.spawned, &sim.scene.name)?;
     let warnings = warnings(&sim.scene, &sim.spawned);
     if let Some(warn) = &options.warn {

@@ -12,6 +12,8 @@ use swesph_engine::resources::{Instability, Physics, SimClock, StepStats};
 use swesph_engine::scene::{Discretisation, Scene, SpawnReport, spawn_scene};
 use swesph_engine::schedule::{Plugin, Step};
 
+use crate::source_terms::CustomTerms;
+
 mod foxglove;
 mod keyframe;
 mod samples;
@@ -39,6 +41,7 @@ pub struct Simulation {
 /// [`ForceStage::SourceTerms`](swesph_engine::schedule::ForceStage::SourceTerms)).
 pub struct SimulationBuilder {
     scene: Scene,
+    custom: CustomTerms,
     extra: Vec<Arc<dyn Plugin>>,
 }
 
@@ -55,18 +58,30 @@ impl SimulationBuilder {
         self
     }
 
+    /// The program's own source terms, for the scene's `Custom` entries to name.
+    pub fn custom_terms(mut self, terms: CustomTerms) -> Self {
+        self.custom = terms;
+        self
+    }
+
     /// The scene, for changes before the build (a finer spacing, a later end).
     pub fn scene_mut(&mut self) -> &mut Scene {
         &mut self.scene
     }
 
-    /// Spawns the scene, installs its plugins and then the extra ones, and settles the
-    /// initial state ([`crate::plugins::prepare`]). Panics where two plugins keep their
-    /// state under one name: their keyframe sections would clash.
+    /// Spawns the scene, installs its plugins (its custom terms' among them) and then
+    /// the extra ones, and settles the initial state ([`crate::plugins::prepare`]).
+    /// Panics where [`Self::try_build`] fails.
     pub fn build(self) -> Simulation {
-        let mut world = World::new();
-        let spawned = spawn_scene(&mut world, &self.scene);
+        self.try_build().unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// [`Self::build`], or `field: what` where the scene names a custom term the
+    /// program has not registered or gives it parameters it cannot read. Panics where
+    /// two plugins keep their state under one name: their keyframe sections would clash.
+    pub fn try_build(self) -> Result<Simulation, String> {
         let mut plugins = crate::plugins::plugins_for(&self.scene);
+        plugins.extend(self.custom.plugins_for(&self.scene)?);
         let scene_plugins = plugins.len();
         plugins.extend(self.extra);
         let mut names: Vec<&str> = plugins
@@ -77,8 +92,10 @@ impl SimulationBuilder {
         if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
             panic!("two plugins keep their state under the name \"{}\"", w[0]);
         }
+        let mut world = World::new();
+        let spawned = spawn_scene(&mut world, &self.scene);
         crate::plugins::prepare(&mut world, &plugins);
-        Simulation {
+        Ok(Simulation {
             world,
             scene: self.scene,
             spawned,
@@ -87,7 +104,7 @@ impl SimulationBuilder {
             next_frame: 0.0,
             next_gauge: 0.0,
             next_keyframe: 0.0,
-        }
+        })
     }
 }
 
@@ -112,6 +129,7 @@ impl Simulation {
     pub fn builder(scene: Scene) -> SimulationBuilder {
         SimulationBuilder {
             scene,
+            custom: CustomTerms::default(),
             extra: Vec::new(),
         }
     }

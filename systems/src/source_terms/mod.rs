@@ -1,6 +1,11 @@
 //! The scene's source terms (E13), each a system of its own in
 //! [`ForceStage::SourceTerms`] that only adds to the fluid columns' accelerations, run in
-//! the order the scene lists them, and scheduled only where the scene names them.
+//! the order the scene lists them, and scheduled only where the scene names them; a
+//! program's own terms ([`CustomTerms`]) take their places in that order.
+
+mod custom;
+
+pub use custom::{CUSTOM_TERM_EXAMPLE, CustomTerms};
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
@@ -168,23 +173,22 @@ pub fn add_damping(zones: Res<DampingZones>, mut fluid: SourceQuery) {
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct SceneSourceTerm(pub usize);
 
+/// The first term of each kind in `terms`, in their order: a kind's place is its set's.
+pub(crate) fn kinds(terms: &[SourceTerm]) -> Vec<&SourceTerm> {
+    let mut kinds: Vec<&SourceTerm> = Vec::new();
+    for term in terms {
+        if !kinds.iter().any(|k| k.name() == term.name()) {
+            kinds.push(term);
+        }
+    }
+    kinds
+}
+
 /// The scene's source terms: a system per kind, in the order the scene first names each,
-/// after one another in [`ForceStage::SourceTerms`]. A program's own source term there
+/// after one another in [`ForceStage::SourceTerms`]. A custom term's set is configured
+/// here and filled by its own plugin ([`CustomTerms`]); a program's unnamed source term
 /// orders itself after `SceneSourceTerm(n - 1)`.
 pub struct SourceTermsPlugin(pub Vec<SourceTerm>);
-
-impl SourceTermsPlugin {
-    /// The first term of each kind the scene names, in its order.
-    fn kinds(&self) -> Vec<&SourceTerm> {
-        let mut kinds: Vec<&SourceTerm> = Vec::new();
-        for term in &self.0 {
-            if !kinds.iter().any(|k| k.name() == term.name()) {
-                kinds.push(term);
-            }
-        }
-        kinds
-    }
-}
 
 impl Plugin for SourceTermsPlugin {
     fn build(&self, world: &mut World) {
@@ -219,11 +223,11 @@ impl Plugin for SourceTermsPlugin {
                     across: to - from,
                     rate,
                 }),
+                SourceTerm::Custom { .. } => {}
             }
         }
         world.insert_resource(zones);
-        let kinds = self.kinds();
-        for (k, kind) in kinds.iter().enumerate() {
+        for (k, kind) in kinds(&self.0).iter().enumerate() {
             let set = SceneSourceTerm(k);
             let mut schedules = world.resource_mut::<Schedules>();
             match k {
@@ -250,6 +254,7 @@ impl Plugin for SourceTermsPlugin {
                 SourceTerm::Damping { .. } => {
                     add_systems(world, EvaluateForces, add_damping.in_set(set))
                 }
+                SourceTerm::Custom { .. } => {}
             }
         }
     }
