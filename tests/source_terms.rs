@@ -9,25 +9,15 @@ mod common;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 use swesph::simulation::Simulation;
-use swesph_engine::components::{Acceleration, FluidColumn, Mass, Position};
+use swesph::validation::{CaseResult, inertial_circle, proudman, tilted_basin};
+use swesph_engine::components::{Acceleration, FluidColumn};
+use swesph_engine::scene::SourceTerm;
 use swesph_engine::schedule::{EvaluateForces, ForceStage, system_names};
 
 const BODY_FORCE: DVec2 = DVec2::new(0.3, -0.2);
 
 fn add_body_force(mut fluid: Query<&mut Acceleration, With<FluidColumn>>) {
     fluid.par_iter_mut().for_each(|mut a| a.0 += BODY_FORCE);
-}
-
-fn centre_of_mass(sim: &mut Simulation) -> DVec2 {
-    let mut q = sim
-        .world
-        .query_filtered::<(&Mass, &Position), With<FluidColumn>>();
-    let (m, mx) = q
-        .iter(&sim.world)
-        .fold((0.0, DVec2::ZERO), |(m, mx), (mi, xi)| {
-            (m + mi.0, mx + mi.0 * xi.0)
-        });
-    mx / m
 }
 
 #[test]
@@ -44,14 +34,14 @@ fn constant_body_force_moves_the_centre_of_mass_exactly() {
         names.iter().any(|n| n.ends_with("add_body_force")),
         "{names:?}"
     );
-    let x0 = centre_of_mass(&mut sim);
+    let x0 = sim.centre_of_mass();
     while !sim.finished() {
         sim.due_outputs();
         sim.step().unwrap();
     }
     let t = sim.clock().time;
     let expected = x0 + 0.5 * BODY_FORCE * t * t;
-    let moved = centre_of_mass(&mut sim);
+    let moved = sim.centre_of_mass();
     let (mass, momentum) = sim.totals();
     let error = (moved - expected).length() / (0.5 * BODY_FORCE.length() * t * t);
     let momentum_error =
@@ -121,58 +111,32 @@ fn a_run_with_a_plugin_resumes_only_with_it() {
 /// CFL numbers: the errors shrink at the integrator's order (E9, second).
 #[test]
 fn coriolis_turns_a_free_patch_on_its_inertial_circle() {
-    // A rotating table's f: f dt stays small (f dt = 0.0055 at CFL 0.2).
-    let (f, u0) = (0.5, 0.05);
-    let period = std::f64::consts::TAU / f;
+    // A rotating table's f, 0.5 1/s: the rate limit of E9 (f dt <= C / 20) sets most
+    // steps.
+    let scene = common::scene("inertial_circle.ron");
+    let names = system_names(&mut Simulation::new(scene.clone()).world, EvaluateForces);
+    assert!(
+        names.iter().any(|n| n.ends_with("add_coriolis")),
+        "{names:?}"
+    );
     let run = |cfl: f64| {
-        let text = format!(
-            "Scene(version: 1, name: \"inertial_circle\", dimension: 2,
-                numerics: (particle_spacing: 0.01, cfl: {cfl}),
-                fluid: [(shape: Box(min: (0.0, 0.0), max: (0.2, 0.2)), depth: 0.05,
-                         velocity: ({u0}, 0.0))],
-                source_terms: [Coriolis(f: {f})],
-                end_time: {})",
-            5.0 * period
-        );
-        let scene = swesph_engine::scene::parse_scene(&text, "inertial_circle").unwrap();
-        let mut sim = Simulation::new(scene);
-        let names = system_names(&mut sim.world, EvaluateForces);
-        assert!(
-            names.iter().any(|n| n.ends_with("add_coriolis")),
-            "{names:?}"
-        );
-        let x0 = centre_of_mass(&mut sim);
-        // Turning right from +x: the centre lies u0 / f to the south.
-        let (radius, centre) = (u0 / f, x0 - DVec2::new(0.0, u0 / f));
-        let (mut angle, mut last, mut radii) = (0.0, 0.0f64, Vec::new());
-        while !sim.finished() {
-            sim.due_outputs();
-            sim.step().unwrap();
-            let r = centre_of_mass(&mut sim) - centre;
-            radii.push(r.length());
-            // Clockwise from north: the angle f t.
-            let now = r.x.atan2(r.y);
-            let turn = (now - last + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-                - std::f64::consts::PI;
-            (angle, last) = (angle + turn, now);
-        }
-        let measured_period = std::f64::consts::TAU * sim.clock().time / angle;
-        let period_error = (measured_period / period - 1.0).abs();
-        // The orbit's radius against u0 / f, at its worst over the 5 periods.
-        let radius_error = (radii.iter())
-            .map(|r| (r / radius - 1.0).abs())
-            .fold(0.0, f64::max);
+        let mut scene = scene.clone();
+        scene.numerics.cfl = cfl;
+        let r = inertial_circle(scene, 0.01).unwrap();
+        let period_error = r.figure("period error").unwrap() / 100.0;
         println!(
-            "Coriolis, CFL {cfl}: {} steps, radius within {radius_error:.2e} of {radius} m, period {measured_period:.9} s against {period:.9} ({period_error:.2e})",
-            sim.clock().step
+            "Coriolis, CFL {cfl}: {} steps, radius within {:.2e} of {} m, period within {period_error:.2e} over five turns",
+            r.steps,
+            r.error,
+            r.figure("radius").unwrap()
         );
-        (radius_error, period_error)
+        (r.error, period_error)
     };
     let (coarse, fine) = (run(0.1), run(0.05));
-    // Measured: radius 1.24e-3 and 3.1e-4, period 9.2e-5 and 2.3e-5; f dt grows to 0.008
-    // at CFL 0.1 as the patch thins and its time step lengthens.
-    assert!(coarse.0 < 2e-3 && coarse.1 < 1e-4, "{coarse:?}");
-    assert!(fine.0 < 5e-4 && fine.1 < 3e-5, "{fine:?}");
+    // Measured: radius 2.19e-5 and 5.5e-6, period 4.3e-6 and 1.1e-6, with f dt held to
+    // C / 20 (E9; 0.005 and 0.0025 here) as the patch thins and its wave step lengthens.
+    assert!(coarse.0 < 6e-5 && coarse.1 < 1.3e-5, "{coarse:?}");
+    assert!(fine.0 < 1.6e-5 && fine.1 < 3.3e-6, "{fine:?}");
     let orders = ((coarse.0 / fine.0).log2(), (coarse.1 / fine.1).log2());
     println!(
         "observed orders: radius {:.2}, period {:.2}",
@@ -342,49 +306,20 @@ fn source_terms_are_recorded_listed_and_resumed_to_the_bit() {
     assert_eq!(last("resumed"), last("whole"));
 }
 
-/// The surface's slope and mean by least squares over the columns 1 m or more from the
-/// walls of a 10 m basin.
-fn surface_slope(f: &swesph_engine::record::ParticleFrame) -> (f64, f64) {
-    let inner: Vec<(f64, f64)> = (0..f.x.len())
-        .filter(|&i| f.x[i] > 1.0 && f.x[i] < 9.0)
-        .map(|i| (f.x[i], f.depth[i] + f.bed[i]))
-        .collect();
-    let n = inner.len() as f64;
-    let (mx, my) = inner
-        .iter()
-        .fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
-    let (sxy, sxx) = inner.iter().fold((0.0, 0.0), |(a, b), p| {
-        (a + (p.0 - mx) * (p.1 - my), b + (p.0 - mx).powi(2))
-    });
-    (sxy / sxx, my)
-}
-
 /// The inverse barometer: a uniform pressure gradient tilts the water of a closed 10 m
 /// basin, 0.1 m deep, by d eta / dx = -(d p_a / dx) / (rho_w g) (its seiches damped by a
 /// linear drag, which holds nothing once the water is still).
 #[test]
 fn a_pressure_gradient_tilts_a_closed_basin() {
-    let gradient = 10.0;
-    let text = format!(
-        "Scene(version: 1, name: \"barometer\", dimension: 1,
-            numerics: (particle_spacing: 0.02),
-            fluid: [(shape: Box(min: (0.0, 0.0), max: (10.0, 0.0)), depth: 0.1)],
-            walls: [Box(min: (-0.1, 0.0), max: (0.0, 0.0)), Box(min: (10.0, 0.0), max: (10.1, 0.0))],
-            source_terms: [AtmosphericPressure(gradient: ({gradient}, 0.0)), LinearFriction(k: 0.5)],
-            end_time: 40.0)"
+    let r = tilted_basin(common::scene("inverse_barometer_1d.ron"), 0.02).unwrap();
+    println!(
+        "inverse barometer, 10 Pa/m: slope {:.4e} against {:.4e} ({:.1e})",
+        r.figure("slope").unwrap(),
+        r.figure("exact slope").unwrap(),
+        r.error
     );
-    let scene = swesph_engine::scene::parse_scene(&text, "barometer").unwrap();
-    let mut sim = Simulation::new(scene);
-    while !sim.finished() {
-        sim.due_outputs();
-        sim.step().unwrap();
-    }
-    let (slope, _) = surface_slope(&sim.frame());
-    let exact = -gradient / (1000.0 * 9.81);
-    let error = (slope / exact - 1.0).abs();
-    println!("inverse barometer, 10 Pa/m: slope {slope:.4e} against {exact:.4e} ({error:.1e})");
     // Measured 8.2e-5 (1 % asked for).
-    assert!(error < 2.5e-4, "{error}");
+    assert!(r.error < 2.5e-4, "{}", r.error);
 }
 
 /// Proudman's forced wave: a low raises the sea under it (the inverse barometer, Delta p
@@ -394,45 +329,32 @@ fn a_pressure_gradient_tilts_a_closed_basin() {
 /// towards resonance (0.9) it keeps growing.
 #[test]
 fn a_moving_low_carries_proudman_s_forced_rise() {
-    let (depth, dp, radius) = (1.0f64, 200.0, 5.0);
-    let c = (9.81 * depth).sqrt();
-    let dip = |froude: f64, time: f64| {
-        let u = froude * c;
-        let (x0, x1) = (30.0, 30.0 + u * time);
-        let text = format!(
-            "Scene(version: 1, name: \"proudman\", dimension: 1,
-                numerics: (particle_spacing: 0.1),
-                fluid: [(shape: Box(min: (0.0, 0.0), max: (120.0, 0.0)), depth: {depth})],
-                walls: [Box(min: (-0.5, 0.0), max: (0.0, 0.0)), Box(min: (120.0, 0.0), max: (120.5, 0.0))],
-                source_terms: [AtmosphericPressure(low: (path: [(0.0, ({x0}, 0.0)), ({time}, ({x1}, 0.0))],
-                                                         radius: {radius}, depth: {dp}))],
-                end_time: {time})"
-        );
-        let scene = swesph_engine::scene::parse_scene(&text, "proudman").unwrap();
-        let mut sim = Simulation::new(scene);
-        while !sim.finished() {
-            sim.due_outputs();
-            sim.step().unwrap();
-        }
-        // The highest surface within R / 2 of the low's centre.
-        let f = sim.frame();
-        (0..f.x.len())
-            .filter(|&i| (f.x[i] - x1).abs() < radius / 2.0)
-            .map(|i| f.depth[i] - depth)
-            .fold(f64::NEG_INFINITY, f64::max)
+    let half = proudman(common::scene("proudman_1d.ron"), 0.1).unwrap();
+    // The same low at 0.9 sqrt(g d), over the same 25 s.
+    let mut scene = common::scene("proudman_1d.ron");
+    let SourceTerm::AtmosphericPressure { low: Some(low), .. } = &mut scene.source_terms[0] else {
+        panic!("{:?}", scene.source_terms)
     };
-    let stat = dp / (1000.0 * 9.81);
-    // The free waves leave the low at c (1 -+ Fr): 25 s puts the faster 5 R behind.
-    let half = dip(0.5, 25.0);
-    let exact = stat / (1.0 - 0.25);
-    let error = (half / exact - 1.0).abs();
-    let near = dip(0.9, 25.0);
+    let (t0, x0) = low.path.0[0];
+    low.path.0[1].1 = x0 + DVec2::new(0.9 * 9.81f64.sqrt() * (low.path.0[1].0 - t0), 0.0);
+    let near = proudman(scene, 0.1).unwrap();
+    let figure = |r: &CaseResult, name: &str| r.figure(name).unwrap();
     println!(
-        "Proudman: rise {half:.5} m against {exact:.5} m at Fr 0.5 ({error:.1e}); at Fr 0.9 {near:.5} m, {:.2} times the static {stat:.5} m",
-        near / stat
+        "Proudman: rise {:.5} m against {:.5} m at Fr {:.3} ({:.1e}); at Fr {:.3} {:.5} m, {:.2} times the static rise",
+        figure(&half, "rise"),
+        figure(&half, "Proudman's rise"),
+        figure(&half, "Froude number"),
+        half.error,
+        figure(&near, "Froude number"),
+        figure(&near, "rise"),
+        figure(&near, "rise over the static")
     );
-    assert!(error < 0.03, "{error}");
-    assert!(near / stat > 2.0, "the forced rise grows towards resonance");
+    // Measured 1.3 % (3 % asked for); 3.62 times the static rise at 0.9.
+    assert!(half.error < 0.03, "{}", half.error);
+    assert!(
+        figure(&near, "rise over the static") > 2.0,
+        "the forced rise grows towards resonance"
+    );
 }
 
 /// `WindStress` over a closed 1-D basin sets the surface up downwind until the pressure
@@ -440,40 +362,22 @@ fn a_moving_low_carries_proudman_s_forced_rise() {
 /// (the seiches damped by a linear drag, which holds nothing once the water is still).
 #[test]
 fn wind_sets_the_surface_up_against_a_closed_basin() {
-    let (u10, c_d, depth) = (20.0, 2e-3, 0.1);
-    let text = format!(
-        "Scene(version: 1, name: \"setup\", dimension: 1,
-            numerics: (particle_spacing: 0.02),
-            fluid: [(shape: Box(min: (0.0, 0.0), max: (10.0, 0.0)), depth: {depth})],
-            walls: [Box(min: (-0.1, 0.0), max: (0.0, 0.0)), Box(min: (10.0, 0.0), max: (10.1, 0.0))],
-            source_terms: [
-                WindStress(x: Table([(0.0, {u10})]), y: Table([(0.0, 0.0)]), drag: Constant({c_d})),
-                LinearFriction(k: 0.5),
-            ],
-            end_time: 40.0)"
-    );
-    let scene = swesph_engine::scene::parse_scene(&text, "setup").unwrap();
-    let mut sim = Simulation::new(scene);
-    let names = system_names(&mut sim.world, EvaluateForces);
+    let scene = common::scene("wind_setup_1d.ron");
+    let names = system_names(&mut Simulation::new(scene.clone()).world, EvaluateForces);
     assert!(
         names.iter().any(|n| n.ends_with("add_wind_stress")),
         "{names:?}"
     );
-    while !sim.finished() {
-        sim.due_outputs();
-        sim.step().unwrap();
-    }
-    let f = sim.frame();
-    let (slope, my) = surface_slope(&f);
-    let tau = 1.225 * c_d * u10 * u10;
-    let exact = tau / (1000.0 * 9.81 * my);
-    let error = (slope / exact - 1.0).abs();
-    let speed = f.vx.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let r = tilted_basin(scene, 0.02).unwrap();
     println!(
-        "wind set-up, U10 {u10} m/s, C_d {c_d}: slope {slope:.4e} against {exact:.4e} ({error:.1e}), fastest column {speed:.1e} m/s after 40 s"
+        "wind set-up, U10 20 m/s, C_d 2e-3: slope {:.4e} against {:.4e} ({:.1e}), fastest column {:.1e} m/s after 40 s",
+        r.figure("slope").unwrap(),
+        r.figure("exact slope").unwrap(),
+        r.error,
+        r.figure("fastest column").unwrap()
     );
-    // Measured 4.5e-4.
-    assert!(error < 1.5e-3, "{error}");
+    // Measured 4.5e-4 (2 % asked for).
+    assert!(r.error < 1.5e-3, "{}", r.error);
 }
 
 /// The wind's series can be files beside the scene, read as the open boundaries' are; a
@@ -510,4 +414,92 @@ fn a_wind_series_is_read_from_a_file_beside_the_scene() {
         "{err}"
     );
     assert_eq!(err.lines().count(), 1);
+}
+
+/// Sampson's damped oscillation in a parabolic bowl (SWASHES 1-D) under LinearFriction,
+/// at three resolutions: the depth error after two undamped periods and its order.
+#[test]
+fn linear_friction_damps_sampson_s_oscillation_in_a_bowl() {
+    use swesph::validation::sampson;
+    let runs: Vec<_> = [80.0, 40.0, 20.0]
+        .into_iter()
+        .map(|dx| sampson(common::scene("sampson_1d.ron"), dx).unwrap())
+        .collect();
+    for r in &runs {
+        println!(
+            "Sampson, dx = {} m: {} columns, {} steps, {:.2} s: depth L1 after two periods {:.4} %, velocity error {:.1e} % of B (u = {:.5} m/s exact)",
+            r.particle_spacing,
+            r.fluid_particles,
+            r.steps,
+            r.wall_seconds,
+            100.0 * r.error,
+            r.figure("velocity error").unwrap(),
+            r.figure("exact velocity").unwrap()
+        );
+    }
+    let order: Vec<f64> = runs
+        .windows(2)
+        .map(|w| (w[0].error / w[1].error).log2())
+        .collect();
+    println!("Sampson: observed order {order:.2?}");
+    // Measured 0.12 / 0.034 / 0.0075 %, orders 1.84 and 2.18; velocity 1e-4 % of B at 20 m.
+    assert!(runs[2].error < 2.2e-4, "{}", runs[2].error);
+    assert!(order.iter().all(|&p| p > 1.5), "{order:?}");
+    assert!(runs[2].figure("velocity error").unwrap() < 3e-4);
+}
+
+/// A damping zone before a wall takes in a solitary wave and sends back less than 2 % of
+/// its energy (the left-going part of the flow between the wave's start and the zone,
+/// once the wall's echo has had time to come back); the bare wall sends back most of it.
+#[test]
+fn a_damping_zone_absorbs_a_solitary_wave() {
+    use swesph::validation::damping_zone;
+    let scene = common::scene("damping_zone_1d.ron");
+    let zone = damping_zone(scene.clone(), 0.4).unwrap();
+    let mut bare = scene;
+    let SourceTerm::Damping { rate, .. } = &mut bare.source_terms[0] else {
+        panic!("{:?}", bare.source_terms)
+    };
+    *rate = 0.0;
+    let wall = damping_zone(bare, 0.4).unwrap();
+    println!(
+        "damping zone, 160 m at up to 0.15 1/s: {:.2} % of the solitary wave's {:.1} J/m reflected ({} columns, {} steps), the bare wall {:.1} %",
+        100.0 * zone.error,
+        zone.figure("incident energy").unwrap(),
+        zone.fluid_particles,
+        zone.steps,
+        100.0 * wall.error
+    );
+    // Measured 1.76 % (2 % asked for) and 36.7 % (the rest lost in the bore the wave
+    // steepens into, the shallow-water equations having no dispersion).
+    assert!(zone.error < 0.02, "{}", zone.error);
+    assert!(wall.error > 0.12, "{}", wall.error);
+}
+
+/// Rossby's adjustment of a step in the surface under Coriolis, in a basin long enough
+/// along the step that its middle sees no end for two inertial periods: the jet along
+/// the step and the surface across it against the linear solution at that time, and
+/// against the geostrophic state it settles towards.
+#[test]
+fn coriolis_adjusts_a_step_to_rossby_s_geostrophic_jet() {
+    use swesph::validation::rossby_adjustment;
+    let r = rossby_adjustment(common::scene("rossby_adjustment.ron"), 0.2).unwrap();
+    let figure = |name: &str| r.figure(name).unwrap();
+    println!(
+        "Rossby adjustment, R = {:.3} m, dx = 0.2 m, h/dx 2 ({} columns, {} steps, {:.1} s), two inertial periods: along-step velocity {:.2} % (L1) from the linear solution, surface {:.2} %; from the geostrophic state {:.2} % and {:.2} %, where the linear solution's jet itself is {:.2} %",
+        figure("deformation radius"),
+        r.fluid_particles,
+        r.steps,
+        r.wall_seconds,
+        100.0 * r.error,
+        figure("surface against the linear solution"),
+        figure("velocity against the steady state"),
+        figure("surface against the steady state"),
+        figure("linear solution against the steady state")
+    );
+    // Measured 6.6 % and 2.8 % at h/dx = 2.0; the method's 1.2 gives 73 % and 24 %
+    // (docs/validation.md). The linear solution is still 57 % from the steady jet: its
+    // inertial oscillation decays as t^{-1/2}.
+    assert!(r.error < 0.2, "{}", r.error);
+    assert!(figure("surface against the linear solution") < 8.4);
 }

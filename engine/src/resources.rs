@@ -43,6 +43,9 @@ pub struct Numerics {
     pub newton_max_iterations: u32,
     /// A speed above which the run is declared unstable (m/s).
     pub max_speed: f64,
+    /// The fastest rate of the scene's source terms (1/s): 20 |f| for Coriolis, k and
+    /// sigma for the drags; dt <= C / rate (E9). 0 where there is none.
+    pub source_rate: f64,
 }
 
 /// Simulated time and step counter.

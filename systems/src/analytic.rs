@@ -403,6 +403,257 @@ impl Thacker {
     }
 }
 
+/// Sampson's planar surface in a parabola with linear friction (Sampson, Easton & Singh
+/// 2006; SWASHES 1-D "planar surface in a parabola with friction"), for the classical
+/// shallow-water equations with the drag -tau u over Thacker's bowl
+/// b = h0 ((x - c)^2 / a^2 - 1). The velocity is uniform, u = B e^{-tau t / 2} sin(s t)
+/// with s = sqrt(p^2 - tau^2) / 2 and p = sqrt(8 g h0) / a, and the surface a plane,
+///
+///   z = a^2 B^2 e^{-tau t} / (8 g^2 h0) (-s tau sin 2st + (tau^2 / 4 - s^2) cos 2st)
+///       - B^2 e^{-tau t} / (4 g) - e^{-tau t / 2} (B s cos st + (tau B / 2) sin st) (x - c) / g,
+///
+/// SWASHES's surface less h0, whose bed lies h0 higher.
+#[derive(Clone, Copy, Debug)]
+pub struct Sampson {
+    /// g (m/s^2).
+    pub gravity: f64,
+    /// c: the bowl's centre (m).
+    pub centre: f64,
+    /// h0: the bowl's depth below its rim at distance a (m).
+    pub h0: f64,
+    /// a (m).
+    pub a: f64,
+    /// tau, the drag rate (1/s).
+    pub tau: f64,
+    /// B, the velocity's amplitude (m/s).
+    pub amplitude: f64,
+}
+
+impl Sampson {
+    /// s (1/s): the damped oscillation's angular frequency.
+    pub fn frequency(&self) -> f64 {
+        let p = (8.0 * self.gravity * self.h0).sqrt() / self.a;
+        0.5 * (p * p - self.tau * self.tau).sqrt()
+    }
+
+    /// The period of the undamped oscillation, 2 pi a / sqrt(2 g h0) (s).
+    pub fn undamped_period(&self) -> f64 {
+        std::f64::consts::TAU * self.a / (2.0 * self.gravity * self.h0).sqrt()
+    }
+
+    /// u(t) (m/s), the same at every wet x.
+    pub fn velocity(&self, t: f64) -> f64 {
+        self.amplitude * (-0.5 * self.tau * t).exp() * (self.frequency() * t).sin()
+    }
+
+    /// The surface z at x, t (m): the plane `level + slope (x - c)`.
+    pub fn surface(&self, x: f64, t: f64) -> f64 {
+        let (g, b, tau, s) = (self.gravity, self.amplitude, self.tau, self.frequency());
+        let decay = (-tau * t).exp();
+        let (sin1, cos1) = (s * t).sin_cos();
+        let (sin2, cos2) = (2.0 * s * t).sin_cos();
+        let level = self.a * self.a * b * b * decay / (8.0 * g * g * self.h0)
+            * (-s * tau * sin2 + (0.25 * tau * tau - s * s) * cos2)
+            - b * b * decay / (4.0 * g);
+        let slope = -decay.sqrt() * (b * s * cos1 + 0.5 * tau * b * sin1) / g;
+        level + slope * (x - self.centre)
+    }
+
+    /// The bed at x (m).
+    pub fn bed(&self, x: f64) -> f64 {
+        let r = (x - self.centre) / self.a;
+        self.h0 * (r * r - 1.0)
+    }
+
+    /// The depth at x, t (m).
+    pub fn depth(&self, x: f64, t: f64) -> f64 {
+        (self.surface(x, t) - self.bed(x)).max(0.0)
+    }
+}
+
+#[cfg(test)]
+mod sampson_tests {
+    use super::Sampson;
+
+    /// SWASHES's case: the solution satisfies the equations it solves, continuity
+    /// h_t + u h_x = 0 (u uniform) and momentum u_t + g z_x = -tau u, by centred
+    /// differences.
+    #[test]
+    fn sampson_s_solution_solves_the_damped_equations() {
+        let case = Sampson {
+            gravity: 9.81,
+            centre: 5000.0,
+            h0: 10.0,
+            a: 3000.0,
+            tau: 0.001,
+            amplitude: 5.0,
+        };
+        let (dt, dx) = (1e-2, 1e-2);
+        for t in [0.0, 300.0, 1000.0, 2500.0] {
+            let t = t + 1.0;
+            for x in [4000.0, 5000.0, 6500.0] {
+                let h = |x: f64, t: f64| case.surface(x, t) - case.bed(x);
+                let h_t = (h(x, t + dt) - h(x, t - dt)) / (2.0 * dt);
+                let h_x = (h(x + dx, t) - h(x - dx, t)) / (2.0 * dx);
+                let u = case.velocity(t);
+                assert!(
+                    (h_t + u * h_x).abs() < 1e-8,
+                    "continuity at {x}, {t}: {}",
+                    h_t + u * h_x
+                );
+                let u_t = (case.velocity(t + dt) - case.velocity(t - dt)) / (2.0 * dt);
+                let z_x = (case.surface(x + dx, t) - case.surface(x - dx, t)) / (2.0 * dx);
+                let residual = u_t + case.gravity * z_x + case.tau * u;
+                assert!(residual.abs() < 1e-9, "momentum at {x}, {t}: {residual}");
+            }
+        }
+        assert!(
+            (case.undamped_period() - 1345.71).abs() < 0.01,
+            "{}",
+            case.undamped_period()
+        );
+    }
+}
+
+/// Rossby's adjustment of a step in the surface at rest on depth H under Coriolis f: the
+/// linear shallow-water equations in x alone, u across the step and v along it,
+///
+///   eta_t = -H u_x,   u_t = f v - g eta_x,   v_t = -f u,
+///
+/// from eta = -eta0 sign(x). Its steady state is geostrophic: eta = -eta0 sign(x) (1 -
+/// e^{-|x| / R}) and v = (g / f) eta_x = -eta0 sqrt(g / H) e^{-|x| / R}, with the
+/// deformation radius R = sqrt(g H) / f.
+#[derive(Clone, Copy, Debug)]
+pub struct Rossby {
+    /// g (m/s^2).
+    pub gravity: f64,
+    /// H (m).
+    pub depth: f64,
+    /// f (1/s).
+    pub f: f64,
+    /// eta0 (m): the surface stands eta0 above H for x < 0 and below it for x > 0.
+    pub eta0: f64,
+}
+
+/// The surface and the along-step velocity of Rossby's adjustment at one time, on a grid.
+pub struct RossbyProfile {
+    /// Cell centres (m).
+    pub x: Vec<f64>,
+    /// eta at the centres (m).
+    pub eta: Vec<f64>,
+    /// v at the centres (m/s).
+    pub v: Vec<f64>,
+}
+
+impl Rossby {
+    /// R = sqrt(g H) / f (m).
+    pub fn radius(&self) -> f64 {
+        (self.gravity * self.depth).sqrt() / self.f
+    }
+
+    /// The steady (geostrophic) surface and along-step velocity at x.
+    pub fn steady(&self, x: f64) -> (f64, f64) {
+        let decay = (-x.abs() / self.radius()).exp();
+        let v = -self.eta0 * (self.gravity / self.depth).sqrt() * decay;
+        (-self.eta0 * x.signum() * (1.0 - decay), v)
+    }
+
+    /// The transient solution at t: the linear equations on `cells` cells over (-half,
+    /// half) with walls at both ends, staggered (eta at the centres, u and v at the
+    /// faces), stepped by the classical Runge-Kutta scheme at a Courant number of 0.5.
+    pub fn at(&self, t: f64, half: f64, cells: usize) -> RossbyProfile {
+        let (g, depth, f) = (self.gravity, self.depth, self.f);
+        let dx = 2.0 * half / cells as f64;
+        let x: Vec<f64> = (0..cells).map(|i| -half + (i as f64 + 0.5) * dx).collect();
+        // [eta; u; v], u and v on the cells + 1 faces, u held at 0 on the end walls.
+        let rate = |s: &[f64]| {
+            let (eta, rest) = s.split_at(cells);
+            let (u, v) = rest.split_at(cells + 1);
+            let mut out = vec![0.0; s.len()];
+            for i in 0..cells {
+                out[i] = -depth * (u[i + 1] - u[i]) / dx;
+            }
+            for k in 1..cells {
+                out[cells + k] = f * v[k] - g * (eta[k] - eta[k - 1]) / dx;
+            }
+            for k in 0..=cells {
+                out[2 * cells + 1 + k] = -f * u[k];
+            }
+            out
+        };
+        let mut s = vec![0.0; 3 * cells + 2];
+        for (i, &xi) in x.iter().enumerate() {
+            s[i] = -self.eta0 * xi.signum();
+        }
+        let steps = (t / (0.5 * dx / (g * depth).sqrt())).ceil().max(1.0) as usize;
+        let dt = t / steps as f64;
+        let along = |s: &[f64], k: &[f64], h: f64| -> Vec<f64> {
+            s.iter().zip(k).map(|(a, b)| a + h * b).collect()
+        };
+        for _ in 0..steps {
+            let k1 = rate(&s);
+            let k2 = rate(&along(&s, &k1, 0.5 * dt));
+            let k3 = rate(&along(&s, &k2, 0.5 * dt));
+            let k4 = rate(&along(&s, &k3, dt));
+            for (j, value) in s.iter_mut().enumerate() {
+                *value += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+            }
+        }
+        let v = &s[2 * cells + 1..];
+        RossbyProfile {
+            eta: s[..cells].to_vec(),
+            v: (0..cells).map(|i| 0.5 * (v[i] + v[i + 1])).collect(),
+            x,
+        }
+    }
+}
+
+#[cfg(test)]
+mod rossby_tests {
+    use super::Rossby;
+
+    /// The linear solution keeps the volume, and approaches the geostrophic one near
+    /// the step as the inertia-gravity waves run off: its surface first, its jet more
+    /// slowly (the inertial oscillation left behind decays as t^{-1/2}).
+    #[test]
+    fn rossby_s_transient_settles_on_the_geostrophic_step() {
+        let case = Rossby {
+            gravity: 9.81,
+            depth: 0.1,
+            f: 1.0,
+            eta0: 0.001,
+        };
+        let r = case.radius();
+        let distance = |t: f64| {
+            let profile = case.at(t, 1.2 * t * r + 5.0 * r, (40.0 * (1.2 * t + 5.0)) as usize);
+            let volume: f64 = profile.eta.iter().sum();
+            assert!(volume.abs() < 1e-12, "{volume}");
+            let (mut eta, mut v) = (0.0f64, 0.0f64);
+            for (i, &x) in profile
+                .x
+                .iter()
+                .enumerate()
+                .filter(|(_, x)| x.abs() < 3.0 * r)
+            {
+                let (eta_s, v_s) = case.steady(x);
+                eta = eta.max((profile.eta[i] - eta_s).abs() / case.eta0);
+                v = v.max((profile.v[i] - v_s).abs() / case.steady(0.0).1.abs());
+            }
+            (eta, v)
+        };
+        let (early, late) = (distance(10.0), distance(80.0));
+        println!(
+            "linear Rossby adjustment, worst distance from the geostrophic state over |x| < 3 R (surface, jet): {early:.4?} at f t = 10, {late:.4?} at 80"
+        );
+        // Measured: 6.1 % and 16 % at f t = 10, 0.27 % and 5.5 % at 80.
+        assert!(late.0 < 0.008 && late.1 < 0.16, "{late:?}");
+        assert!(
+            late.0 < early.0 && late.1 < early.1,
+            "{early:?} then {late:?}"
+        );
+    }
+}
+
 /// The bore a piston pushes into still water of depth h0 at constant speed u: behind it
 /// the water moves with the piston at depth h1, and it runs at S, by the shallow-water
 /// shock relations: mass S (h1 - h0) = u h1, momentum S^2 = g h1 (h1 + h0) / (2 h0).

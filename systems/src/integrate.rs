@@ -1,7 +1,8 @@
 //! The symplectic predictor-corrector and its time step (E9).
 //!
-//! dt = min(C min_i h_i / (c_i + |v_i|), min_i sqrt(h_i / |a_i|)), c = sqrt(g d), shortened so
-//! that the step lands on the next output time without leaving a sliver behind.
+//! dt = min(C min_i h_i / (c_i + |v_i|), min_i sqrt(h_i / |a_i|), C / r), c = sqrt(g d), r
+//! the source terms' fastest rate, shortened so that the step lands on the next output
+//! time without leaving a sliver behind.
 
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
@@ -57,7 +58,8 @@ pub fn choose_time_step(
             let force = (h.0 / a.0.length()).sqrt();
             (numerics.cfl * wave).min(force)
         })
-        .reduce(|| f64::INFINITY, f64::min);
+        .reduce(|| f64::INFINITY, f64::min)
+        .min(numerics.cfl / numerics.source_rate);
     let (dt, lands) = landing_step(limit, clock.time, clock.next_stop);
     clock.dt = dt;
     clock.step_start = clock.time;

@@ -24,6 +24,20 @@ pub const BENCH_SCENE: (&str, &str) = builtin!("radial_dam_break.ron");
 pub const LAKE_IMMERSED: (&str, &str) = builtin!("lake_at_rest_immersed_bump.ron");
 /// The lake at rest over an emerged bump.
 pub const LAKE_EMERGED: (&str, &str) = builtin!("lake_at_rest_emerged_bump.ron");
+/// Coriolis's inertial circle of a free patch.
+pub const INERTIAL_CIRCLE: (&str, &str) = builtin!("inertial_circle.ron");
+/// Rossby's adjustment of a step in the surface under Coriolis.
+pub const ROSSBY: (&str, &str) = builtin!("rossby_adjustment.ron");
+/// Wind set-up in a closed 1-D basin.
+pub const WIND_SETUP: (&str, &str) = builtin!("wind_setup_1d.ron");
+/// The inverse barometer in a closed 1-D basin.
+pub const INVERSE_BAROMETER: (&str, &str) = builtin!("inverse_barometer_1d.ron");
+/// Proudman's forced rise under a moving low.
+pub const PROUDMAN: (&str, &str) = builtin!("proudman_1d.ron");
+/// A damping zone taking in a solitary wave.
+pub const DAMPING_ZONE: (&str, &str) = builtin!("damping_zone_1d.ron");
+/// Sampson's damped oscillation in a parabolic bowl (LinearFriction).
+pub const SAMPSON_1D: (&str, &str) = builtin!("sampson_1d.ron");
 /// Thacker's oscillation in 1-D, on a steep bowl.
 pub const THACKER_1D: (&str, &str) = builtin!("thacker_1d.ron");
 /// Thacker's oscillation in 1-D, on a mild bowl.

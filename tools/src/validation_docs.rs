@@ -104,6 +104,48 @@ const CASES: &[Case] = &[
         reference: "lab run-up",
         test: "solitary_wave.rs",
     },
+    Case {
+        scene: "inertial_circle",
+        title: "Coriolis: a free patch's inertial circle",
+        reference: "exact",
+        test: "source_terms.rs",
+    },
+    Case {
+        scene: "rossby_adjustment",
+        title: "Coriolis: Rossby's adjustment of a step",
+        reference: "linear solution",
+        test: "source_terms.rs",
+    },
+    Case {
+        scene: "wind_setup_1d",
+        title: "Wind set-up in a closed basin (1-D)",
+        reference: "exact balance",
+        test: "source_terms.rs",
+    },
+    Case {
+        scene: "inverse_barometer_1d",
+        title: "Inverse barometer in a closed basin (1-D)",
+        reference: "exact balance",
+        test: "source_terms.rs",
+    },
+    Case {
+        scene: "proudman_1d",
+        title: "Proudman's rise under a low moving at 0.5 sqrt(g d)",
+        reference: "linear theory",
+        test: "source_terms.rs",
+    },
+    Case {
+        scene: "sampson_1d",
+        title: "Sampson's bowl with linear friction (1-D)",
+        reference: "exact",
+        test: "source_terms.rs",
+    },
+    Case {
+        scene: "damping_zone_1d",
+        title: "Damping zone taking in a solitary wave (1-D)",
+        reference: "the incident energy",
+        test: "source_terms.rs",
+    },
 ];
 
 /// The marker lines of a generated block called `name`.

@@ -8,12 +8,14 @@ use anyhow::{Context, Result};
 use swesph::engine::parallel::in_worker_pool;
 use swesph::engine::scene::{BedModel, Scene};
 use swesph::scenes::{
-    BENCH_SCENE, DEFAULT_SCENE, LAKE_EMERGED, LAKE_IMMERSED, NORMAL_FLOW, PISTON, SOLITARY_BEACH,
-    SOLITARY_BEACH_BREAKING, THACKER_1D, THACKER_1D_MILD, THACKER_2D, WET_DAM_BREAK,
+    BENCH_SCENE, DAMPING_ZONE, DEFAULT_SCENE, INERTIAL_CIRCLE, INVERSE_BAROMETER, LAKE_EMERGED,
+    LAKE_IMMERSED, NORMAL_FLOW, PISTON, PROUDMAN, ROSSBY, SAMPSON_1D, SOLITARY_BEACH,
+    SOLITARY_BEACH_BREAKING, THACKER_1D, THACKER_1D_MILD, THACKER_2D, WET_DAM_BREAK, WIND_SETUP,
 };
 use swesph::validation::{
-    CaseResult, beach_profiles, builtin_scene, dam_break, lake_at_rest, normal_flow, piston,
-    radial_dam_break, radial_reference, solitary_beach, thacker,
+    CaseResult, beach_profiles, builtin_scene, dam_break, damping_zone, inertial_circle,
+    lake_at_rest, normal_flow, piston, proudman, radial_dam_break, radial_reference,
+    rossby_adjustment, sampson, solitary_beach, thacker, tilted_basin,
 };
 
 use crate::plot::{Panel, Series, distinct_colour, log_log_panels};
@@ -97,6 +99,18 @@ pub fn validation_table(data: &ValidationData, threads: Option<usize>) -> Result
                 &profiles,
             )?);
         }
+        // The source terms (E13): one resolution each where the figure is set by the time
+        // step or the balance, three for Sampson's bowl.
+        rows.push(inertial_circle(builtin_scene(INERTIAL_CIRCLE)?, 0.01)?);
+        rows.push(rossby_adjustment(builtin_scene(ROSSBY)?, 0.2)?);
+        for basin in [WIND_SETUP, INVERSE_BAROMETER] {
+            rows.push(tilted_basin(builtin_scene(basin)?, 0.02)?);
+        }
+        rows.push(proudman(builtin_scene(PROUDMAN)?, 0.1)?);
+        for dx in [80.0, 40.0, 20.0] {
+            rows.push(sampson(builtin_scene(SAMPSON_1D)?, dx)?);
+        }
+        rows.push(damping_zone(builtin_scene(DAMPING_ZONE)?, 0.4)?);
         Ok(rows)
     })?
 }

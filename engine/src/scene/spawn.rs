@@ -234,6 +234,7 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
         newton_tolerance: n.newton_tolerance,
         newton_max_iterations: n.newton_max_iterations,
         max_speed: n.max_speed.unwrap_or(20.0 * fastest_wave),
+        source_rate: 0.0,
     });
     world.insert_resource(SimClock {
         next_stop: scene.end_time,

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
-use swesph_engine::components::{BedSample, Density, FluidColumn, Mass, Velocity};
+use swesph_engine::components::{BedSample, Density, FluidColumn, Mass, Position, Velocity};
 use swesph_engine::record::Diagnostics;
 use swesph_engine::resources::{Instability, Physics, SimClock, StepStats};
 use swesph_engine::scene::{Discretisation, Scene, SpawnReport, spawn_scene};
@@ -246,6 +246,17 @@ impl Simulation {
             .fold((0.0, DVec2::ZERO), |(m, p), (mi, vi)| {
                 (m + mi.0, p + mi.0 * vi.0)
             })
+    }
+
+    /// The fluid's centre of mass (m).
+    pub fn centre_of_mass(&mut self) -> DVec2 {
+        let mut q = (self.world).query_filtered::<(&Mass, &Position), With<FluidColumn>>();
+        let (m, mx) = q
+            .iter(&self.world)
+            .fold((0.0, DVec2::ZERO), |(m, mx), (mi, xi)| {
+                (m + mi.0, mx + mi.0 * xi.0)
+            });
+        mx / m
     }
 
     /// Mass, momentum, energy and the solver's figures now.

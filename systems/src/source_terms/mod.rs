@@ -12,7 +12,7 @@ use glam::DVec2;
 use rayon::prelude::*;
 use swesph_engine::components::{Acceleration, Density, FluidColumn, Position, Velocity};
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
-use swesph_engine::resources::{Physics, SimClock};
+use swesph_engine::resources::{Numerics, Physics, SimClock};
 use swesph_engine::scene::{PressureLow, Series, SourceTerm, WindDrag, coriolis_parameter};
 use swesph_engine::schedule::{EvaluateForces, ForceStage, Plugin, add_systems};
 use swesph_engine::tables::one_table;
@@ -190,8 +190,33 @@ pub(crate) fn kinds(terms: &[SourceTerm]) -> Vec<&SourceTerm> {
 /// orders itself after `SceneSourceTerm(n - 1)`.
 pub struct SourceTermsPlugin(pub Vec<SourceTerm>);
 
+/// Coriolis's share of the step limit of E9: a step turns the flow by at most C / 20 rad.
+pub const TURNS_PER_RATE: f64 = 20.0;
+
+impl SourceTermsPlugin {
+    /// The fastest rate of the terms (1/s), for dt <= C / rate (E9): 20 |f|, k, and the
+    /// damping zones' rates summed (where they overlap they add).
+    pub fn rate(&self) -> f64 {
+        let damping: f64 = (self.0.iter())
+            .map(|t| match *t {
+                SourceTerm::Damping { rate, .. } => rate,
+                _ => 0.0,
+            })
+            .sum();
+        let others = self.0.iter().map(|t| match *t {
+            SourceTerm::Coriolis { f, latitude } => {
+                TURNS_PER_RATE * coriolis_parameter(f, latitude).abs()
+            }
+            SourceTerm::LinearFriction { k } => k,
+            _ => 0.0,
+        });
+        others.fold(damping, f64::max)
+    }
+}
+
 impl Plugin for SourceTermsPlugin {
     fn build(&self, world: &mut World) {
+        world.resource_mut::<Numerics>().source_rate = self.rate();
         let mut zones = DampingZones::default();
         for term in &self.0 {
             match *term {

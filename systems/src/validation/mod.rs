@@ -12,7 +12,7 @@ use std::borrow::Cow;
 use serde::{Deserialize, Serialize};
 use swesph_engine::kernel::Wendland;
 use swesph_engine::record::ParticleFrame;
-use swesph_engine::scene::{BedShape, Elevation, Roughness, Scene, parse_scene};
+use swesph_engine::scene::{BedShape, Elevation, Roughness, Scene, Shape, parse_scene};
 
 use crate::analytic::{DamBreak, RadialProfile, Thacker, piston_bore, radial_dam_break_reference};
 use crate::interpolate::shepard_sample;
@@ -26,6 +26,8 @@ mod lake;
 mod normal_flow;
 mod piston;
 mod radial;
+mod sampson;
+mod source_terms;
 mod thacker;
 
 pub use beach::*;
@@ -34,6 +36,8 @@ pub use lake::*;
 pub use normal_flow::*;
 pub use piston::*;
 pub use radial::*;
+pub use sampson::*;
+pub use source_terms::*;
 pub use thacker::*;
 
 /// The figures of one validation run.
@@ -112,9 +116,19 @@ fn figure(name: impl Into<String>, value: f64, unit: &'static str) -> Figure {
 
 /// Runs `sim` until `t`, writing nothing.
 pub fn advance(sim: &mut Simulation, t: f64) -> Result<()> {
+    advance_observed(sim, t, |_| {})
+}
+
+/// Runs `sim` until `t`, writing nothing, with `each` called after every step.
+pub fn advance_observed(
+    sim: &mut Simulation,
+    t: f64,
+    mut each: impl FnMut(&mut Simulation),
+) -> Result<()> {
     while sim.clock().time < t - 1e-12 {
         sim.due_outputs();
         sim.step().map_err(anyhow::Error::msg)?;
+        each(sim);
     }
     Ok(())
 }
@@ -128,9 +142,13 @@ struct TimedRun {
 
 impl TimedRun {
     fn to(scene: Scene, t: f64) -> Result<Self> {
+        Self::observed(Simulation::new(scene), t, |_| {})
+    }
+
+    /// `sim` run to `t`, `each` called after every step.
+    fn observed(mut sim: Simulation, t: f64, each: impl FnMut(&mut Simulation)) -> Result<Self> {
         let started = Instant::now();
-        let mut sim = Simulation::new(scene);
-        advance(&mut sim, t)?;
+        advance_observed(&mut sim, t, each)?;
         let wall_seconds = started.elapsed().as_secs_f64();
         let frame = sim.frame();
         Ok(Self {

@@ -2,22 +2,28 @@
 
 use super::*;
 
+/// The centre, radius a and depth h0 of the scene's one `Bowl` bed shape.
+pub(super) fn bowl_of(scene: &Scene) -> Result<(DVec2, f64, f64)> {
+    let Elevation::Shapes(shapes) = &scene.bed.elevation else {
+        bail!("{}: the case needs an analytic bowl", scene.name);
+    };
+    shapes
+        .iter()
+        .find_map(|s| match *s {
+            BedShape::Bowl {
+                centre,
+                radius,
+                depth,
+            } => Some((centre, radius, depth)),
+            _ => None,
+        })
+        .with_context(|| format!("{}: the case needs a Bowl bed shape", scene.name))
+}
+
 /// Thacker's solution that a scene sets up: the bowl is its one `Bowl` bed shape, and the
 /// lens's initial offset X0 follows from the planar surface, whose slope is 2 h0 X0 / a^2.
 pub fn thacker_of(scene: &Scene) -> Result<Thacker> {
-    let Elevation::Shapes(shapes) = &scene.bed.elevation else {
-        bail!("{}: Thacker's case needs an analytic bowl", scene.name);
-    };
-    let Some((centre, a, h0)) = shapes.iter().find_map(|s| match *s {
-        BedShape::Bowl {
-            centre,
-            radius,
-            depth,
-        } => Some((centre, radius, depth)),
-        _ => None,
-    }) else {
-        bail!("{}: Thacker's case needs a Bowl bed shape", scene.name);
-    };
+    let (centre, a, h0) = bowl_of(scene)?;
     let slope = scene.fluid[0].surface_slope.unwrap_or_default();
     let x0 = slope * a * a / (2.0 * h0);
     // 1-D: X(0) = -A; 2-D: X(0) = (A, 0).
