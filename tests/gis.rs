@@ -435,3 +435,74 @@ fn a_run_as_netcdf_opens_in_xarray_with_its_grid_times_and_crs() {
     );
     assert!(!other.exists() && !dir.join("other.nc.partial").exists());
 }
+
+/// A run resumed from a keyframe goes on with the maxima the keyframe kept: its flood
+/// maps, run-up and furthest reach are those of the run made in one go, to the byte,
+/// where before they covered only the steps after the keyframe.
+#[test]
+fn a_resumed_run_s_maps_and_run_up_cover_the_whole_run() {
+    let dir = scratch("gis_resumed_maps");
+    let run = |name: &str, until: &str| {
+        let out = dir.join(name);
+        ok(swesph(&[
+            "run",
+            "scenes/dem_example.ron",
+            "--until",
+            until,
+            "--set",
+            "outputs.runup=[(name: \"mound\", region: Box(min: (1.5, 0.5), max: (2.5, 1.5)))]",
+            "--set",
+            "outputs.runup_lines=[(name: \"centre\", from: (0.5, 1.0), to: (4.0, 1.0))]",
+            "--out",
+            out.to_str().unwrap(),
+        ]));
+        out
+    };
+    // 0.2 s is a frame time of the run made in one go, which steps land on; 0.3 s is
+    // not (three 0.1 s frame intervals make 0.30000000000000004).
+    let whole = run("whole", "0.6");
+    let first = run("first", "0.2");
+    let resumed = dir.join("resumed");
+    common::cli::resume(&first.join("run.mcap"), "0.6", &resumed);
+    let summary = |out: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+    };
+    let (one_go, continued) = (summary(&whole), summary(&resumed));
+    for key in ["runup", "reach", "maps"] {
+        assert_eq!(one_go[key], continued[key], "{key}");
+    }
+    let names = [
+        "max_depth",
+        "max_speed",
+        "max_hazard",
+        "max_surface",
+        "arrival_time",
+        "duration",
+    ];
+    for name in names {
+        let file = format!("{name}.tif");
+        let bytes = |out: &Path| std::fs::read(out.join(&file)).unwrap();
+        assert!(bytes(&whole) == bytes(&resumed), "{file} differs");
+    }
+    // The resumed run's maps hold what the water did before its keyframe: cells first
+    // wet at t = 0, and durations up to the whole 0.6 s.
+    let arrival = Raster::read(&resumed.join("arrival_time.tif")).unwrap();
+    let duration = Raster::read(&resumed.join("duration.tif")).unwrap();
+    let values = |r: &Raster| -> Vec<f64> {
+        (0..r.nrows)
+            .flat_map(|row| (0..r.ncols).map(move |col| (col, row)))
+            .map(|(col, row)| r.value(col, row))
+            .filter(|v| !v.is_nan())
+            .collect()
+    };
+    let earliest = values(&arrival).into_iter().fold(f64::INFINITY, f64::min);
+    let longest = values(&duration).into_iter().fold(0.0, f64::max);
+    let reached = &continued["runup"][0]["reached"];
+    println!(
+        "resumed at 0.2 s to 0.6 s: maps equal to the run made in one go, earliest arrival {earliest} s, longest duration {longest:.3} s, run-up {reached}"
+    );
+    assert_eq!(earliest, 0.0);
+    // The GeoTIFFs hold f32.
+    assert!((longest - 0.6).abs() < 1e-6, "{longest}");
+    assert!(reached.is_object(), "the mound was reached: {reached}");
+}

@@ -10,6 +10,7 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 use swesph_engine::components::{BedSample, FluidColumn, Position};
+use swesph_engine::record::InundationState;
 use swesph_engine::scene::{Discretisation, RunupLine, RunupZone, Scene};
 
 use crate::maps::FloodMaps;
@@ -245,6 +246,63 @@ impl Inundation {
             reach: ReachTracker::new(&sim.scene, sim.world.resource::<Discretisation>().spacing),
             maps: FloodMaps::of(sim),
         }
+    }
+
+    /// Every maximum so far, for a keyframe.
+    pub fn state(&self) -> InundationState {
+        let (maps, maps_last) = self
+            .maps
+            .as_ref()
+            .map_or((Vec::new(), None), FloodMaps::state);
+        InundationState {
+            maps,
+            maps_last,
+            runup: (self.runup.best.iter())
+                .map(|b| b.map(|p| [p.elevation, p.x, p.y, p.time]))
+                .collect(),
+            reach: (self.reach.furthest.iter())
+                .map(|e| e.map(|e| [e.distance, e.x, e.y, e.elevation, e.time]))
+                .collect(),
+        }
+    }
+
+    /// The maxima a keyframe kept, so that the run goes on taking them in; an error
+    /// where they do not fit the scene.
+    pub fn restore(&mut self, saved: &InundationState) -> Result<(), String> {
+        let fits = |what: &str, saved: usize, here: usize| match saved == here {
+            true => Ok(()),
+            false => Err(format!(
+                "the keyframe has {saved} {what}, this scene {here}"
+            )),
+        };
+        fits("run-up zones", saved.runup.len(), self.runup.best.len())?;
+        fits("run-up lines", saved.reach.len(), self.reach.furthest.len())?;
+        match &mut self.maps {
+            Some(maps) => maps.restore(&saved.maps, saved.maps_last)?,
+            None => fits("flood map cells", saved.maps.len(), 0)?,
+        }
+        self.runup.best = (saved.runup.iter())
+            .map(|b| {
+                b.map(|[elevation, x, y, time]| RunupPoint {
+                    elevation,
+                    x,
+                    y,
+                    time,
+                })
+            })
+            .collect();
+        self.reach.furthest = (saved.reach.iter())
+            .map(|e| {
+                e.map(|[distance, x, y, elevation, time]| Edge {
+                    distance,
+                    x,
+                    y,
+                    elevation,
+                    time,
+                })
+            })
+            .collect();
+        Ok(())
     }
 
     /// Takes the state after a step into every maximum.

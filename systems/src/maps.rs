@@ -164,6 +164,39 @@ impl FloodMaps {
         })
     }
 
+    /// What the cells have seen, in the grid's order, and when they last looked.
+    pub fn state(&self) -> (Vec<[f64; 6]>, Option<f64>) {
+        let cells = (self.cells.iter())
+            .map(|c| [c.depth, c.speed, c.hazard, c.surface, c.arrival, c.duration])
+            .collect();
+        (cells, self.last)
+    }
+
+    /// The cells as a keyframe kept them; an error where the grid is not the same size.
+    pub fn restore(&mut self, cells: &[[f64; 6]], last: Option<f64>) -> Result<(), String> {
+        if cells.len() != self.cells.len() {
+            return Err(format!(
+                "the keyframe's flood maps have {} cells, this scene's {}",
+                cells.len(),
+                self.cells.len()
+            ));
+        }
+        for (cell, &[depth, speed, hazard, surface, arrival, duration]) in
+            self.cells.iter_mut().zip(cells)
+        {
+            *cell = Cell {
+                depth,
+                speed,
+                hazard,
+                surface,
+                arrival,
+                duration,
+            };
+        }
+        self.last = last;
+        Ok(())
+    }
+
     /// The map of `field` as a raster, no data where the cell was never wet.
     pub fn raster(&self, field: MapField) -> Raster {
         let g = &self.layout.grid;

@@ -75,7 +75,7 @@ pub fn bench_scene(scene: Scene, steps: u64, threads: Option<usize>) -> Result<B
         loop {
             let due = sim.due_outputs();
             let writing = Instant::now();
-            write_due_outputs(&mut recorder, &mut sim, due)?;
+            write_due_outputs(&mut recorder, &mut sim, due, None)?;
             recording += writing.elapsed().as_secs_f64();
             if taken == steps || sim.finished() {
                 break;

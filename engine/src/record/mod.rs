@@ -127,6 +127,37 @@ pub struct Keyframe {
     /// their own has none: it reads back, but does not resume.
     #[serde(default)]
     pub sections: BTreeMap<String, serde_json::Value>,
+    /// The run driver's maxima so far, so that a resumed run's flood maps, run-up and
+    /// reach cover the whole run; none in a keyframe written without them.
+    #[serde(default)]
+    pub inundation: Option<InundationState>,
+}
+
+/// What a run has taken in of where the water went (the maxima of `swesph::inundation`).
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct InundationState {
+    /// Per map cell, in the grid's order: the greatest depth, speed, hazard and surface,
+    /// the arrival time and the duration (NaN where never wet).
+    pub maps: Vec<[f64; 6]>,
+    /// When the maps last took the water in (s).
+    pub maps_last: Option<f64>,
+    /// Per run-up zone: the highest point reached, (elevation, x, y, time).
+    pub runup: Vec<Option<[f64; 4]>>,
+    /// Per run-up line: the furthest edge, (distance, x, y, elevation, time).
+    pub reach: Vec<Option<[f64; 5]>>,
+}
+
+impl PartialEq for InundationState {
+    /// The same bits, so that a never-wet cell (NaN) equals itself.
+    fn eq(&self, other: &Self) -> bool {
+        fn bits<const N: usize>(a: &[[f64; N]]) -> impl Iterator<Item = u64> + '_ {
+            a.iter().flatten().map(|v| v.to_bits())
+        }
+        bits(&self.maps).eq(bits(&other.maps))
+            && self.maps_last.map(f64::to_bits) == other.maps_last.map(f64::to_bits)
+            && self.runup == other.runup
+            && self.reach == other.reach
+    }
 }
 
 /// Per-particle state, one array per quantity.

@@ -530,8 +530,13 @@ pub fn create_recorder(
 }
 
 /// Writes the outputs that are due: a frame with its diagnostics, the point and line
-/// gauges, a keyframe.
-pub fn write_due_outputs(recorder: &mut Recorder, sim: &mut Simulation, due: Due) -> Result<()> {
+/// gauges, a keyframe (holding the run's maxima so far, where given).
+pub fn write_due_outputs(
+    recorder: &mut Recorder,
+    sim: &mut Simulation,
+    due: Due,
+    inundation: Option<&Inundation>,
+) -> Result<()> {
     if due.frame {
         write_frame(recorder, sim)?;
         recorder.write_diagnostics(sim.diagnostics())?;
@@ -543,7 +548,9 @@ pub fn write_due_outputs(recorder: &mut Recorder, sim: &mut Simulation, due: Due
         }
     }
     if due.keyframe {
-        recorder.write_keyframe(sim.keyframe())?;
+        let mut keyframe = sim.keyframe();
+        keyframe.inundation = inundation.map(Inundation::state);
+        recorder.write_keyframe(keyframe)?;
     }
     Ok(())
 }
@@ -599,7 +606,7 @@ impl Recording<'_> {
             if due.keyframe {
                 last_keyframe = Instant::now();
             }
-            write_due_outputs(recorder, sim, due)?;
+            write_due_outputs(recorder, sim, due, Some(&self.inundation))?;
             if due.gauges {
                 sim.observe_reach(&mut self.inundation.reach, true);
             }
@@ -619,7 +626,7 @@ impl Recording<'_> {
                     gauges: false,
                     keyframe: true,
                 };
-                write_due_outputs(recorder, sim, last)?;
+                write_due_outputs(recorder, sim, last, Some(&self.inundation))?;
                 let clock = sim.clock();
                 return Ok(Ending::Interrupted(format!(
                     "interrupted at t = {} s (step {})",
@@ -663,9 +670,18 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
     if let Some(warn) = &options.warn {
         warnings.iter().for_each(|w| warn(w));
     }
+    let mut inundation = Inundation::of(&sim);
+    // The maxima go on from the keyframe's, which took the state there in already (one
+    // written before keyframes kept them has none: they start afresh, from the state at
+    // the keyframe).
+    let mut seen = false;
     if let Some(k) = &options.start {
         sim.restore(k)
             .map_err(|e| anyhow::anyhow!("cannot resume: {e}"))?;
+        if let Some(saved) = &k.inundation {
+            (inundation.restore(saved)).map_err(|e| anyhow::anyhow!("cannot resume: {e}"))?;
+            seen = true;
+        }
     }
     // Only now, with a scene that runs, may an old run be replaced.
     prepare_out_dir(&options.out)?;
@@ -683,8 +699,9 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
     let (mass_initial, _) = sim.totals();
     let (start, fluid_start) = (sim.clock(), sim.fluid_count());
     let budget_start = sim.world.get_resource::<MassBudget>().copied();
-    let mut inundation = Inundation::of(&sim);
-    inundation.observe(&mut sim);
+    if !seen {
+        inundation.observe(&mut sim);
+    }
     let mut recording = Recording {
         recorder,
         inundation,

@@ -100,6 +100,7 @@ impl Simulation {
             law_scale,
             law_max,
             sections,
+            inundation: None,
         }
     }
 
