@@ -153,7 +153,8 @@ fn final_csv(dir: &Path, log: &Path, t: f64) -> Vec<u8> {
 }
 
 /// `resume` continues a run from its last keyframe to the same bytes as the run made in
-/// one go: from the end of a shorter run, and from the last keyframe of a killed one.
+/// one go: from the end of a shorter run, and from the last keyframe of a killed one;
+/// and its flood maps, run-up and reach, which the keyframes keep, cover the whole run.
 #[test]
 fn resume_equals_the_uninterrupted_run_byte_for_byte() {
     let dir = scratch("resume");
@@ -164,6 +165,10 @@ fn resume_equals_the_uninterrupted_run_byte_for_byte() {
             "scenes/dem_example.ron",
             "--until",
             until,
+            "--set",
+            "outputs.runup=[(name: \"mound\", region: Box(min: (1.5, 0.5), max: (2.5, 1.5)))]",
+            "--set",
+            "outputs.runup_lines=[(name: \"centre\", from: (0.5, 1.0), to: (4.0, 1.0))]",
             "--out",
             out.to_str().unwrap(),
         ]));
@@ -218,8 +223,27 @@ fn resume_equals_the_uninterrupted_run_byte_for_byte() {
         whole == resume_to_1(&killed, "killed-resumed"),
         "resumed from t = {from} s of a killed run"
     );
+    // The maps of both resumed runs are those of the run made in one go, to the byte
+    // (before keyframes kept them, they covered only the steps after the keyframe).
+    let maps = |run: &str| -> Vec<Vec<u8>> {
+        let names = ["max_depth", "max_speed", "max_hazard", "max_surface"];
+        (names.iter().chain(&["arrival_time", "duration"]))
+            .map(|m| std::fs::read(dir.join(run).join(format!("{m}.tif"))).unwrap())
+            .collect()
+    };
+    for resumed in ["short-resumed", "killed-resumed"] {
+        assert!(maps(resumed) == maps("whole"), "{resumed}: its maps differ");
+    }
+    for key in ["runup", "reach", "maps"] {
+        assert_eq!(
+            summary("short-resumed")[key],
+            summary("whole")[key],
+            "{key}"
+        );
+    }
     println!(
-        "resume: from the end of a 0.5 s run and from t = {from} s of a killed run, both equal the 1 s run byte for byte"
+        "resume: from the end of a 0.5 s run and from t = {from} s of a killed run, both equal the 1 s run byte for byte, their six flood maps too; run-up {}",
+        summary("whole")["runup"][0]["reached"]
     );
     let refused = swesph(&[
         "resume",
