@@ -66,7 +66,9 @@ pub enum ForceStage {
 /// 8. `Friction`: point-implicit sinks on v^{n+1} (E7); empty without friction.
 /// 9. `Exchange`: particles created and removed where open boundaries let water in and
 ///    out; empty without open boundaries.
-/// 10. `Diagnostics`: the stability check.
+/// 10. `Refine`: columns split to meet their target spacing (E14); empty without a
+///     scene's `resolution`.
+/// 11. `Diagnostics`: the stability check.
 ///
 /// Output writers run after the step, in the run driver, on their own time schedules.
 #[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
@@ -89,7 +91,9 @@ pub enum StepStage {
     Friction,
     /// 9. Particles in and out at open boundaries.
     Exchange,
-    /// 10. The stability check.
+    /// 10. Columns split to their target spacing (E14).
+    Refine,
+    /// 11. The stability check.
     Diagnostics,
 }
 
@@ -181,6 +185,7 @@ pub fn install_schedules(world: &mut World) {
             StepStage::Constrain,
             StepStage::Friction,
             StepStage::Exchange,
+            StepStage::Refine,
             StepStage::Diagnostics,
         )
             .chain(),

@@ -37,6 +37,7 @@ pub mod netcdf;
 pub mod open_boundaries;
 pub mod paraview;
 pub mod plugins;
+pub mod refinement;
 pub mod run;
 pub mod safeguards;
 pub mod scenes;

@@ -7,14 +7,15 @@ use bevy_ecs::prelude::*;
 use bevy_ecs::system::RunSystemOnce;
 
 use crate::{
-    bed, density, friction, gates, integrate, momentum, neighbours, open_boundaries, source_terms,
-    stability, wall_motion, walls,
+    bed, density, friction, gates, integrate, momentum, neighbours, open_boundaries, refinement,
+    source_terms, stability, wall_motion, walls,
 };
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
+use swesph_engine::components::FluidColumn;
 use swesph_engine::grid::{ListsBuiltFrom, NeighbourGrid};
 use swesph_engine::resources::{StepStats, WallGeometry};
-use swesph_engine::scene::{BedModel, Elevation, Roughness, Scene};
+use swesph_engine::scene::{BedModel, Elevation, Roughness, Scene, reset_fluid_columns};
 use swesph_engine::schedule::{
     EvaluateForces, ForceStage, Plugin, PluginState, Step, StepStage, add_systems,
     initialize_schedules, install_schedules,
@@ -301,6 +302,62 @@ impl Plugin for OpenBoundaryPlugin {
     }
 }
 
+/// Adaptive resolution (E14): columns split to their target spacing after each step.
+/// Its keyframe section is the number of columns (the fluid table is rebuilt at that
+/// size) and the splits so far.
+pub struct RefinementPlugin(pub refinement::TargetSpacing);
+
+/// [`RefinementPlugin`]'s keyframe section.
+#[derive(Serialize, Deserialize)]
+struct RefinementState {
+    fluid_columns: usize,
+    counts: refinement::Refinements,
+}
+
+impl PluginState for RefinementPlugin {
+    fn name(&self) -> &'static str {
+        "refinement"
+    }
+
+    fn save(&self, world: &mut World) -> serde_json::Value {
+        let mut q = world.query_filtered::<(), With<FluidColumn>>();
+        section(&RefinementState {
+            fluid_columns: q.iter(world).len(),
+            counts: *world.resource::<refinement::Refinements>(),
+        })
+    }
+
+    fn restore(&self, world: &mut World, saved: &serde_json::Value) -> Result<(), String> {
+        let saved: RefinementState = from_section(self, saved)?;
+        reset_fluid_columns(world, saved.fluid_columns);
+        world.insert_resource(saved.counts);
+        Ok(())
+    }
+}
+
+impl Plugin for RefinementPlugin {
+    fn state(&self) -> Option<&dyn PluginState> {
+        Some(self)
+    }
+
+    fn build(&self, world: &mut World) {
+        world.insert_resource(self.0.clone());
+        world.init_resource::<refinement::Refinements>();
+        add_systems(
+            world,
+            Step,
+            refinement::split_columns.in_set(StepStage::Refine),
+        );
+        add_systems(
+            world,
+            EvaluateForces,
+            (refinement::grade_smoothing_laws)
+                .before(density::solve_density)
+                .in_set(ForceStage::Density),
+        );
+    }
+}
+
 /// The predictor-corrector, its time step (E9) and the stability check.
 pub struct IntegratorPlugin;
 
@@ -348,6 +405,12 @@ pub fn plugins_for(scene: &Scene) -> Vec<Arc<dyn Plugin>> {
     if !scene.source_terms.is_empty() {
         let terms = scene.source_terms.clone();
         plugins.push(Arc::new(source_terms::SourceTermsPlugin(terms)));
+    }
+    if let Some(resolution) = &scene.resolution {
+        let kernel = swesph_engine::kernel::Wendland::new(scene.dimension);
+        let lattice_sum = swesph_engine::scene::Discretisation::of(scene, &kernel).lattice_sum;
+        let target = refinement::TargetSpacing::of(scene, resolution, lattice_sum);
+        plugins.push(Arc::new(RefinementPlugin(target)));
     }
     plugins.push(Arc::new(IntegratorPlugin));
     plugins

@@ -28,4 +28,6 @@ pub use load::{SceneError, load_scene, load_scene_with, parse_scene, parse_scene
 pub use open_boundary::*;
 pub use raster::{NoData, Raster};
 pub use schema::*;
-pub use spawn::{ColumnExtras, RegionReport, SpawnReport, spawn_fluid_columns, spawn_scene};
+pub use spawn::{
+    ColumnExtras, RegionReport, SpawnReport, reset_fluid_columns, spawn_fluid_columns, spawn_scene,
+};

@@ -54,6 +54,40 @@ pub struct Scene {
     /// accelerations in this order.
     #[serde(default)]
     pub source_terms: Vec<SourceTerm>,
+    /// Adaptive resolution (method, E14): columns coarser than their target split. A
+    /// scene without it runs no splitting.
+    #[serde(default)]
+    pub resolution: Option<Resolution>,
+}
+
+/// The target spacing of the columns and when a column splits to meet it (E14).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Resolution {
+    /// Regions with their own target spacing; where they overlap, the first one wins.
+    /// Elsewhere the target is `numerics.particle_spacing`.
+    #[serde(default)]
+    pub zones: Vec<ResolutionZone>,
+    /// A column splits when its h exceeds this multiple of its target h0 (h_over_dx
+    /// times the target spacing): thinning water (a dry front) and a zone finer than
+    /// the column both split it. Its 2^D daughters have half its h. At least 1 (below,
+    /// columns would split finer than their target); default 1.5.
+    #[serde(default = "default_split_above")]
+    pub split_above: f64,
+}
+
+fn default_split_above() -> f64 {
+    1.5
+}
+
+/// A region and its target spacing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResolutionZone {
+    /// Where.
+    pub region: Shape,
+    /// The target spacing there (m).
+    pub spacing: f64,
 }
 
 /// A source term: an acceleration added to every fluid column (E13). None writes

@@ -10,8 +10,8 @@ use super::lattice::Discretisation;
 use super::schema::{Elevation, Scene};
 use crate::bed::BedFit;
 use crate::components::{
-    BedElevation, BedParticle, BedSample, FluidBundle, Manning, Position, SmoothingLaw,
-    fluid_column, wall_particle,
+    BedElevation, BedParticle, BedSample, FluidBundle, FluidColumn, Manning, Position,
+    SmoothingLaw, fluid_column, wall_particle,
 };
 use crate::grid::NeighbourGrid;
 use crate::resources::{
@@ -279,6 +279,22 @@ pub fn spawn_fluid_columns(
         world.insert_batch(fluid.iter().map(|&e| (e, Manning(n))));
     }
     fluid
+}
+
+/// Replaces the fluid columns by `n` blank ones, for a keyframe whose columns came and
+/// went to set their state in table order.
+pub fn reset_fluid_columns(world: &mut World, n: usize) {
+    let mut q = world.query_filtered::<Entity, With<FluidColumn>>();
+    let old: Vec<Entity> = q.iter(world).collect();
+    for e in old {
+        world.despawn(e);
+    }
+    let law = SmoothingLaw {
+        scale: 0.0,
+        max: 0.0,
+    };
+    let blank = fluid_column(DVec2::ZERO, DVec2::ZERO, 0.0, 0.0, 0.0, law);
+    spawn_fluid_columns(world, vec![blank; n]);
 }
 
 #[cfg(test)]

@@ -362,7 +362,28 @@ impl Scene {
                 ),
             )?;
         }
-        self.check_source_terms()
+        self.check_source_terms()?;
+        self.check_resolution()
+    }
+
+    /// The resolution's zones and split ratio (E14).
+    fn check_resolution(&self) -> Check {
+        let Some(resolution) = &self.resolution else {
+            return Ok(());
+        };
+        for (i, zone) in resolution.zones.iter().enumerate() {
+            let field = format!("resolution.zones[{i}]");
+            self.check_shape(&zone.region, &format!("{field}.region"))?;
+            positive(zone.spacing, &format!("{field}.spacing"))?;
+        }
+        let ratio = resolution.split_above;
+        require(
+            ratio.is_finite() && ratio >= 1.0,
+            "resolution.split_above",
+            format!(
+                "must be at least 1 (below, columns split finer than their target), got {ratio}"
+            ),
+        )
     }
 
     /// Each source term (E13): its parameters in range, a kind at most once (Damping

@@ -10,11 +10,9 @@ use std::collections::HashMap;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
-use swesph_engine::components::{
-    FluidColumn, SmoothingLaw, Volume, WallAnchor, WallParticle, fluid_column, wall_particle,
-};
+use swesph_engine::components::{FluidColumn, Volume, WallAnchor, WallParticle, wall_particle};
 use swesph_engine::resources::MassBudget;
-use swesph_engine::scene::spawn_fluid_columns;
+use swesph_engine::scene::reset_fluid_columns;
 
 use super::OpenBoundaries;
 
@@ -99,7 +97,7 @@ pub fn restore(world: &mut World, k: &OpenKeyframe) -> Result<(), String> {
     if [k.wall_rest_y.len(), k.wall_piece.len(), k.wall_volume.len()] != [n; 3] {
         return Err("the open boundaries' wall anchors do not match in length".into());
     }
-    let mut q = world.query_filtered::<Entity, Or<(With<FluidColumn>, With<WallParticle>)>>();
+    let mut q = world.query_filtered::<Entity, (With<WallParticle>, Without<FluidColumn>)>();
     let old: Vec<Entity> = q.iter(world).collect();
     for e in old {
         world.despawn(e);
@@ -113,12 +111,7 @@ pub fn restore(world: &mut World, k: &OpenKeyframe) -> Result<(), String> {
             world.spawn(wall).id()
         })
         .collect();
-    let law = SmoothingLaw {
-        scale: 0.0,
-        max: 0.0,
-    };
-    let blank = fluid_column(DVec2::ZERO, DVec2::ZERO, 0.0, 0.0, 0.0, law);
-    spawn_fluid_columns(world, vec![blank; k.fluid_columns]);
+    reset_fluid_columns(world, k.fluid_columns);
     (world.resource_mut::<OpenBoundaries>()).restore(&k.buffers, &walls)?;
     *world.resource_mut::<MassBudget>() = MassBudget {
         created: k.mass_created,

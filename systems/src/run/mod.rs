@@ -22,6 +22,7 @@ pub use capacity::{available_disk, available_memory, check_capacity, describe};
 
 use crate::inundation::Inundation;
 use crate::open_boundaries::OpenBoundaries;
+use crate::refinement::Refinements;
 use crate::simulation::{Due, Simulation};
 use crate::source_terms::CustomTerms;
 
@@ -224,7 +225,10 @@ pub struct Summary {
     pub end_time: f64,
     /// Wall time of the run (s).
     pub wall_seconds: f64,
-    /// The fluid columns of each step, summed over this run's steps, over its wall time.
+    /// The fluid columns of each step, summed over this run's steps.
+    #[serde(default)]
+    pub particle_steps: u64,
+    /// The same over the run's wall time.
     pub particle_steps_per_second: f64,
     /// The columns' mass at the start (kg): 1/lattice_sum of rho_w times the water they
     /// stand for (docs/method.md, "The initial lattice and its masses").
@@ -262,9 +266,24 @@ pub struct Summary {
     /// What the scene may get wrong though valid, one line each.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
+    /// What adaptive resolution did, when the scene has it (E14).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refinement: Option<RefinementReport>,
     /// The water through the open boundaries, when the scene has any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass_budget: Option<MassBudgetReport>,
+}
+
+/// The splits of a run with adaptive resolution (E14): all run long (a resumed run: with
+/// those before its keyframe), and the number of columns at each frame of this run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RefinementReport {
+    /// Columns split.
+    pub splits: u64,
+    /// Daughters they made.
+    pub daughters: u64,
+    /// (t (s), columns) at each frame.
+    pub columns: Vec<(f64, usize)>,
 }
 
 /// Where a resumed run started: its keyframe's time and step.
@@ -352,11 +371,14 @@ impl MassBudgetReport {
 /// Applies the command-line overrides and checks the result again.
 pub fn apply_overrides(mut scene: Scene, dx: Option<f64>, until: Option<f64>) -> Result<Scene> {
     if let Some(dx) = dx {
-        // The whole model is refined: region and bed spacings keep their ratio to dx.
+        // The whole model is refined: region, bed and target spacings keep their ratio
+        // to dx.
         let ratio = dx / scene.numerics.particle_spacing;
         scene.numerics.particle_spacing = dx;
+        let zones = (scene.resolution.iter_mut()).flat_map(|r| r.zones.iter_mut());
         let spacings = (scene.fluid.iter_mut().filter_map(|r| r.spacing.as_mut()))
-            .chain(scene.bed.spacing.as_mut());
+            .chain(scene.bed.spacing.as_mut())
+            .chain(zones.map(|z| &mut z.spacing));
         for spacing in spacings {
             *spacing *= ratio;
         }
@@ -576,23 +598,8 @@ struct Recording<'a> {
     particle_steps: u64,
     /// The clock where the run started.
     start: SimClock,
-    /// The fluid columns at the start and the open boundaries' budget then: only open
-    /// boundaries change the number of columns, and their budget counts what they add
-    /// and remove, so no step queries the world.
-    fluid_start: u64,
-    budget_start: Option<MassBudget>,
-}
-
-/// The fluid columns now: those at the start, plus what open boundaries let in since
-/// the budget stood at `start`, less what they let out.
-fn fluid_now(sim: &Simulation, fluid_start: u64, start: Option<MassBudget>) -> u64 {
-    match (start, sim.world.get_resource::<MassBudget>()) {
-        (Some(start), Some(now)) => {
-            fluid_start + (now.particles_created - start.particles_created)
-                - (now.particles_removed - start.particles_removed)
-        }
-        _ => fluid_start,
-    }
+    /// The number of columns at each frame, in a scene that splits them.
+    columns: Vec<(f64, usize)>,
 }
 
 impl Recording<'_> {
@@ -607,13 +614,17 @@ impl Recording<'_> {
                 last_keyframe = Instant::now();
             }
             write_due_outputs(recorder, sim, due, Some(&self.inundation))?;
+            let columns = sim.fluid_count();
+            if due.frame && sim.world.contains_resource::<Refinements>() {
+                self.columns.push((sim.clock().time, columns));
+            }
             if due.gauges {
                 sim.observe_reach(&mut self.inundation.reach, true);
             }
             if sim.finished() {
                 return Ok(Ending::Completed);
             }
-            self.particle_steps += fluid_now(sim, self.fluid_start, self.budget_start);
+            self.particle_steps += columns as u64;
             if let Err(message) = sim.step() {
                 write_frame(recorder, sim)?;
                 return Ok(Ending::Unstable(message));
@@ -709,14 +720,14 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
         checkpoint_every: Duration::from_secs_f64(checkpoint_every),
         particle_steps: 0,
         start,
-        fluid_start: fluid_start as u64,
-        budget_start,
+        columns: Vec::new(),
     };
     let ending = recording.steps(&mut sim);
     let Recording {
         recorder,
         inundation,
         particle_steps,
+        columns,
         ..
     } = recording;
     let lost = |e: anyhow::Error, clock: SimClock| {
@@ -754,6 +765,7 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
         simulated_time: clock.time,
         end_time: sim.scene.end_time,
         wall_seconds,
+        particle_steps,
         particle_steps_per_second: particle_steps as f64 / wall_seconds,
         mass_initial,
         mass_final,
@@ -772,6 +784,11 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
         warnings,
         reach: inundation.reach.reach(),
         maps,
+        refinement: (sim.world.get_resource::<Refinements>()).map(|&counts| RefinementReport {
+            splits: counts.splits,
+            daughters: counts.daughters,
+            columns,
+        }),
         mass_budget: budget_start.map(|budget| {
             let asked: Vec<_> = (sim.scene.open_boundaries.iter())
                 .map(|b| b.asked_volume(start.time, clock.time))

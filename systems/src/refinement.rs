@@ -1,0 +1,242 @@
+//! Adaptive resolution (method.md, E14): a column coarser than its target spacing splits
+//! into 2^D daughters where a lattice of half its spacing would put them, each with a
+//! 2^-D share of its mass and its velocity, so mass and momentum are kept exactly and a
+//! region split whole is the finer lattice, which holds still water still.
+
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use swesph_engine::components::{
+    Alpha, Density, DensityRate, FluidColumn, Mass, Position, SmoothingLaw, SmoothingLength,
+    Velocity, fluid_column,
+};
+use swesph_engine::grid::NeighbourGrid;
+use swesph_engine::kernel::SUPPORT;
+use swesph_engine::parallel::MIN_PARALLEL_LEN;
+use swesph_engine::scene::{Resolution, Scene, Shape, spawn_fluid_columns};
+use swesph_engine::tables::one_table;
+
+/// The target h0 of a column by where it is, and when it splits.
+#[derive(Resource, Clone, Debug)]
+pub struct TargetSpacing {
+    zones: Vec<(Shape, f64)>,
+    spacing: f64,
+    h_over_dx: f64,
+    split_above: f64,
+    dimension: usize,
+    /// The kernel sum S of the scene's lattice (E11).
+    lattice_sum: f64,
+}
+
+impl TargetSpacing {
+    /// The scene's targets: its zones, and its particle spacing elsewhere.
+    pub fn of(scene: &Scene, resolution: &Resolution, lattice_sum: f64) -> Self {
+        Self {
+            zones: (resolution.zones.iter())
+                .map(|z| (z.region.clone(), z.spacing))
+                .collect(),
+            spacing: scene.numerics.particle_spacing,
+            h_over_dx: scene.numerics.h_over_dx,
+            split_above: resolution.split_above,
+            dimension: scene.dimension,
+            lattice_sum,
+        }
+    }
+
+    /// The target spacing at x (m): the first zone holding x, else the scene's.
+    pub fn spacing_at(&self, x: DVec2) -> f64 {
+        (self.zones.iter())
+            .find(|(shape, _)| shape.contains(x, self.dimension))
+            .map_or(self.spacing, |&(_, s)| s)
+    }
+
+    /// Whether a column at x with smoothing length h splits (E14).
+    pub fn splits(&self, x: DVec2, spacing: f64) -> bool {
+        spacing > self.split_above * self.spacing_at(x)
+    }
+}
+
+/// Splits and the columns they made, all run long.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Refinements {
+    /// Columns split.
+    pub splits: u64,
+    /// Daughters they made (2^D each).
+    pub daughters: u64,
+}
+
+/// Where the daughters of a column of spacing s sit, relative to it: the sites of a
+/// lattice of spacing s/2 around it, 2^D of them (E14).
+fn daughter_offsets(dimension: usize, spacing: f64) -> Vec<DVec2> {
+    let d = spacing / 4.0;
+    if dimension == 1 {
+        vec![DVec2::new(-d, 0.0), DVec2::new(d, 0.0)]
+    } else {
+        let corners = [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)];
+        corners.map(|(a, b)| DVec2::new(a * d, b * d)).to_vec()
+    }
+}
+
+/// A column's state as its daughters inherit it.
+struct Parent {
+    entity: Entity,
+    x: DVec2,
+    v: DVec2,
+    m: f64,
+    rho: f64,
+    h: f64,
+    alpha: f64,
+    rate: f64,
+    law: SmoothingLaw,
+}
+
+type ParentRow = (
+    Entity,
+    &'static Position,
+    &'static Velocity,
+    &'static Mass,
+    &'static Density,
+    &'static SmoothingLength,
+    &'static Alpha,
+    &'static DensityRate,
+    &'static SmoothingLaw,
+);
+
+/// Step stage `Refine`: replaces each column that [`TargetSpacing::splits`] by its 2^D
+/// daughters, in row order. A daughter has the parent's velocity, density, alpha and
+/// warm start, a 2^-D share of its mass, and the smoothing law of that mass at the
+/// parent's h/dx, so its h is half the parent's (E3, E14).
+pub fn split_columns(world: &mut World) {
+    let target = world.resource::<TargetSpacing>().clone();
+    let mut q = world.query_filtered::<ParentRow, With<FluidColumn>>();
+    let parents: Vec<Parent> = (q.iter(world))
+        .filter(|(_, x, _, m, rho, ..)| {
+            target.splits(x.0, (m.0 / rho.0).powf(1.0 / target.dimension as f64))
+        })
+        .map(|(entity, x, v, m, rho, h, alpha, rate, law)| Parent {
+            entity,
+            x: x.0,
+            v: v.0,
+            m: m.0,
+            rho: rho.0,
+            h: h.0,
+            alpha: alpha.0,
+            rate: rate.0,
+            law: *law,
+        })
+        .collect();
+    if parents.is_empty() {
+        return;
+    }
+    let dimension = target.dimension;
+    let share = 0.5f64.powi(dimension as i32);
+    let (mut daughters, mut inherited) = (Vec::new(), Vec::new());
+    for p in &parents {
+        world.despawn(p.entity);
+        let spacing = (p.m / p.rho).powf(1.0 / dimension as f64);
+        let law = SmoothingLaw {
+            scale: p.law.scale,
+            max: p.law.max,
+        };
+        for offset in daughter_offsets(dimension, spacing) {
+            let column = fluid_column(p.x + offset, p.v, share * p.m, p.rho, p.h, law);
+            daughters.push(column);
+            inherited.push((Alpha(p.alpha), DensityRate(p.rate)));
+        }
+    }
+    let made = daughters.len() as u64;
+    let spawned = spawn_fluid_columns(world, daughters);
+    world.insert_batch(spawned.into_iter().zip(inherited));
+    let mut counts = world.resource_mut::<Refinements>();
+    counts.splits += parents.len() as u64;
+    counts.daughters += made;
+    world.resource_mut::<NeighbourGrid>().invalidate();
+}
+
+/// A neighbour is of a coarser generation, for [`grade_smoothing_laws`], when it is
+/// more than this many times heavier: a split makes 2^D, and neighbours of one
+/// generation differ by the few per cent their depths do.
+const COARSER_MASS: f64 = 1.5;
+
+/// At most this ratio between the h of a column and those of the neighbours inside its
+/// support, where grading raises it (E14).
+const H_GRADIENT: f64 = 1.25;
+
+/// Force stage `Density`, before the solve: each column's smoothing law is the nominal
+/// one of its mass, eta (m S)^(1/D) (E3), raised so that its h is at least eta times the
+/// spacing (m S / rho)^(1/D) of any neighbour of a coarser generation inside its
+/// support, and at least 1/1.25 of any neighbour's h there (E14): a column's kernel
+/// samples its coarser neighbours as finely as the scene's h/dx does, and h falls back
+/// to the fine columns' over a few of them rather than at one.
+pub fn grade_smoothing_laws(
+    target: Res<TargetSpacing>,
+    grid: Res<NeighbourGrid>,
+    mut fluid: Query<
+        (
+            &Position,
+            &Mass,
+            &Density,
+            &SmoothingLength,
+            &mut SmoothingLaw,
+        ),
+        With<FluidColumn>,
+    >,
+) {
+    let Some((x, m, rho, h, mut law)) =
+        one_table(fluid.contiguous_iter_mut().expect("dense query"))
+    else {
+        return;
+    };
+    let (inv_d, eta, sum) = (
+        1.0 / target.dimension as f64,
+        target.h_over_dx,
+        target.lattice_sum,
+    );
+    let lists = &grid.fluid_fluid;
+    (law.bypass_change_detection().par_iter_mut())
+        .with_min_len(MIN_PARALLEL_LEN)
+        .enumerate()
+        .for_each(|(i, law)| {
+            let reach = (SUPPORT * h[i].0).powi(2);
+            let inside = (lists.of(i).iter())
+                .map(|&j| j as usize)
+                .filter(|&j| x[i].0.distance_squared(x[j].0) < reach);
+            let graded = inside.fold(0.0f64, |g, j| {
+                let g = g.max(h[j].0 / H_GRADIENT);
+                if m[j].0 > COARSER_MASS * m[i].0 {
+                    g.max(eta * (m[j].0 * sum / rho[j].0).powf(inv_d))
+                } else {
+                    g
+                }
+            });
+            let nominal = eta * (m[i].0 * sum).powf(inv_d);
+            law.scale = nominal.max(graded * rho[i].0.powf(inv_d));
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn daughters_sit_on_the_lattice_of_half_the_spacing_around_their_parent() {
+        for dimension in [1, 2] {
+            let offsets = daughter_offsets(dimension, 0.4);
+            assert_eq!(offsets.len(), 1 << dimension);
+            let centre: DVec2 = offsets.iter().sum();
+            assert!(centre.length() < 1e-15, "centre {centre}");
+            for (i, a) in offsets.iter().enumerate() {
+                for b in &offsets[i + 1..] {
+                    let d = (*a - *b).abs();
+                    assert!(
+                        [d.x, d.y]
+                            .iter()
+                            .all(|&c| c == 0.0 || (c - 0.2).abs() < 1e-15),
+                        "{a} {b}"
+                    );
+                }
+            }
+        }
+    }
+}
