@@ -302,7 +302,8 @@ impl Plugin for OpenBoundaryPlugin {
     }
 }
 
-/// Adaptive resolution (E14): columns split to their target spacing after each step.
+/// Adaptive resolution (E14): columns split (and, where the scene asks, merge) to their
+/// target spacing after each step.
 /// Its keyframe section is the number of columns (the fluid table is rebuilt at that
 /// size) and the splits so far.
 pub struct RefinementPlugin(pub refinement::TargetSpacing);
@@ -348,6 +349,15 @@ impl Plugin for RefinementPlugin {
             Step,
             refinement::split_columns.in_set(StepStage::Refine),
         );
+        if self.0.merging() {
+            add_systems(
+                world,
+                Step,
+                (refinement::merge_columns)
+                    .before(refinement::split_columns)
+                    .in_set(StepStage::Refine),
+            );
+        }
         add_systems(
             world,
             EvaluateForces,

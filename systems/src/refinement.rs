@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use swesph_engine::components::{
     Alpha, Density, DensityRate, FluidColumn, Mass, Position, SmoothingLaw, SmoothingLength,
-    Velocity, fluid_column,
+    Velocity, WallParticle, fluid_column,
 };
 use swesph_engine::grid::NeighbourGrid;
 use swesph_engine::kernel::SUPPORT;
@@ -24,6 +24,7 @@ pub struct TargetSpacing {
     spacing: f64,
     h_over_dx: f64,
     split_above: f64,
+    merge_below: Option<f64>,
     dimension: usize,
     /// The kernel sum S of the scene's lattice (E11).
     lattice_sum: f64,
@@ -39,6 +40,7 @@ impl TargetSpacing {
             spacing: scene.numerics.particle_spacing,
             h_over_dx: scene.numerics.h_over_dx,
             split_above: resolution.split_above,
+            merge_below: resolution.merge_below,
             dimension: scene.dimension,
             lattice_sum,
         }
@@ -51,19 +53,39 @@ impl TargetSpacing {
             .map_or(self.spacing, |&(_, s)| s)
     }
 
-    /// Whether a column at x with smoothing length h splits (E14).
+    /// The lattice spacing a column of mass m and density rho stands for,
+    /// (m S / rho)^(1/D) (E11): on the scene's lattice, its dx.
+    pub fn spacing(&self, m: f64, rho: f64) -> f64 {
+        (m * self.lattice_sum / rho).powf(1.0 / self.dimension as f64)
+    }
+
+    /// Whether a column at x of that spacing splits (E14).
     pub fn splits(&self, x: DVec2, spacing: f64) -> bool {
         spacing > self.split_above * self.spacing_at(x)
     }
+
+    /// Whether the scene merges columns at all.
+    pub fn merging(&self) -> bool {
+        self.merge_below.is_some()
+    }
+
+    /// Whether a column at x of that spacing may merge (E14).
+    pub fn merges(&self, x: DVec2, spacing: f64) -> bool {
+        self.merge_below
+            .is_some_and(|ratio| spacing < ratio * self.spacing_at(x))
+    }
 }
 
-/// Splits and the columns they made, all run long.
+/// Splits and merges, all run long.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Refinements {
     /// Columns split.
     pub splits: u64,
     /// Daughters they made (2^D each).
     pub daughters: u64,
+    /// Pairs of columns merged into one.
+    #[serde(default)]
+    pub merges: u64,
 }
 
 /// Where the daughters of a column of spacing s sit, relative to it: the sites of a
@@ -103,17 +125,15 @@ type ParentRow = (
     &'static SmoothingLaw,
 );
 
-/// Step stage `Refine`: replaces each column that [`TargetSpacing::splits`] by its 2^D
-/// daughters, in row order. A daughter has the parent's velocity, density, alpha and
-/// warm start, a 2^-D share of its mass, and the smoothing law of that mass at the
-/// parent's h/dx, so its h is half the parent's (E3, E14).
+/// Step stage `Refine`, after the merges: replaces each column that
+/// [`TargetSpacing::splits`] by its 2^D daughters, in row order. A daughter has the
+/// parent's velocity, density, h, smoothing law, alpha and warm start, and a 2^-D share
+/// of its mass; [`grade_smoothing_laws`] then brings its h down to its own (E14).
 pub fn split_columns(world: &mut World) {
     let target = world.resource::<TargetSpacing>().clone();
     let mut q = world.query_filtered::<ParentRow, With<FluidColumn>>();
     let parents: Vec<Parent> = (q.iter(world))
-        .filter(|(_, x, _, m, rho, ..)| {
-            target.splits(x.0, (m.0 / rho.0).powf(1.0 / target.dimension as f64))
-        })
+        .filter(|(_, x, _, m, rho, ..)| target.splits(x.0, target.spacing(m.0, rho.0)))
         .map(|(entity, x, v, m, rho, h, alpha, rate, law)| Parent {
             entity,
             x: x.0,
@@ -134,13 +154,8 @@ pub fn split_columns(world: &mut World) {
     let (mut daughters, mut inherited) = (Vec::new(), Vec::new());
     for p in &parents {
         world.despawn(p.entity);
-        let spacing = (p.m / p.rho).powf(1.0 / dimension as f64);
-        let law = SmoothingLaw {
-            scale: p.law.scale,
-            max: p.law.max,
-        };
-        for offset in daughter_offsets(dimension, spacing) {
-            let column = fluid_column(p.x + offset, p.v, share * p.m, p.rho, p.h, law);
+        for offset in daughter_offsets(dimension, target.spacing(p.m, p.rho)) {
+            let column = fluid_column(p.x + offset, p.v, share * p.m, p.rho, p.h, p.law);
             daughters.push(column);
             inherited.push((Alpha(p.alpha), DensityRate(p.rate)));
         }
@@ -151,6 +166,107 @@ pub fn split_columns(world: &mut World) {
     let mut counts = world.resource_mut::<Refinements>();
     counts.splits += parents.len() as u64;
     counts.daughters += made;
+    world.resource_mut::<NeighbourGrid>().invalidate();
+}
+
+/// A wall particle's position and h, as a merge reads them.
+type WallRow = (&'static Position, &'static SmoothingLength);
+
+/// A column's state as a merge reads it.
+type MergeRow = (
+    &'static Position,
+    &'static Velocity,
+    &'static Mass,
+    &'static Density,
+    &'static SmoothingLength,
+    &'static SmoothingLaw,
+    &'static Alpha,
+    &'static DensityRate,
+);
+
+/// Step stage `Refine`, before the splits: merges pairs of columns finer than their
+/// target ([`TargetSpacing::merges`]) into one (E14). A pair is two such columns each
+/// the other's nearest such neighbour inside its support, neither with a wall particle
+/// (a wall, a gate, an open boundary's buffer) among its neighbours, found from the
+/// lists of the last force evaluation (none where particles came or went since). The
+/// merged column sits at the pair's centre of mass with its total mass and momentum,
+/// the mass-weighted density, alpha and warm start, and the nominal smoothing law of
+/// its mass (E3).
+pub fn merge_columns(world: &mut World) {
+    let target = world.resource::<TargetSpacing>().clone();
+    if world.resource::<NeighbourGrid>().is_stale() {
+        return;
+    }
+    let mut q = world.query_filtered::<(Entity, MergeRow), With<FluidColumn>>();
+    let mut walls = world.query_filtered::<WallRow, (With<WallParticle>, Without<FluidColumn>)>();
+    let grid = world.resource::<NeighbourGrid>();
+    let rows: Vec<_> = q.iter(world).collect();
+    let walls: Vec<_> = walls.iter(world).collect();
+    // A wall particle interacts with column i inside max(2 h_i, 2 h_w) (E8), whatever
+    // else the lists hold beyond it.
+    let beside_wall = |i: usize, x: DVec2, h: f64| {
+        (grid.fluid_wall.of(i).iter()).any(|&w| {
+            let (xw, hw) = walls[w as usize];
+            x.distance(xw.0) < SUPPORT * h.max(hw.0)
+        })
+    };
+    let fine: Vec<bool> = (rows.iter().enumerate())
+        .map(|(i, (_, (x, _, m, rho, h, ..)))| {
+            target.merges(x.0, target.spacing(m.0, rho.0)) && !beside_wall(i, x.0, h.0)
+        })
+        .collect();
+    let nearest: Vec<Option<usize>> = (0..rows.len())
+        .map(|i| {
+            let (_, (xi, _, _, _, hi, ..)) = rows[i];
+            let (xi, reach) = (xi.0, SUPPORT * hi.0);
+            fine[i].then_some(())?;
+            (grid.fluid_fluid.of(i).iter())
+                .map(|&j| j as usize)
+                .filter(|&j| fine[j])
+                .map(|j| (xi.distance(rows[j].1.0.0), j))
+                .filter(|&(r, _)| r < reach)
+                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+                .map(|(_, j)| j)
+        })
+        .collect();
+    let pairs: Vec<(usize, usize)> = (0..rows.len())
+        .filter_map(|i| nearest[i].map(|j| (i, j)))
+        .filter(|&(i, j)| i < j && nearest[j] == Some(i))
+        .collect();
+    if pairs.is_empty() {
+        return;
+    }
+    let inv_d = 1.0 / target.dimension as f64;
+    let mut merged = Vec::with_capacity(pairs.len());
+    let mut inherited = Vec::with_capacity(pairs.len());
+    let mut gone = Vec::with_capacity(2 * pairs.len());
+    for &(i, j) in &pairs {
+        let (a, (xa, va, ma, rhoa, _, lawa, alphaa, ratea)) = rows[i];
+        let (b, (xb, vb, mb, rhob, _, lawb, alphab, rateb)) = rows[j];
+        let (ma, mb) = (ma.0, mb.0);
+        let m = ma + mb;
+        let mean = |p: f64, q: f64| (ma * p + mb * q) / m;
+        let x = (ma * xa.0 + mb * xb.0) / m;
+        let v = (ma * va.0 + mb * vb.0) / m;
+        let rho = mean(rhoa.0, rhob.0);
+        let law = SmoothingLaw {
+            scale: target.h_over_dx * (m * target.lattice_sum).powf(inv_d),
+            max: lawa.max.max(lawb.max),
+        };
+        let h = (law.scale * rho.powf(-inv_d)).min(law.max);
+        merged.push(fluid_column(x, v, m, rho, h, law));
+        inherited.push((
+            Alpha(mean(alphaa.0, alphab.0)),
+            DensityRate(mean(ratea.0, rateb.0)),
+        ));
+        gone.extend([a, b]);
+    }
+    for e in gone {
+        world.despawn(e);
+    }
+    let spawned = spawn_fluid_columns(world, merged);
+    world.insert_batch(spawned.into_iter().zip(inherited));
+    world.resource_mut::<Refinements>().merges += pairs.len() as u64;
     world.resource_mut::<NeighbourGrid>().invalidate();
 }
 

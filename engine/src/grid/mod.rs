@@ -194,6 +194,12 @@ impl NeighbourGrid {
         self.stale = true;
     }
 
+    /// Whether particles were created or removed since the lists were built, so that
+    /// rows no longer name the particles the lists hold.
+    pub fn is_stale(&self) -> bool {
+        self.stale
+    }
+
     /// What the lists in use were built from, none where the next refresh rebuilds
     /// anyway: a resumed run rebuilds the same lists from it ([`NeighbourGrid::restore`]),
     /// since the sums' rounding follows the lists' layout.

@@ -74,6 +74,12 @@ pub struct Resolution {
     /// columns would split finer than their target); default 1.5.
     #[serde(default = "default_split_above")]
     pub split_above: f64,
+    /// Where given, two neighbouring columns whose spacing is below this multiple of
+    /// their target merge into one; below half `split_above`, so that neither a merged
+    /// column nor a split one's daughters undo what was done. Columns beside walls,
+    /// gates and open boundaries do not merge.
+    #[serde(default)]
+    pub merge_below: Option<f64>,
 }
 
 fn default_split_above() -> f64 {

@@ -383,7 +383,17 @@ impl Scene {
             format!(
                 "must be at least 1 (below, columns split finer than their target), got {ratio}"
             ),
-        )
+        )?;
+        match resolution.merge_below {
+            Some(merge) => require(
+                merge.is_finite() && merge > 0.0 && merge < 0.5 * ratio,
+                "resolution.merge_below",
+                format!(
+                    "must be above 0 and below half of split_above ({ratio}), so that merges and splits do not undo each other; got {merge}"
+                ),
+            ),
+            None => Ok(()),
+        }
     }
 
     /// Each source term (E13): its parameters in range, a kind at most once (Damping

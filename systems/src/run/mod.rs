@@ -274,7 +274,7 @@ pub struct Summary {
     pub mass_budget: Option<MassBudgetReport>,
 }
 
-/// The splits of a run with adaptive resolution (E14): all run long (a resumed run: with
+/// The splits and merges of a run with adaptive resolution (E14): all run long (a resumed run: with
 /// those before its keyframe), and the number of columns at each frame of this run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RefinementReport {
@@ -282,6 +282,8 @@ pub struct RefinementReport {
     pub splits: u64,
     /// Daughters they made.
     pub daughters: u64,
+    /// Pairs merged into one column.
+    pub merges: u64,
     /// (t (s), columns) at each frame.
     pub columns: Vec<(f64, usize)>,
 }
@@ -787,6 +789,7 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
         refinement: (sim.world.get_resource::<Refinements>()).map(|&counts| RefinementReport {
             splits: counts.splits,
             daughters: counts.daughters,
+            merges: counts.merges,
             columns,
         }),
         mass_budget: budget_start.map(|budget| {
