@@ -210,12 +210,13 @@ pub fn merge_columns(world: &mut World) {
             x.distance(xw.0) < SUPPORT * h.max(hw.0)
         })
     };
-    let fine: Vec<bool> = (rows.iter().enumerate())
+    let fine: Vec<bool> = (rows.par_iter().enumerate())
         .map(|(i, (_, (x, _, m, rho, h, ..)))| {
             target.merges(x.0, target.spacing(m.0, rho.0)) && !beside_wall(i, x.0, h.0)
         })
         .collect();
     let nearest: Vec<Option<usize>> = (0..rows.len())
+        .into_par_iter()
         .map(|i| {
             let (_, (xi, _, _, _, hi, ..)) = rows[i];
             let (xi, reach) = (xi.0, SUPPORT * hi.0);
