@@ -203,7 +203,9 @@ impl Simulation {
 
     /// Advances one step, ending no later than the next output time; does nothing once
     /// the end time is reached. Returns the instability message if the step went
-    /// unstable.
+    /// unstable. A loop that steps to the end calls [`Simulation::due_outputs`] before
+    /// each step: that moves the output schedule on, and without it the steps stop at
+    /// the first output time and the loop never ends.
     pub fn step(&mut self) -> Result<(), String> {
         if self.finished() {
             return Ok(());
