@@ -1,7 +1,12 @@
-//! Adaptive resolution (method.md, E14): a column coarser than its target spacing splits
-//! into 2^D daughters where a lattice of half its spacing would put them, each with a
-//! 2^-D share of its mass and its velocity, so mass and momentum are kept exactly and a
-//! region split whole is the finer lattice, which holds still water still.
+//! Adaptive resolution (method.md, E14), three systems:
+//! - `split_columns`: a column coarser than its target spacing splits into 2^D daughters
+//!   where a lattice of half its spacing would put them, each with a 2^-D share of its
+//!   mass and its velocity, so mass and momentum are kept exactly and a region split
+//!   whole is the finer lattice, which holds still water still;
+//! - `merge_columns`: two neighbouring columns finer than their target merge into one
+//!   with their mass and momentum;
+//! - `grade_smoothing_laws`: each column's h covers its coarser neighbours' spacing and
+//!   stays within 1.25 of its neighbours' h, so h changes smoothly where spacing does.
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
@@ -17,7 +22,7 @@ use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::scene::{Resolution, Scene, Shape, spawn_fluid_columns};
 use swesph_engine::tables::one_table;
 
-/// The target h0 of a column by where it is, and when it splits.
+/// The target spacing of a column by where it is, and when it splits or merges.
 #[derive(Resource, Clone, Debug)]
 pub struct TargetSpacing {
     zones: Vec<(Shape, f64)>,
@@ -84,7 +89,6 @@ pub struct Refinements {
     /// Daughters they made (2^D each).
     pub daughters: u64,
     /// Pairs of columns merged into one.
-    #[serde(default)]
     pub merges: u64,
 }
 
