@@ -14,7 +14,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use swesph_engine::components::{
     Alpha, Density, DensityRate, FluidColumn, Mass, Position, SmoothingLaw, SmoothingLength,
-    Velocity, WallParticle, fluid_column,
+    SphState, WallParticle, fluid_column,
 };
 use swesph_engine::grid::NeighbourGrid;
 use swesph_engine::kernel::SUPPORT;
@@ -104,29 +104,12 @@ fn daughter_offsets(dimension: usize, spacing: f64) -> Vec<DVec2> {
     }
 }
 
-/// A column's state as its daughters inherit it.
-struct Parent {
-    entity: Entity,
-    x: DVec2,
-    v: DVec2,
-    m: f64,
-    rho: f64,
-    h: f64,
-    alpha: f64,
-    rate: f64,
-    law: SmoothingLaw,
-}
-
-type ParentRow = (
+/// A column's state as a split or a merge reads it.
+type ColumnRow = (
     Entity,
-    &'static Position,
-    &'static Velocity,
-    &'static Mass,
-    &'static Density,
-    &'static SmoothingLength,
-    &'static Alpha,
-    &'static DensityRate,
+    SphState,
     &'static SmoothingLaw,
+    &'static DensityRate,
 );
 
 /// Step stage `Refine`, after the merges: replaces each column that
@@ -134,59 +117,41 @@ type ParentRow = (
 /// parent's velocity, density, h, smoothing law, alpha and warm start, and a 2^-D share
 /// of its mass; [`grade_smoothing_laws`] then brings its h down to its own (E14).
 pub fn split_columns(world: &mut World) {
-    let target = world.resource::<TargetSpacing>().clone();
-    let mut q = world.query_filtered::<ParentRow, With<FluidColumn>>();
-    let parents: Vec<Parent> = (q.iter(world))
-        .filter(|(_, x, _, m, rho, ..)| target.splits(x.0, target.spacing(m.0, rho.0)))
-        .map(|(entity, x, v, m, rho, h, alpha, rate, law)| Parent {
-            entity,
-            x: x.0,
-            v: v.0,
-            m: m.0,
-            rho: rho.0,
-            h: h.0,
-            alpha: alpha.0,
-            rate: rate.0,
-            law: *law,
-        })
-        .collect();
-    if parents.is_empty() {
-        return;
-    }
-    let dimension = target.dimension;
-    let share = 0.5f64.powi(dimension as i32);
-    let (mut daughters, mut inherited) = (Vec::new(), Vec::new());
-    for p in &parents {
-        world.despawn(p.entity);
-        for offset in daughter_offsets(dimension, target.spacing(p.m, p.rho)) {
-            let column = fluid_column(p.x + offset, p.v, share * p.m, p.rho, p.h, p.law);
-            daughters.push(column);
-            inherited.push((Alpha(p.alpha), DensityRate(p.rate)));
+    world.resource_scope(|world, target: Mut<TargetSpacing>| {
+        let dimension = target.dimension;
+        let share = 0.5f64.powi(dimension as i32);
+        let mut q = world.query_filtered::<ColumnRow, With<FluidColumn>>();
+        let (mut parents, mut daughters, mut inherited) = (Vec::new(), Vec::new(), Vec::new());
+        for (e, (x, v, m, rho, h, alpha), law, rate) in q.iter(world) {
+            let spacing = target.spacing(m.0, rho.0);
+            if !target.splits(x.0, spacing) {
+                continue;
+            }
+            parents.push(e);
+            for offset in daughter_offsets(dimension, spacing) {
+                let column = fluid_column(x.0 + offset, v.0, share * m.0, rho.0, h.0, *law);
+                daughters.push(column);
+                inherited.push((*alpha, *rate));
+            }
         }
-    }
-    let made = daughters.len() as u64;
-    let spawned = spawn_fluid_columns(world, daughters);
-    world.insert_batch(spawned.into_iter().zip(inherited));
-    let mut counts = world.resource_mut::<Refinements>();
-    counts.splits += parents.len() as u64;
-    counts.daughters += made;
-    world.resource_mut::<NeighbourGrid>().invalidate();
+        if parents.is_empty() {
+            return;
+        }
+        for &e in &parents {
+            world.despawn(e);
+        }
+        let made = daughters.len() as u64;
+        let spawned = spawn_fluid_columns(world, daughters);
+        world.insert_batch(spawned.into_iter().zip(inherited));
+        let mut counts = world.resource_mut::<Refinements>();
+        counts.splits += parents.len() as u64;
+        counts.daughters += made;
+        world.resource_mut::<NeighbourGrid>().invalidate();
+    });
 }
 
 /// A wall particle's position and h, as a merge reads them.
 type WallRow = (&'static Position, &'static SmoothingLength);
-
-/// A column's state as a merge reads it.
-type MergeRow = (
-    &'static Position,
-    &'static Velocity,
-    &'static Mass,
-    &'static Density,
-    &'static SmoothingLength,
-    &'static SmoothingLaw,
-    &'static Alpha,
-    &'static DensityRate,
-);
 
 /// Step stage `Refine`, before the splits: merges pairs of columns finer than their
 /// target ([`TargetSpacing::merges`]) into one (E14). A pair is two such columns each
@@ -197,11 +162,15 @@ type MergeRow = (
 /// the mass-weighted density, alpha and warm start, and the nominal smoothing law of
 /// its mass (E3).
 pub fn merge_columns(world: &mut World) {
-    let target = world.resource::<TargetSpacing>().clone();
     if world.resource::<NeighbourGrid>().is_stale() {
         return;
     }
-    let mut q = world.query_filtered::<(Entity, MergeRow), With<FluidColumn>>();
+    world.resource_scope(|world, target: Mut<TargetSpacing>| merge_pairs(world, &target));
+}
+
+/// [`merge_columns`] on lists that still name the rows.
+fn merge_pairs(world: &mut World, target: &TargetSpacing) {
+    let mut q = world.query_filtered::<ColumnRow, With<FluidColumn>>();
     let mut walls = world.query_filtered::<WallRow, (With<WallParticle>, Without<FluidColumn>)>();
     let grid = world.resource::<NeighbourGrid>();
     let rows: Vec<_> = q.iter(world).collect();
@@ -215,14 +184,14 @@ pub fn merge_columns(world: &mut World) {
         })
     };
     let fine: Vec<bool> = (rows.par_iter().enumerate())
-        .map(|(i, (_, (x, _, m, rho, h, ..)))| {
+        .map(|(i, (_, (x, _, m, rho, h, _), ..))| {
             target.merges(x.0, target.spacing(m.0, rho.0)) && !beside_wall(i, x.0, h.0)
         })
         .collect();
     let nearest: Vec<Option<usize>> = (0..rows.len())
         .into_par_iter()
         .map(|i| {
-            let (_, (xi, _, _, _, hi, ..)) = rows[i];
+            let (_, (xi, _, _, _, hi, _), ..) = rows[i];
             let (xi, reach) = (xi.0, SUPPORT * hi.0);
             fine[i].then_some(())?;
             (grid.fluid_fluid.of(i).iter())
@@ -246,8 +215,8 @@ pub fn merge_columns(world: &mut World) {
     let mut inherited = Vec::with_capacity(pairs.len());
     let mut gone = Vec::with_capacity(2 * pairs.len());
     for &(i, j) in &pairs {
-        let (a, (xa, va, ma, rhoa, _, lawa, alphaa, ratea)) = rows[i];
-        let (b, (xb, vb, mb, rhob, _, lawb, alphab, rateb)) = rows[j];
+        let (a, (xa, va, ma, rhoa, _, alphaa), lawa, ratea) = rows[i];
+        let (b, (xb, vb, mb, rhob, _, alphab), lawb, rateb) = rows[j];
         let (ma, mb) = (ma.0, mb.0);
         let m = ma + mb;
         let mean = |p: f64, q: f64| (ma * p + mb * q) / m;
