@@ -11,6 +11,8 @@ use swesph::analytic::DamBreak;
 use swesph::refinement::Refinements;
 use swesph::simulation::Simulation;
 use swesph::validation::{dam_break, lake_at_rest};
+use swesph_engine::kernel::{SUPPORT, Wendland};
+use swesph_engine::record::ParticleFrame;
 use swesph_engine::scene::{Resolution, parse_scene};
 
 #[test]
@@ -99,6 +101,91 @@ fn lake_at_rest_across_a_refinement_boundary() {
     assert!(r.error <= 9e-3, "surface off by {} m", r.error);
 }
 
+/// What light columns do in a frame: the least ratio of a column's depth to the Shepard
+/// depth of its neighbours (E12 without itself) where that is deeper than 5 of its h or
+/// than `deep` (m), and the largest mass ratio of two neighbours both there.
+fn light_columns(frame: &ParticleFrame, deep: f64) -> (f64, f64) {
+    let kernel = Wendland::new(2);
+    let n = frame.x.len();
+    let at = |i: usize| glam::DVec2::new(frame.x[i], frame.y[i]);
+    let around: Vec<f64> = (0..n)
+        .map(|i| {
+            let (mut volume, mut depth) = (0.0, 0.0);
+            for j in (0..n).filter(|&j| j != i) {
+                let w = kernel.w(at(i).distance(at(j)), frame.h[j]);
+                volume += w * frame.mass[j] / frame.depth[j];
+                depth += w * frame.mass[j];
+            }
+            if volume > 0.0 { depth / volume } else { 0.0 }
+        })
+        .collect();
+    let deep_at = |i: usize| around[i] > deep.min(5.0 * frame.h[i]);
+    let (mut reading, mut ratio) = (f64::INFINITY, 1.0f64);
+    for i in (0..n).filter(|&i| deep_at(i)) {
+        reading = reading.min(frame.depth[i] / around[i]);
+        for j in (0..n).filter(|&j| deep_at(j)) {
+            if at(i).distance(at(j)) < SUPPORT * frame.h[i].max(frame.h[j]) {
+                ratio = ratio.max(frame.mass[j] / frame.mass[i]);
+            }
+        }
+    }
+    (reading, ratio)
+}
+
+/// A solitary wave, H/d = 0.05, up a 1:4 slope and back (scenes/solitary_wave_slope_2d.ron)
+/// leaves no light column in deep water, against the same scene without `resolution`.
+#[test]
+fn no_light_columns_in_deep_water_after_a_run_up() {
+    let graded = common::scene("solitary_wave_slope_2d.ron");
+    let uniform = swesph_engine::scene::Scene {
+        resolution: None,
+        ..graded.clone()
+    };
+    let still = 0.3;
+    let mut figures = Vec::new();
+    for (label, scene) in [("uniform", uniform), ("graded, merge_below 0.5", graded)] {
+        let mut sim = Simulation::new(scene);
+        let (mut reading, mut ratio, mut gauge) = (f64::INFINITY, 1.0f64, Vec::new());
+        while !sim.finished() {
+            let due = sim.due_outputs();
+            if due.frame {
+                let (r, m) = light_columns(&sim.frame(), still / 2.0);
+                (reading, ratio) = (reading.min(r), ratio.max(m));
+            }
+            if due.gauges {
+                gauge.push(sim.gauge_sample().depth[0]);
+            }
+            sim.step().unwrap();
+        }
+        let dip = (gauge[0] - gauge.iter().cloned().fold(f64::INFINITY, f64::min)) / still;
+        let merges = sim
+            .world
+            .get_resource::<Refinements>()
+            .map_or(0, |c| c.merges);
+        println!(
+            "solitary wave up a 1:4 slope and back, {label}: least depth over its neighbours' {reading:.3}, largest neighbour mass ratio {ratio:.1} (in water deeper than {:.2} m or 5 h), toe gauge's dip {:.2} % of the still depth, {merges} merges",
+            still / 2.0,
+            dip * 100.0
+        );
+        figures.push((reading, ratio, dip));
+    }
+    // Measured without resolution: a column of 1.6 g among ones of 3 kg (a ratio of
+    // 1,868) reads 0.7 % of the depth around it, and the toe gauge dips 15.5 %. With
+    // it, the least reading is 99.8 %, the largest ratio 1.4, the dip 0.42 %; the
+    // grading does it (3 merges in the run): a shore column's h covers its neighbours,
+    // so it reads their depth and moves with them rather than sinking into deep water.
+    // Merging and splitting alone would allow a ratio of (1.5 / 0.5)^2 = 9 between
+    // columns at one depth.
+    let (uniform, graded) = (figures[0], figures[1]);
+    assert!(
+        uniform.0 < 0.5 && uniform.1 > 100.0 && uniform.2 > 0.02,
+        "{uniform:?}"
+    );
+    assert!(graded.0 >= 0.5, "{graded:?}");
+    assert!(graded.1 <= 4.0, "{graded:?}");
+    assert!(graded.2 <= 0.01, "{graded:?}");
+}
+
 /// Stoker's dam break at a depth ratio of 1e-3 (0.5 m against 0.5 mm) at equal spacing,
 /// with `resolution` (a scene field, or nothing).
 fn film(resolution: &str) -> String {
@@ -138,11 +225,12 @@ fn merging_lets_a_bore_run_over_a_thin_film_at_equal_spacing() {
         f.x.len(),
         (bore - shock) / (shock - 5.0) * 100.0
     );
-    // Measured: 487 steps, the bore 3.3 % of its run behind the exact shock (without
-    // merging, 73,419 steps and 5.1 % behind).
+    // Measured: 475 steps, 189 merges, the bore 1.4 % of its run ahead of the exact
+    // shock (without merging, 73,419 steps and 5.1 % behind; with pairs only and no
+    // light column taken in by a heavier one, 487 steps and 3.3 % behind).
     assert!(steps <= 1500, "{steps} steps");
     assert!(counts.merges > 50, "{counts:?}");
-    assert!((bore - shock).abs() <= 0.45, "bore at {bore} m");
+    assert!((bore - shock).abs() <= 0.15, "bore at {bore} m");
     // Merges below half the split ratio are refused: they would undo each other.
     let refused = parse_scene(
         &text("resolution: (split_above: 1.5, merge_below: 0.8),"),
@@ -150,6 +238,58 @@ fn merging_lets_a_bore_run_over_a_thin_film_at_equal_spacing() {
     );
     let message = refused.unwrap_err().to_string();
     assert!(message.contains("resolution.merge_below"), "{message}");
+}
+
+/// Fine columns beside a wall thinner than their support, with coarse ones beyond it:
+/// those left without a fine partner merge into a coarser neighbour on their own side,
+/// never into the nearer ones across the wall, so the water on each side keeps its
+/// mass.
+#[test]
+fn no_merge_joins_columns_across_a_wall() {
+    let scene = parse_scene(
+        r#"Scene(version: 1, name: "wall_between_films", dimension: 1,
+        numerics: (particle_spacing: 0.02, h_over_dx: 2.0),
+        fluid: [
+            (shape: Box(min: (4.0, 0.0), max: (4.99, 0.0)), depth: 0.01, spacing: Some(0.0025)),
+            (shape: Box(min: (5.01, 0.0), max: (6.0, 0.0)), depth: 0.01),
+        ],
+        walls: [Box(min: (3.9, 0.0), max: (4.0, 0.0)), Box(min: (4.99, 0.0), max: (5.01, 0.0)),
+                Box(min: (6.0, 0.0), max: (6.1, 0.0))],
+        resolution: (split_above: 100, merge_below: 0.5),
+        end_time: 0.2)"#,
+        "wall_between_films",
+    )
+    .unwrap();
+    let sides = |f: &ParticleFrame| {
+        let mass = |west: bool| {
+            (0..f.x.len())
+                .filter(|&i| (f.x[i] < 5.0) == west)
+                .map(|i| f.mass[i])
+                .sum::<f64>()
+        };
+        (mass(true), mass(false))
+    };
+    let mut sim = Simulation::new(scene);
+    let (columns, before) = (sim.fluid_count(), sides(&sim.frame()));
+    while !sim.finished() {
+        sim.due_outputs();
+        sim.step().unwrap();
+    }
+    let after = sides(&sim.frame());
+    let merges = sim.world.resource::<Refinements>().merges;
+    println!(
+        "fine columns west of a 20 mm wall, coarse east: {columns} -> {} columns, {merges} merges; mass west {:.6} -> {:.6} kg, east {:.6} -> {:.6} kg",
+        sim.fluid_count(),
+        before.0,
+        after.0,
+        before.1,
+        after.1
+    );
+    // Measured: 339 merges, each side's mass to the last bit; with no check of the
+    // segment, 0.2 kg went west in merges across the wall.
+    assert!(merges > 100, "{merges} merges");
+    let kept = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-12;
+    assert!(kept(after.0, before.0) && kept(after.1, before.1));
 }
 
 /// Runs that split (the radial dam break) and merge (the film) give the same bytes on 1

@@ -4,21 +4,24 @@
 //!   mass and its velocity, so mass and momentum are kept exactly and a region split
 //!   whole is the finer lattice, which holds still water still;
 //! - `merge_columns`: two neighbouring columns finer than their target merge into one
-//!   with their mass and momentum;
+//!   with their mass and momentum, and one with no such neighbour merges into its
+//!   nearest coarser one;
 //! - `grade_smoothing_laws`: each column's h covers its coarser neighbours' spacing and
 //!   stays within 1.25 of its neighbours' h, so h changes smoothly where spacing does.
 
 use bevy_ecs::prelude::*;
+use bevy_ecs::query::ROQueryItem;
 use glam::DVec2;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use swesph_engine::components::{
-    Alpha, Density, DensityRate, FluidColumn, Mass, Position, SmoothingLaw, SmoothingLength,
-    SphState, WallParticle, fluid_column,
+    Alpha, Density, DensityRate, FluidBundle, FluidColumn, Mass, Position, SmoothingLaw,
+    SmoothingLength, SphState, fluid_column,
 };
 use swesph_engine::grid::NeighbourGrid;
 use swesph_engine::kernel::SUPPORT;
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
+use swesph_engine::resources::WallGeometry;
 use swesph_engine::scene::{Resolution, Scene, Shape, spawn_fluid_columns};
 use swesph_engine::tables::one_table;
 
@@ -88,7 +91,7 @@ pub struct Refinements {
     pub splits: u64,
     /// Daughters they made (2^D each).
     pub daughters: u64,
-    /// Pairs of columns merged into one.
+    /// Columns merged away: a merge of n columns into one counts n - 1.
     pub merges: u64,
 }
 
@@ -111,6 +114,9 @@ type ColumnRow = (
     &'static SmoothingLaw,
     &'static DensityRate,
 );
+
+/// A [`ColumnRow`] read from the world.
+type Row<'w> = ROQueryItem<'w, 'w, ColumnRow>;
 
 /// Step stage `Refine`, after the merges: replaces each column that
 /// [`TargetSpacing::splits`] by its 2^D daughters, in row order. A daughter has the
@@ -150,98 +156,119 @@ pub fn split_columns(world: &mut World) {
     });
 }
 
-/// A wall particle's position and h, as a merge reads them.
-type WallRow = (&'static Position, &'static SmoothingLength);
-
-/// Step stage `Refine`, before the splits: merges pairs of columns finer than their
-/// target ([`TargetSpacing::merges`]) into one (E14). A pair is two such columns each
-/// the other's nearest such neighbour inside its support, neither with a wall particle
-/// (a wall, a gate, an open boundary's buffer) among its neighbours, found from the
-/// lists of the last force evaluation (none where particles came or went since). The
-/// merged column sits at the pair's centre of mass with its total mass and momentum,
-/// the mass-weighted density, alpha and warm start, and the nominal smoothing law of
-/// its mass (E3).
+/// Step stage `Refine`, before the splits: merges columns finer than their target
+/// ([`TargetSpacing::merges`]) into others (E14), found from the lists of the last force
+/// evaluation (none where particles came or went since):
+/// - two such columns, each the other's nearest such neighbour, merge into one;
+/// - one left without such a partner merges into its nearest neighbour of the target's
+///   spacing or coarser (a light column carried into deep water), which takes in all
+///   that chose it.
+///
+/// Only columns inside the first one's support and with no wall or gate on the segment
+/// between them merge. The merged column sits at the group's centre of mass with its
+/// total mass and momentum, the mass-weighted density, alpha and warm start, and the
+/// nominal smoothing law of its mass (E3).
 pub fn merge_columns(world: &mut World) {
     if world.resource::<NeighbourGrid>().is_stale() {
         return;
     }
-    world.resource_scope(|world, target: Mut<TargetSpacing>| merge_pairs(world, &target));
+    world.resource_scope(|world, target: Mut<TargetSpacing>| {
+        let mut q = world.query_filtered::<ColumnRow, With<FluidColumn>>();
+        let rows: Vec<_> = q.iter(world).collect();
+        let groups = merge_groups(world, &target, &rows);
+        if groups.is_empty() {
+            return;
+        }
+        let (merged, inherited): (Vec<_>, Vec<_>) = (groups.iter())
+            .map(|g| merged_column(&target, &rows, g))
+            .unzip();
+        let gone: Vec<Entity> = groups.iter().flatten().map(|&i| rows[i].0).collect();
+        let removed = (gone.len() - groups.len()) as u64;
+        for e in gone {
+            world.despawn(e);
+        }
+        let spawned = spawn_fluid_columns(world, merged);
+        world.insert_batch(spawned.into_iter().zip(inherited));
+        world.resource_mut::<Refinements>().merges += removed;
+        world.resource_mut::<NeighbourGrid>().invalidate();
+    });
 }
 
-/// [`merge_columns`] on lists that still name the rows.
-fn merge_pairs(world: &mut World, target: &TargetSpacing) {
-    let mut q = world.query_filtered::<ColumnRow, With<FluidColumn>>();
-    let mut walls = world.query_filtered::<WallRow, (With<WallParticle>, Without<FluidColumn>)>();
-    let grid = world.resource::<NeighbourGrid>();
-    let rows: Vec<_> = q.iter(world).collect();
-    let walls: Vec<_> = walls.iter(world).collect();
-    // A wall particle interacts with column i inside max(2 h_i, 2 h_w) (E8), whatever
-    // else the lists hold beyond it.
-    let beside_wall = |i: usize, x: DVec2, h: f64| {
-        (grid.fluid_wall.of(i).iter()).any(|&w| {
-            let (xw, hw) = walls[w as usize];
-            x.distance(xw.0) < SUPPORT * h.max(hw.0)
-        })
+/// The groups of rows [`merge_columns`] merges, each the merging column first: the
+/// pairs in row order of their first, then each host with the columns it takes in.
+fn merge_groups(world: &World, target: &TargetSpacing, rows: &[Row]) -> Vec<Vec<usize>> {
+    let lists = &world.resource::<NeighbourGrid>().fluid_fluid;
+    let walls = world.get_resource::<WallGeometry>();
+    let at = |i: usize| rows[i].1.0.0;
+    let fine: Vec<bool> = (rows.par_iter())
+        .map(|(_, (x, _, m, rho, ..), ..)| target.merges(x.0, target.spacing(m.0, rho.0)))
+        .collect();
+    // The nearest neighbour j of i with fine[j] == fine_ones that i may merge with.
+    let nearest = |i: usize, fine_ones: bool| {
+        let (xi, reach) = (at(i), SUPPORT * rows[i].1.4.0);
+        let mut near: Vec<(f64, usize)> = (lists.of(i).iter())
+            .map(|&j| j as usize)
+            .filter(|&j| fine[j] == fine_ones)
+            .map(|j| (xi.distance(at(j)), j))
+            .filter(|&(r, _)| r < reach)
+            .collect();
+        near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        (near.into_iter())
+            .map(|(_, j)| j)
+            .find(|&j| walls.is_none_or(|w| w.first_inside(xi, at(j)).is_none()))
     };
-    let fine: Vec<bool> = (rows.par_iter().enumerate())
-        .map(|(i, (_, (x, _, m, rho, h, _), ..))| {
-            target.merges(x.0, target.spacing(m.0, rho.0)) && !beside_wall(i, x.0, h.0)
-        })
-        .collect();
-    let nearest: Vec<Option<usize>> = (0..rows.len())
+    let partner: Vec<Option<usize>> = (0..rows.len())
         .into_par_iter()
-        .map(|i| {
-            let (_, (xi, _, _, _, hi, _), ..) = rows[i];
-            let (xi, reach) = (xi.0, SUPPORT * hi.0);
-            fine[i].then_some(())?;
-            (grid.fluid_fluid.of(i).iter())
-                .map(|&j| j as usize)
-                .filter(|&j| fine[j])
-                .map(|j| (xi.distance(rows[j].1.0.0), j))
-                .filter(|&(r, _)| r < reach)
-                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
-                .map(|(_, j)| j)
+        .map(|i| fine[i].then(|| nearest(i, true)).flatten())
+        .collect();
+    let paired = |i: usize| partner[i].is_some_and(|j| partner[j] == Some(i));
+    let host: Vec<Option<usize>> = (0..rows.len())
+        .into_par_iter()
+        .map(|i| (fine[i] && !paired(i)).then(|| nearest(i, false)).flatten())
+        .collect();
+    let mut groups: Vec<Vec<usize>> = (0..rows.len())
+        .filter_map(|i| {
+            partner[i]
+                .filter(|&j| i < j && paired(i))
+                .map(|j| vec![i, j])
         })
         .collect();
-    let pairs: Vec<(usize, usize)> = (0..rows.len())
-        .filter_map(|i| nearest[i].map(|j| (i, j)))
-        .filter(|&(i, j)| i < j && nearest[j] == Some(i))
-        .collect();
-    if pairs.is_empty() {
-        return;
+    let mut group_of = vec![None; rows.len()];
+    for (i, j) in (0..rows.len()).filter_map(|i| host[i].map(|j| (i, j))) {
+        let g = *group_of[j].get_or_insert_with(|| {
+            groups.push(vec![j]);
+            groups.len() - 1
+        });
+        groups[g].push(i);
     }
-    let inv_d = 1.0 / target.dimension as f64;
-    let mut merged = Vec::with_capacity(pairs.len());
-    let mut inherited = Vec::with_capacity(pairs.len());
-    let mut gone = Vec::with_capacity(2 * pairs.len());
-    for &(i, j) in &pairs {
-        let (a, (xa, va, ma, rhoa, _, alphaa), lawa, ratea) = rows[i];
-        let (b, (xb, vb, mb, rhob, _, alphab), lawb, rateb) = rows[j];
-        let (ma, mb) = (ma.0, mb.0);
-        let m = ma + mb;
-        let mean = |p: f64, q: f64| (ma * p + mb * q) / m;
-        let x = (ma * xa.0 + mb * xb.0) / m;
-        let v = (ma * va.0 + mb * vb.0) / m;
-        let rho = mean(rhoa.0, rhob.0);
-        let law = SmoothingLaw {
-            scale: target.h_over_dx * (m * target.lattice_sum).powf(inv_d),
-            max: lawa.max.max(lawb.max),
-        };
-        let h = (law.scale * rho.powf(-inv_d)).min(law.max);
-        merged.push(fluid_column(x, v, m, rho, h, law));
-        inherited.push((
-            Alpha(mean(alphaa.0, alphab.0)),
-            DensityRate(mean(ratea.0, rateb.0)),
-        ));
-        gone.extend([a, b]);
-    }
-    for e in gone {
-        world.despawn(e);
-    }
-    let spawned = spawn_fluid_columns(world, merged);
-    world.insert_batch(spawned.into_iter().zip(inherited));
-    world.resource_mut::<Refinements>().merges += pairs.len() as u64;
-    world.resource_mut::<NeighbourGrid>().invalidate();
+    groups
+}
+
+/// The column a group of rows merges into, with its alpha and warm start.
+fn merged_column(
+    target: &TargetSpacing,
+    rows: &[Row],
+    group: &[usize],
+) -> (FluidBundle, (Alpha, DensityRate)) {
+    let members = || group.iter().map(|&i| rows[i]);
+    let m: f64 = members().map(|(_, (_, _, m, ..), ..)| m.0).sum();
+    let mean = |f: &dyn Fn(&Row) -> f64| members().map(|r| r.1.2.0 * f(&r)).sum::<f64>() / m;
+    let x = members()
+        .map(|(_, (x, _, m, ..), ..)| m.0 * x.0)
+        .sum::<DVec2>()
+        / m;
+    let v = members()
+        .map(|(_, (_, v, m, ..), ..)| m.0 * v.0)
+        .sum::<DVec2>()
+        / m;
+    let rho = mean(&|r| r.1.3.0);
+    let law = SmoothingLaw {
+        scale: target.h_over_dx * (m * target.lattice_sum).powf(1.0 / target.dimension as f64),
+        max: members().map(|r| r.2.max).fold(0.0, f64::max),
+    };
+    let h = (law.scale * rho.powf(-1.0 / target.dimension as f64)).min(law.max);
+    let inherited = (Alpha(mean(&|r| r.1.5.0)), DensityRate(mean(&|r| r.3.0)));
+    (fluid_column(x, v, m, rho, h, law), inherited)
 }
 
 /// A neighbour is of a coarser generation, for [`grade_smoothing_laws`], when it is
