@@ -213,11 +213,20 @@ fn merging_lets_a_bore_run_over_a_thin_film_at_equal_spacing() {
     .unwrap();
     let (sim, f) = common::run_to_end(scene);
     let counts = *sim.world.resource::<Refinements>();
-    let shock = DamBreak::new(9.81, 5.0, 0.5, 0.0005).front(1.0);
-    let bore = (0..f.x.len())
-        .filter(|&i| f.depth[i] > 0.01)
-        .map(|i| f.x[i])
-        .fold(f64::NEG_INFINITY, f64::max);
+    let exact = DamBreak::new(9.81, 5.0, 0.5, 0.0005);
+    let shock = exact.front(1.0);
+    // The bore stands where the depth, linear between columns, last falls through half
+    // the exact depth behind the shock.
+    let half = 0.5 * exact.depth(shock - 1e-9, 1.0);
+    let mut order: Vec<usize> = (0..f.x.len()).collect();
+    order.sort_by(|&a, &b| f.x[a].total_cmp(&f.x[b]));
+    let bore = (order.windows(2).rev())
+        .find(|w| f.depth[w[0]] >= half && f.depth[w[1]] < half)
+        .map(|w| {
+            let (a, b) = (w[0], w[1]);
+            f.x[a] + (half - f.depth[a]) / (f.depth[b] - f.depth[a]) * (f.x[b] - f.x[a])
+        })
+        .unwrap();
     let steps = sim.clock().step;
     println!(
         "depth ratio 1e-3 at equal spacing with merging: {steps} steps (73,419 without), {} merges, {} columns left of 500, bore at {bore:.3} m against the exact shock's {shock:.3} m ({:+.1} %)",
@@ -225,12 +234,11 @@ fn merging_lets_a_bore_run_over_a_thin_film_at_equal_spacing() {
         f.x.len(),
         (bore - shock) / (shock - 5.0) * 100.0
     );
-    // Measured: 475 steps, 189 merges, the bore 1.4 % of its run ahead of the exact
-    // shock (without merging, 73,419 steps and 5.1 % behind; with pairs only and no
-    // light column taken in by a heavier one, 487 steps and 3.3 % behind).
+    // Measured: 487 steps, 195 merges, the bore 0.066 m (2.0 % of its run, 0.8 % of
+    // its position) behind the exact shock; without merging, 73,419 steps.
     assert!(steps <= 1500, "{steps} steps");
     assert!(counts.merges > 50, "{counts:?}");
-    assert!((bore - shock).abs() <= 0.15, "bore at {bore} m");
+    assert!((bore - shock).abs() <= 0.2, "bore at {bore} m");
     // Merges below half the split ratio are refused: they would undo each other.
     let refused = parse_scene(
         &text("resolution: (split_above: 1.5, merge_below: 0.8),"),

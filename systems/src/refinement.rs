@@ -77,12 +77,23 @@ impl TargetSpacing {
         self.merge_below.is_some()
     }
 
+    /// Whether a column at x may take in others to make one of that spacing: up to the
+    /// spacing at which columns split, and never past 1.5 times the target, so that a
+    /// scene which splits nothing does not grow columns without end (E14).
+    pub fn hosts(&self, x: DVec2, spacing: f64) -> bool {
+        spacing <= self.split_above.min(HOST_SPACING) * self.spacing_at(x)
+    }
+
     /// Whether a column at x of that spacing may merge (E14).
     pub fn merges(&self, x: DVec2, spacing: f64) -> bool {
         self.merge_below
             .is_some_and(|ratio| spacing < ratio * self.spacing_at(x))
     }
 }
+
+/// The most a column that takes in others may grow, as a multiple of its target spacing
+/// (the default split ratio).
+const HOST_SPACING: f64 = 1.5;
 
 /// Splits and merges, all run long.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -160,9 +171,9 @@ pub fn split_columns(world: &mut World) {
 /// ([`TargetSpacing::merges`]) into others (E14), found from the lists of the last force
 /// evaluation (none where particles came or went since):
 /// - two such columns, each the other's nearest such neighbour, merge into one;
-/// - one left without such a partner merges into its nearest neighbour of the target's
-///   spacing or coarser (a light column carried into deep water), which takes in all
-///   that chose it.
+/// - one left without such a partner merges into its nearest neighbour not that fine (a
+///   light column carried into deep water), which takes in those that chose it, in row
+///   order, while [`TargetSpacing::hosts`] allows the merged column.
 ///
 /// Only columns inside the first one's support and with no wall or gate on the segment
 /// between them merge. The merged column sits at the group's centre of mass with its
@@ -234,7 +245,15 @@ fn merge_groups(world: &World, target: &TargetSpacing, rows: &[Row]) -> Vec<Vec<
         })
         .collect();
     let mut group_of = vec![None; rows.len()];
+    let mut mass = vec![0.0; rows.len()];
+    let mass_of = |i: usize| rows[i].1.2.0;
     for (i, j) in (0..rows.len()).filter_map(|i| host[i].map(|j| (i, j))) {
+        let (_, (xj, _, mj, rhoj, ..), ..) = rows[j];
+        let taken = mass[j] + mass_of(i);
+        if !target.hosts(xj.0, target.spacing(mj.0 + taken, rhoj.0)) {
+            continue;
+        }
+        mass[j] = taken;
         let g = *group_of[j].get_or_insert_with(|| {
             groups.push(vec![j]);
             groups.len() - 1
