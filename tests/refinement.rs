@@ -21,6 +21,7 @@ fn splits_keep_mass_and_momentum_and_count_their_columns() {
     scene.resolution = Some(Resolution {
         zones: Vec::new(),
         split_above: 1.5,
+        split_min_depth: 0.0,
         merge_below: None,
     });
     let mut sim = Simulation::new(scene);
@@ -74,11 +75,12 @@ fn ritter_front_with_splitting() {
         );
     }
     let lag = exact - refined.figure("front").unwrap();
-    // Measured: the front runs 0.25 m ahead (the uniform one lags 0.51 m), and the
-    // depth's L1 grows from 0.084 % to 0.36 %: the tip's light columns outrun the exact
-    // front, and where the spacing changes the kernels read the lattice sums of two
-    // h/dx (E14). Known limit (README).
-    assert!(lag.abs() <= 0.4, "front {lag} m from the exact one");
+    // Measured: the front 0.061 m behind the exact one (the uniform one 0.51 m; with
+    // splitting at any depth 0.25 m ahead, with the floor at 0.1 mm 0.16 m ahead, at
+    // 0.5 mm 0.20 m behind), and the depth's L1 up from 0.084 % to 0.37 %: the first
+    // generation of daughters reads 5-7 % shallow behind the line where the columns
+    // split (E14). Known limit (README).
+    assert!(lag.abs() <= 0.2, "front {lag} m from the exact one");
     assert!(refined.error <= 0.01, "relative L1 {}", refined.error);
     assert!(refined.mass_change < 1e-12);
 }
@@ -246,6 +248,9 @@ fn merging_lets_a_bore_run_over_a_thin_film_at_equal_spacing() {
     );
     let message = refused.unwrap_err().to_string();
     assert!(message.contains("resolution.merge_below"), "{message}");
+    let refused = parse_scene(&text("resolution: (split_min_depth: -0.001),"), "film");
+    let message = refused.unwrap_err().to_string();
+    assert!(message.contains("resolution.split_min_depth"), "{message}");
 }
 
 /// Fine columns beside a wall thinner than their support, with coarse ones beyond it:

@@ -21,7 +21,7 @@ use swesph_engine::components::{
 use swesph_engine::grid::NeighbourGrid;
 use swesph_engine::kernel::SUPPORT;
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
-use swesph_engine::resources::WallGeometry;
+use swesph_engine::resources::{Physics, WallGeometry};
 use swesph_engine::scene::{Resolution, Scene, Shape, spawn_fluid_columns};
 use swesph_engine::tables::one_table;
 
@@ -32,6 +32,8 @@ pub struct TargetSpacing {
     spacing: f64,
     h_over_dx: f64,
     split_above: f64,
+    /// rho_w times `split_min_depth`: no column of lower density splits.
+    split_density: f64,
     merge_below: Option<f64>,
     dimension: usize,
     /// The kernel sum S of the scene's lattice (E11).
@@ -48,6 +50,8 @@ impl TargetSpacing {
             spacing: scene.numerics.particle_spacing,
             h_over_dx: scene.numerics.h_over_dx,
             split_above: resolution.split_above,
+            split_density: Physics::new(scene.dimension, scene.gravity).water_density
+                * resolution.split_min_depth,
             merge_below: resolution.merge_below,
             dimension: scene.dimension,
             lattice_sum,
@@ -67,9 +71,9 @@ impl TargetSpacing {
         (m * self.lattice_sum / rho).powf(1.0 / self.dimension as f64)
     }
 
-    /// Whether a column at x of that spacing splits (E14).
-    pub fn splits(&self, x: DVec2, spacing: f64) -> bool {
-        spacing > self.split_above * self.spacing_at(x)
+    /// Whether a column at x of that spacing and density splits (E14).
+    pub fn splits(&self, x: DVec2, spacing: f64, rho: f64) -> bool {
+        spacing > self.split_above * self.spacing_at(x) && rho >= self.split_density
     }
 
     /// Whether the scene merges columns at all.
@@ -141,7 +145,7 @@ pub fn split_columns(world: &mut World) {
         let (mut parents, mut daughters, mut inherited) = (Vec::new(), Vec::new(), Vec::new());
         for (e, (x, v, m, rho, h, alpha), law, rate) in q.iter(world) {
             let spacing = target.spacing(m.0, rho.0);
-            if !target.splits(x.0, spacing) {
+            if !target.splits(x.0, spacing, rho.0) {
                 continue;
             }
             parents.push(e);

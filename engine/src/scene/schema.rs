@@ -74,6 +74,11 @@ pub struct Resolution {
     /// columns would split finer than their target); default 1.5.
     #[serde(default = "default_split_above")]
     pub split_above: f64,
+    /// A column shallower than this (m) does not split: the thinning tip of a dry front
+    /// stops refining there, rather than splitting down to ever lighter columns that
+    /// outrun the front. Default 0: columns split at any depth.
+    #[serde(default)]
+    pub split_min_depth: f64,
     /// Where given, two neighbouring columns whose spacing is below this multiple of
     /// their target merge into one; below half `split_above`, so that neither a merged
     /// column nor a split one's daughters undo what was done. Columns beside walls,

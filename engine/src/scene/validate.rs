@@ -366,7 +366,7 @@ impl Scene {
         self.check_resolution()
     }
 
-    /// The resolution's zones and split ratio (E14).
+    /// The resolution's zones, split ratio and depth, and merge ratio (E14).
     fn check_resolution(&self) -> Check {
         let Some(resolution) = &self.resolution else {
             return Ok(());
@@ -383,6 +383,12 @@ impl Scene {
             format!(
                 "must be at least 1 (below, columns split finer than their target), got {ratio}"
             ),
+        )?;
+        let depth = resolution.split_min_depth;
+        require(
+            depth.is_finite() && depth >= 0.0,
+            "resolution.split_min_depth",
+            format!("must be a depth of 0 m or more, got {depth}"),
         )?;
         match resolution.merge_below {
             Some(merge) => require(
