@@ -107,6 +107,104 @@ pub fn shepard_sample(
     sum.sample()
 }
 
+/// The columns of a frame binned in square cells at least as wide as the largest
+/// support, so that E12 at a point reads only the columns of the 3 x 3 cells around it:
+/// for the point gauges, which would otherwise each read the whole frame.
+pub struct FrameIndex<'f> {
+    frame: &'f ParticleFrame,
+    origin: DVec2,
+    cell: f64,
+    ncols: usize,
+    nrows: usize,
+    /// Cell c holds `order[start[c]..start[c + 1]]`, in frame order.
+    start: Vec<usize>,
+    order: Vec<usize>,
+}
+
+impl<'f> FrameIndex<'f> {
+    /// Bins every column of `frame` (a counting sort). The cells widen, where the support
+    /// is small against the water's extent, to keep them at most about four per column.
+    pub fn new(frame: &'f ParticleFrame) -> Self {
+        let n = frame.x.len();
+        let at = |j: usize| DVec2::new(frame.x[j], frame.y[j]);
+        let (lo, hi) = (0..n).fold(
+            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+            |(lo, hi), j| (lo.min(at(j)), hi.max(at(j))),
+        );
+        let reach = SUPPORT * frame.h.iter().cloned().fold(0.0, f64::max);
+        let extent = (hi - lo).max(DVec2::ZERO);
+        let fewest = ((extent.x + reach) * (extent.y + reach) / (4.0 * n.max(1) as f64)).sqrt();
+        let cell = reach.max(fewest).max(f64::MIN_POSITIVE);
+        let (ncols, nrows) = if n == 0 {
+            (0, 0)
+        } else {
+            let count = |e: f64| (e / cell).floor() as usize + 1;
+            (count(extent.x), count(extent.y))
+        };
+        let mut index = Self {
+            frame,
+            origin: lo,
+            cell,
+            ncols,
+            nrows,
+            start: vec![0; ncols * nrows + 1],
+            order: vec![0; n],
+        };
+        // A column with no cell (a position not finite) is left out.
+        let cells: Vec<Option<usize>> = (0..n).map(|j| index.cell_of(at(j))).collect();
+        cells
+            .iter()
+            .flatten()
+            .for_each(|&c| index.start[c + 1] += 1);
+        (0..ncols * nrows).for_each(|c| index.start[c + 1] += index.start[c]);
+        let mut next = index.start.clone();
+        for (j, c) in cells.iter().enumerate() {
+            if let &Some(c) = c {
+                index.order[next[c]] = j;
+                next[c] += 1;
+            }
+        }
+        index.order.truncate(index.start[ncols * nrows]);
+        index
+    }
+
+    /// The cell holding p, if any does.
+    fn cell_of(&self, p: DVec2) -> Option<usize> {
+        let q = ((p - self.origin) / self.cell).floor();
+        let inside = q.x >= 0.0 && q.y >= 0.0;
+        let (col, row) = (q.x as usize, q.y as usize);
+        (inside && col < self.ncols && row < self.nrows).then_some(row * self.ncols + col)
+    }
+
+    /// E12 at p: [`shepard_sample`] over the columns that can reach p, in frame order,
+    /// so the same sums to the bit.
+    pub fn sample(&self, kernel: &Wendland, water_density: f64, p: DVec2) -> PointSample {
+        let q = ((p - self.origin) / self.cell).floor();
+        let span = |c: f64, n: usize| {
+            let (lo, hi) = ((c - 1.0).max(0.0), (c + 1.0).min(n as f64 - 1.0));
+            (lo <= hi).then_some((lo as usize, hi as usize))
+        };
+        let mut near = Vec::new();
+        if let (Some((c0, c1)), Some((r0, r1))) = (span(q.x, self.ncols), span(q.y, self.nrows)) {
+            for row in r0..=r1 {
+                let (a, b) = (row * self.ncols + c0, row * self.ncols + c1);
+                near.extend_from_slice(&self.order[self.start[a]..self.start[b + 1]]);
+            }
+        }
+        near.sort_unstable();
+        let frame = self.frame;
+        let mut sum = ShepardSum::default();
+        for j in near {
+            let r = (p - DVec2::new(frame.x[j], frame.y[j])).length();
+            sum.add(
+                &Column::of(frame, water_density, j),
+                kernel.w(r, frame.h[j]),
+            );
+        }
+        sum.sample()
+    }
+}
+
 /// Points on a square grid: `ncols` x `nrows`, `cell` apart, the south-west one at
 /// `origin`; in row-major order from the south-west.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -272,6 +370,35 @@ mod tests {
             f.bed.push(0.1);
         }
         f
+    }
+
+    #[test]
+    fn the_indexed_sample_is_the_sample_over_every_column_to_the_bit() {
+        let mut f = square();
+        // A deeper, wider column off the square's corner, and one alone far away.
+        f.x.extend([1.2, 9.0]);
+        f.y.extend([1.1, -4.0]);
+        f.depth.extend([0.5, 0.01]);
+        f.vx.extend([-0.4, 1.0]);
+        f.vy.extend([0.3, 0.0]);
+        f.h.extend([0.2, 0.05]);
+        f.mass.extend([20.0, 0.1]);
+        f.bed.extend([0.0, 0.2]);
+        let kernel = Wendland::new(2);
+        let index = FrameIndex::new(&f);
+        for k in 0..2000 {
+            let p = DVec2::new(
+                -0.3 + 0.0071 * (k % 50) as f64 * 5.0,
+                -0.3 + 0.0093 * (k / 50) as f64 * 5.0,
+            );
+            for p in [p, DVec2::new(9.0 + 0.001 * k as f64, -4.0)] {
+                let (all, near) = (
+                    shepard_sample(&f, &kernel, 1000.0, p),
+                    index.sample(&kernel, 1000.0, p),
+                );
+                assert_eq!(all, near, "{p}");
+            }
+        }
     }
 
     #[test]

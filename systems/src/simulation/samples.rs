@@ -3,6 +3,7 @@
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
+use rayon::prelude::*;
 use swesph_engine::bed::BedFit;
 use swesph_engine::components::{
     BedSample, Density, FluidColumn, Mass, Position, SmoothingLength, Velocity,
@@ -11,6 +12,7 @@ use swesph_engine::record::{GaugeSample, LineSample, ParticleFrame};
 use swesph_engine::resources::Physics;
 
 use super::Simulation;
+use crate::interpolate::FrameIndex;
 
 impl Simulation {
     /// The fluid state as a frame.
@@ -51,11 +53,11 @@ impl Simulation {
     }
 
     /// Depth and velocity at each gauge: the Shepard-normalised SPH interpolation of
-    /// [`crate::interpolate::shepard_sample`].
+    /// [`crate::interpolate::shepard_sample`], the gauges in parallel.
     pub fn gauge_sample(&mut self) -> GaugeSample {
         let frame = self.frame();
         let sample = self.sampler(&frame);
-        let samples: Vec<_> = (self.scene.outputs.gauges.iter())
+        let samples: Vec<_> = (self.scene.outputs.gauges.par_iter())
             .map(|g| sample(g.position))
             .collect();
         GaugeSample {
@@ -87,8 +89,9 @@ impl Simulation {
                     vx: Vec::new(),
                     vy: Vec::new(),
                 };
-                for p in line.positions() {
-                    let s = sample(p);
+                let points: Vec<DVec2> = line.positions().collect();
+                let samples: Vec<_> = points.par_iter().map(|&p| sample(p)).collect();
+                for (p, s) in points.into_iter().zip(samples) {
                     out.x.push(p.x);
                     out.y.push(p.y);
                     out.depth.push(s.depth);
@@ -101,14 +104,13 @@ impl Simulation {
             .collect()
     }
 
-    /// Depth and velocity at a point of `frame`.
+    /// Depth and velocity at a point of `frame`, read through a [`FrameIndex`] of it.
     fn sampler<'f>(
         &self,
         frame: &'f ParticleFrame,
-    ) -> impl Fn(DVec2) -> crate::interpolate::PointSample + 'f {
+    ) -> impl Fn(DVec2) -> crate::interpolate::PointSample + Sync + 'f {
         let physics = *self.world.resource::<Physics>();
-        move |p| {
-            crate::interpolate::shepard_sample(frame, &physics.kernel, physics.water_density, p)
-        }
+        let index = FrameIndex::new(frame);
+        move |p| index.sample(&physics.kernel, physics.water_density, p)
     }
 }
