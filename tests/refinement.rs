@@ -236,7 +236,7 @@ fn merging_lets_a_bore_run_over_a_thin_film_at_equal_spacing() {
         f.x.len(),
         (bore - shock) / (shock - 5.0) * 100.0
     );
-    // Measured: 487 steps, 195 merges, the bore 0.066 m (2.0 % of its run, 0.8 % of
+    // Measured: 500 steps, 144 merges, the bore 0.058 m (1.8 % of its run, 0.7 % of
     // its position) behind the exact shock; without merging, 73,419 steps.
     assert!(steps <= 1500, "{steps} steps");
     assert!(counts.merges > 50, "{counts:?}");
@@ -298,7 +298,7 @@ fn no_merge_joins_columns_across_a_wall() {
         before.1,
         after.1
     );
-    // Measured: 339 merges, each side's mass to the last bit; with no check of the
+    // Measured: 273 merges, each side's mass to the last bit; with no check of the
     // segment, 0.2 kg went west in merges across the wall.
     assert!(merges > 100, "{merges} merges");
     let kept = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-12;

@@ -16,7 +16,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use swesph_engine::components::{
     Alpha, Density, DensityRate, FluidBundle, FluidColumn, Mass, Position, SmoothingLaw,
-    SmoothingLength, SphState, fluid_column,
+    SmoothingLength, SphState, WallParticle, fluid_column,
 };
 use swesph_engine::grid::NeighbourGrid;
 use swesph_engine::kernel::SUPPORT;
@@ -173,7 +173,8 @@ pub fn split_columns(world: &mut World) {
 
 /// Step stage `Refine`, before the splits: merges columns finer than their target
 /// ([`TargetSpacing::merges`]) into others (E14), found from the lists of the last force
-/// evaluation (none where particles came or went since):
+/// evaluation, on the steps after which the lists are rebuilt anyway (none where
+/// particles came or went since):
 /// - two such columns, each the other's nearest such neighbour, merge into one;
 /// - one left without such a partner merges into its nearest neighbour not that fine (a
 ///   light column carried into deep water), which takes in those that chose it, in row
@@ -184,7 +185,7 @@ pub fn split_columns(world: &mut World) {
 /// total mass and momentum, the mass-weighted density, alpha and warm start, and the
 /// nominal smoothing law of its mass (E3).
 pub fn merge_columns(world: &mut World) {
-    if world.resource::<NeighbourGrid>().is_stale() {
+    if lists_kept(world) || world.resource::<NeighbourGrid>().is_stale() {
         return;
     }
     world.resource_scope(|world, target: Mut<TargetSpacing>| {
@@ -207,6 +208,18 @@ pub fn merge_columns(world: &mut World) {
         world.resource_mut::<Refinements>().merges += removed;
         world.resource_mut::<NeighbourGrid>().invalidate();
     });
+}
+
+/// Whether the next step keeps the lists, as it does for most steps: [`merge_columns`]
+/// then waits for one that rebuilds them anyway, since a merge makes the next step
+/// rebuild them. (Wall particles a moving wall carries in between move from where this
+/// reads them.)
+fn lists_kept(world: &mut World) -> bool {
+    let mut fluid = world.query_filtered::<(&Position, &SmoothingLength), With<FluidColumn>>();
+    let mut walls = world.query_filtered::<&Position, (With<WallParticle>, Without<FluidColumn>)>();
+    let (x, h) = one_table(fluid.contiguous_iter(world).expect("dense query")).unwrap_or_default();
+    let wall_x = one_table(walls.contiguous_iter(world).expect("dense query")).unwrap_or_default();
+    world.resource::<NeighbourGrid>().holds(x, h, wall_x)
 }
 
 /// The groups of rows [`merge_columns`] merges, each the merging column first: the

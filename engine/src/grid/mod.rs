@@ -148,44 +148,82 @@ impl NeighbourGrid {
         wall_x: &[Position],
         wall_h: &[SmoothingLength],
     ) -> bool {
-        let same_particles = !self.stale
-            && fluid_x.len() == self.fluid_built_at.len()
-            && wall_x.len() == self.wall_built_at.len();
-        if same_particles {
-            // Each u_k and, in the same pass, the largest u and the largest 2 (g - s) + u:
-            // the lists hold while that plus U stays within 2.
-            let moved = |x: &Position, x0: &DVec2, h0: &f64| (x.0 - *x0).length() / h0;
-            let none = || (0.0, f64::NEG_INFINITY);
-            let most = |a: (f64, f64), b: (f64, f64)| (a.0.max(b.0), a.1.max(b.1));
-            let (skin, h_ref) = (self.skin, self.h_ref);
-            let (fluid_moved, fluid_worst) = (
-                &mut self.fluid_moved,
-                fluid_x,
-                &self.fluid_built_at,
-                (&self.fluid_h_built, fluid_h),
-            )
-                .into_par_iter()
-                .with_min_len(MIN_PARALLEL_LEN)
-                .map(|(u, x, x0, (h0, h))| {
-                    *u = moved(x, x0, h0);
-                    (*u, 2.0 * (h.0 / h0 - skin_at(skin, h_ref, *h0)) + *u)
-                })
-                .reduce(none, most);
-            let (walls_moved, walls_worst) = (wall_x, &self.wall_built_at, &self.wall_h_built)
-                .into_par_iter()
-                .with_min_len(MIN_PARALLEL_LEN)
-                .map(|(x, x0, h0)| {
-                    let u = moved(x, x0, h0);
-                    (u, 2.0 * (1.0 - skin_at(skin, h_ref, *h0)) + u)
-                })
-                .reduce(none, most);
-            self.moved_max = fluid_moved.max(walls_moved);
-            if fluid_worst.max(walls_worst) + self.moved_max <= 2.0 {
+        if self.same_particles(fluid_x, wall_x) {
+            let mut moved = std::mem::take(&mut self.fluid_moved);
+            let (moved_max, worst) = self.worst(fluid_x, fluid_h, wall_x, Some(&mut moved));
+            (self.fluid_moved, self.moved_max) = (moved, moved_max);
+            if worst + moved_max <= 2.0 {
                 return false;
             }
         }
         self.rebuild(fluid_x, fluid_h, wall_x, wall_h);
         true
+    }
+
+    /// Whether [`NeighbourGrid::refresh`] would keep the lists for these positions and
+    /// smoothing lengths.
+    pub fn holds(
+        &self,
+        fluid_x: &[Position],
+        fluid_h: &[SmoothingLength],
+        wall_x: &[Position],
+    ) -> bool {
+        self.same_particles(fluid_x, wall_x) && {
+            let (moved_max, worst) = self.worst(fluid_x, fluid_h, wall_x, None);
+            worst + moved_max <= 2.0
+        }
+    }
+
+    /// Whether the lists were built for these particles.
+    fn same_particles(&self, fluid_x: &[Position], wall_x: &[Position]) -> bool {
+        !self.stale
+            && fluid_x.len() == self.fluid_built_at.len()
+            && wall_x.len() == self.wall_built_at.len()
+    }
+
+    /// The largest u_k = |x_k - x0_k| / h0_k and the largest 2 (g_k - s_k) + u_k of all
+    /// particles, in one pass, keeping each fluid particle's u in `moved` where given:
+    /// the lists hold while the second plus the first stays within 2.
+    fn worst(
+        &self,
+        fluid_x: &[Position],
+        fluid_h: &[SmoothingLength],
+        wall_x: &[Position],
+        moved: Option<&mut Vec<f64>>,
+    ) -> (f64, f64) {
+        let (skin, h_ref) = (self.skin, self.h_ref);
+        let slack = |x: &Position, x0: &DVec2, h0: f64, g: f64| {
+            let u = (x.0 - *x0).length() / h0;
+            (u, 2.0 * (g - skin_at(skin, h_ref, h0)) + u)
+        };
+        let none = || (0.0, f64::NEG_INFINITY);
+        let most = |a: (f64, f64), b: (f64, f64)| (a.0.max(b.0), a.1.max(b.1));
+        let fluid = (
+            fluid_x,
+            &self.fluid_built_at,
+            (&self.fluid_h_built, fluid_h),
+        )
+            .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
+            .map(|(x, x0, (h0, h))| slack(x, x0, *h0, h.0 / h0));
+        let fluid = match moved {
+            Some(moved) => {
+                moved.resize(fluid_x.len(), 0.0);
+                (fluid.zip(moved.par_iter_mut()))
+                    .map(|(s, u)| {
+                        *u = s.0;
+                        s
+                    })
+                    .reduce(none, most)
+            }
+            None => fluid.reduce(none, most),
+        };
+        let walls = (wall_x, &self.wall_built_at, &self.wall_h_built)
+            .into_par_iter()
+            .with_min_len(MIN_PARALLEL_LEN)
+            .map(|(x, x0, h0)| slack(x, x0, *h0, 1.0))
+            .reduce(none, most);
+        most(fluid, walls)
     }
 
     /// Makes the next refresh rebuild: particles were created or removed, so rows no
