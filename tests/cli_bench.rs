@@ -129,3 +129,49 @@ fn bench_stops_where_the_scene_ends() {
     );
     assert!((rate * wall / (n * r["steps"].as_f64().unwrap()) - 1.0).abs() < 1e-9);
 }
+
+/// Where columns split, the benchmark counts the particle-steps as they were and gives
+/// the splits: those of `swesph run` on the same scene, run to its end.
+#[test]
+fn bench_counts_splits_and_the_particle_steps_they_make() {
+    let dir = scratch("bench-refined");
+    let scene = "scenes/dam_break_dry_1d_refined.ron";
+    let out = dir.join("run");
+    let set = ["--dx", "0.02", "--threads", "1"];
+    ok(swesph(
+        &[
+            &["run", scene, "--out", out.to_str().unwrap()][..],
+            &set[..],
+        ]
+        .concat(),
+    ));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let bench = ok(swesph(
+        &[
+            &["bench", "--scene", scene, "--steps", "100000"][..],
+            &set[..],
+        ]
+        .concat(),
+    ));
+    assert!(bench.contains("  refinement: "), "{bench}");
+    let r: serde_json::Value = serde_json::from_str(bench.lines().last().unwrap()).unwrap();
+    let counts = &r["refinement"];
+    println!(
+        "{}",
+        bench.lines().find(|l| l.contains("refinement:")).unwrap()
+    );
+    assert_eq!(r["steps"], summary["steps"], "{bench}");
+    assert_eq!(r["particle_steps"], summary["particle_steps"]);
+    assert_eq!(counts["splits"], summary["refinement"]["splits"]);
+    assert_eq!(r["fluid_particles_final"], summary["fluid_particles_final"]);
+    assert!(counts["splits"].as_u64().unwrap() > 10, "{counts}");
+    let (n, steps) = (
+        r["fluid_particles"].as_u64().unwrap(),
+        r["steps"].as_u64().unwrap(),
+    );
+    assert!(r["particle_steps"].as_u64().unwrap() > n * steps);
+    let rate = r["particle_steps_per_second"].as_f64().unwrap();
+    let wall = r["wall_seconds"].as_f64().unwrap();
+    assert!((rate * wall / r["particle_steps"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+}

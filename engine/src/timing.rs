@@ -9,7 +9,7 @@ use bevy_ecs::prelude::*;
 use crate::schedule::{EvaluateForces, ForceStage, Step, StepStage, add_systems};
 
 /// The timed stages, in schedule order.
-pub const STAGES: [&str; 10] = [
+pub const STAGES: [&str; 12] = [
     "kinematics",
     "neighbour grid",
     "density",
@@ -18,8 +18,10 @@ pub const STAGES: [&str; 10] = [
     "forces",
     "bed forces",
     "source terms",
-    "time step and integration",       // wall contact included
-    "friction, exchange, diagnostics", // open-boundary exchange included
+    "time step and integration", // wall contact included
+    "friction and exchange",     // open-boundary exchange included
+    "refinement",
+    "diagnostics",
 ];
 
 /// Accumulated wall time per stage (s).
@@ -83,7 +85,13 @@ pub fn install_stage_timers(world: &mut World) {
             lap::<8>
                 .after(StepStage::Constrain)
                 .before(StepStage::Friction),
-            lap::<9>.after(StepStage::Diagnostics),
+            lap::<9>
+                .after(StepStage::Exchange)
+                .before(StepStage::Refine),
+            lap::<10>
+                .after(StepStage::Refine)
+                .before(StepStage::Diagnostics),
+            lap::<11>.after(StepStage::Diagnostics),
         ),
     );
 }

@@ -18,6 +18,7 @@ use swesph::engine::resources::{Safeguards, StepStats};
 use swesph::engine::scene::{Scene, load_scene_with, parse_scene};
 use swesph::engine::timing::{STAGES, StageTimes, install_stage_timers};
 use swesph::neighbours::refresh_neighbour_lists;
+use swesph::refinement::Refinements;
 use swesph::run::{apply_overrides, create_recorder, write_due_outputs};
 use swesph::scenes::BENCH_SCENE;
 
@@ -27,8 +28,13 @@ pub struct BenchResult {
     pub machine: String,
     pub scene: String,
     pub particle_spacing: f64,
+    /// Fluid particles at the start, and after the timed steps (splits and merges
+    /// change their number).
     pub fluid_particles: usize,
+    pub fluid_particles_final: usize,
     pub steps: u64,
+    /// Fluid particles summed over the timed steps.
+    pub particle_steps: u64,
     pub threads: usize,
     pub wall_seconds: f64,
     pub particle_steps_per_second: f64,
@@ -47,6 +53,8 @@ pub struct BenchResult {
     pub newton_iterations_mean: f64,
     /// The safeguards that acted over the timed steps.
     pub safeguards: Safeguards,
+    /// Splits and merges over the timed steps, where the scene has `resolution`.
+    pub refinement: Option<Refinements>,
 }
 
 /// The radial dam break at about `particles` particles.
@@ -71,7 +79,8 @@ pub fn bench_scene(scene: Scene, steps: u64, threads: Option<usize>) -> Result<B
         let stats_before = *sim.world.resource::<StepStats>();
         let mut recording = 0.0;
         let started = Instant::now();
-        let mut taken = 0;
+        let refined_before = sim.world.get_resource::<Refinements>().copied();
+        let (mut taken, mut particle_steps) = (0, 0);
         loop {
             let due = sim.due_outputs();
             let writing = Instant::now();
@@ -80,6 +89,7 @@ pub fn bench_scene(scene: Scene, steps: u64, threads: Option<usize>) -> Result<B
             if taken == steps || sim.finished() {
                 break;
             }
+            particle_steps += sim.fluid_count() as u64;
             sim.step().map_err(anyhow::Error::msg)?;
             taken += 1;
         }
@@ -94,15 +104,18 @@ pub fn bench_scene(scene: Scene, steps: u64, threads: Option<usize>) -> Result<B
         let list_builds = sim.world.resource::<NeighbourGrid>().builds - builds_before;
         let neighbours = within_support(&mut sim);
         let pairs = sim.world.resource::<NeighbourGrid>().fluid_fluid.pairs();
+        let now = sim.fluid_count();
         Ok(BenchResult {
             machine: machine(),
             scene: sim.scene.name.clone(),
             particle_spacing: sim.scene.numerics.particle_spacing,
             fluid_particles: n,
+            fluid_particles_final: now,
             steps,
+            particle_steps,
             threads: rayon::current_num_threads(),
             wall_seconds,
-            particle_steps_per_second: n as f64 * steps as f64 / wall_seconds,
+            particle_steps_per_second: particle_steps as f64 / wall_seconds,
             stage_seconds: (STAGES.iter())
                 .zip(sim.world.resource::<StageTimes>().seconds)
                 .map(|(name, s)| (name.to_string(), s))
@@ -110,11 +123,18 @@ pub fn bench_scene(scene: Scene, steps: u64, threads: Option<usize>) -> Result<B
                 .collect(),
             list_builds,
             forced_builds: stats.forced_rebuilds - stats_before.forced_rebuilds,
-            pairs_per_particle: pairs as f64 / n.max(1) as f64,
-            neighbours_per_particle: neighbours as f64 / n.max(1) as f64,
+            pairs_per_particle: pairs as f64 / now.max(1) as f64,
+            neighbours_per_particle: neighbours as f64 / now.max(1) as f64,
             // At least two solves a step; forced rebuilds repeat one.
-            newton_iterations_mean: iterations as f64 / (2 * steps * n.max(1) as u64) as f64,
+            newton_iterations_mean: iterations as f64 / (2 * particle_steps.max(1)) as f64,
             safeguards: *sim.world.resource::<Safeguards>(),
+            refinement: (refined_before.zip(sim.world.get_resource::<Refinements>())).map(
+                |(before, now)| Refinements {
+                    splits: now.splits - before.splits,
+                    daughters: now.daughters - before.daughters,
+                    merges: now.merges - before.merges,
+                },
+            ),
         })
     })?
 }
@@ -218,6 +238,17 @@ pub fn print(r: &BenchResult) -> Result<()> {
         r.neighbours_per_particle,
         r.newton_iterations_mean
     );
+    if let Some(c) = &r.refinement {
+        println!(
+            "  refinement: {} splits into {} daughters, {} columns merged away; {} -> {} fluid particles, {} particle-steps",
+            c.splits,
+            c.daughters,
+            c.merges,
+            r.fluid_particles,
+            r.fluid_particles_final,
+            r.particle_steps
+        );
+    }
     println!(
         "  safeguards: {}",
         swesph::safeguards::describe(&r.safeguards).unwrap_or("none acted".into())
