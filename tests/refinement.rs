@@ -75,11 +75,11 @@ fn ritter_front_with_splitting() {
         );
     }
     let lag = exact - refined.figure("front").unwrap();
-    // Measured: the front 0.061 m behind the exact one (the uniform one 0.51 m; with
-    // splitting at any depth 0.25 m ahead, with the floor at 0.1 mm 0.16 m ahead, at
-    // 0.5 mm 0.20 m behind), and the depth's L1 up from 0.084 % to 0.37 %: the first
-    // generation of daughters reads 5-7 % shallow behind the line where the columns
-    // split (E14). Known limit (README).
+    // Measured: the front 0.040 m behind the exact one (the uniform one 0.51 m; with
+    // splitting at any depth 0.28 m ahead, with the floor at 0.1 mm 0.18 m ahead, at
+    // 0.5 mm 0.19 m behind), and the depth's L1 up from 0.084 % to 0.36 %: the parents
+    // before the line where columns split read up to 6.6 % deep, the first daughters
+    // after it 2.5-6.6 % shallow (E14). Known limit (README).
     assert!(lag.abs() <= 0.2, "front {lag} m from the exact one");
     assert!(refined.error <= 0.01, "relative L1 {}", refined.error);
     assert!(refined.mass_change < 1e-12);
@@ -96,11 +96,11 @@ fn lake_at_rest_across_a_refinement_boundary() {
         r.error,
         r.figure("worst surface at x").unwrap()
     );
-    // Measured 5.7e-4 m/s and 3.1e-3 m, at the zone's edge: the columns there read
-    // their neighbours through kernels of h/dx 1 to 2, whose lattice sums differ by
-    // 3 % (E14). Known limit (README).
-    assert!(speed <= 1e-3, "max |v| {speed} m/s");
-    assert!(r.error <= 9e-3, "surface off by {} m", r.error);
+    // Measured 1.8e-4 m/s and 1.8e-3 m, at the zone's edge (5.7e-4 and 3.1e-3 without
+    // E14's sum factor, which corrects each column's lattice sum to the scene's h/dx).
+    // Known limit (README).
+    assert!(speed <= 5e-4, "max |v| {speed} m/s");
+    assert!(r.error <= 5e-3, "surface off by {} m", r.error);
 }
 
 /// What light columns do in a frame: the least ratio of a column's depth to the Shepard
@@ -236,7 +236,7 @@ fn merging_lets_a_bore_run_over_a_thin_film_at_equal_spacing() {
         f.x.len(),
         (bore - shock) / (shock - 5.0) * 100.0
     );
-    // Measured: 500 steps, 144 merges, the bore 0.058 m (1.8 % of its run, 0.7 % of
+    // Measured: 516 steps, 177 merges, the bore 0.028 m (0.9 % of its run, 0.3 % of
     // its position) behind the exact shock; without merging, 73,419 steps.
     assert!(steps <= 1500, "{steps} steps");
     assert!(counts.merges > 50, "{counts:?}");
@@ -298,7 +298,7 @@ fn no_merge_joins_columns_across_a_wall() {
         before.1,
         after.1
     );
-    // Measured: 273 merges, each side's mass to the last bit; with no check of the
+    // Measured: 221 merges, each side's mass to the last bit; with no check of the
     // segment, 0.2 kg went west in merges across the wall.
     assert!(merges > 100, "{merges} merges");
     let kept = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-12;

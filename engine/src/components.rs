@@ -74,6 +74,21 @@ pub struct SmoothingLaw {
     pub scale: f64,
     /// Largest h the particle may take.
     pub max: f64,
+    /// c, the factor on E2's kernel sum: 1, but where adaptive resolution grades h away
+    /// from the scene's h/dx, the lattice sum at the scene's h/dx over that at the
+    /// column's own (E14).
+    pub sum_factor: f64,
+}
+
+impl SmoothingLaw {
+    /// The law h = scale rho^(-1/D) up to `max`, on E2's plain kernel sum.
+    pub fn new(scale: f64, max: f64) -> Self {
+        Self {
+            scale,
+            max,
+            sum_factor: 1.0,
+        }
+    }
 }
 
 /// x^n and v^n, kept by the predictor for the corrector (E9).

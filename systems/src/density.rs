@@ -6,6 +6,7 @@
 //! E4 alpha_i = -(1 / (rho_i D)) sum_j m_j r_ij dW/dr(r_ij, h_i).
 //! With F(rho) = rho - sum_j m_j W(r_ij, h(rho)) and dh/drho = -h/(D rho), the Newton
 //! derivative is F'(rho) = 1 - S/rho + alpha, S the kernel sum: at convergence F' = alpha.
+//! Where refinement sets the law's sum factor c (E14), rho = c sum_j m_j W and F' = c alpha.
 //! A wall particle counts as no nearer than half the walls' spacing (E8).
 
 use bevy_ecs::prelude::*;
@@ -89,7 +90,7 @@ pub fn solve_column(
         let h = h_of(rho);
         if h >= law.max {
             return ColumnSolve {
-                rho: sums(law.max).density,
+                rho: law.sum_factor * sums(law.max).density,
                 h: law.max,
                 alpha: 1.0,
                 iterations: iteration,
@@ -102,14 +103,21 @@ pub fn solve_column(
         }
         h_reached = h_reached.max(h);
         let s = sums(h);
-        isolated = s.radial == 0.0;
-        alpha = if isolated { 1.0 } else { -s.radial / (d * rho) };
-        let slope = 1.0 - s.density / rho + alpha;
-        let step = rho - s.density;
+        let (density, radial) = (law.sum_factor * s.density, law.sum_factor * s.radial);
+        isolated = radial == 0.0;
+        // The Newton derivative's alpha term is c alpha (E14: c the law's sum factor).
+        let omega = if isolated { 1.0 } else { -radial / (d * rho) };
+        alpha = if isolated {
+            1.0
+        } else {
+            omega / law.sum_factor
+        };
+        let slope = 1.0 - density / rho + omega;
+        let step = rho - density;
         let next = if slope > 1e-2 {
             rho - step / slope
         } else {
-            s.density
+            density
         };
         let held = next.clamp(0.5 * rho_start, 2.0 * rho_start);
         limited = held != next;
@@ -441,10 +449,7 @@ mod tests {
         let kernel = Wendland::new(1);
         let (dx, h0, rho0) = (0.01, 0.012, 5.0);
         let m = rho0 * dx / swesph_engine::scene::Lattice::new(1, dx).kernel_sum(&kernel, h0);
-        let law = SmoothingLaw {
-            scale: h0 * rho0,
-            max: 100.0 * h0,
-        };
+        let law = SmoothingLaw::new(h0 * rho0, 100.0 * h0);
         (kernel, dx, h0, rho0, m, law)
     }
 
@@ -540,10 +545,7 @@ mod tests {
     #[test]
     fn an_isolated_column_spreads_to_the_cap_with_alpha_one() {
         let kernel = Wendland::new(2);
-        let law = SmoothingLaw {
-            scale: 0.01 * 10f64.sqrt(),
-            max: 0.05,
-        };
+        let law = SmoothingLaw::new(0.01 * 10f64.sqrt(), 0.05);
         let lone = |h: f64| KernelSums {
             density: 1e-3 * kernel.w(0.0, h),
             radial: 0.0,

@@ -20,9 +20,10 @@ use swesph_engine::components::{
 };
 use swesph_engine::grid::NeighbourGrid;
 use swesph_engine::kernel::SUPPORT;
+use swesph_engine::kernel::Wendland;
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Physics, WallGeometry};
-use swesph_engine::scene::{Resolution, Scene, Shape, spawn_fluid_columns};
+use swesph_engine::scene::{Lattice, Resolution, Scene, Shape, spawn_fluid_columns};
 use swesph_engine::tables::one_table;
 
 /// The target spacing of a column by where it is, and when it splits or merges.
@@ -38,11 +39,19 @@ pub struct TargetSpacing {
     dimension: usize,
     /// The kernel sum S of the scene's lattice (E11).
     lattice_sum: f64,
+    /// S of the scene's lattice at h/dx = eta 2^(k / SUM_STEPS), k from -SUM_STEPS to
+    /// 3 SUM_STEPS: for [`TargetSpacing::sum_factor`].
+    lattice_sums: Vec<f64>,
 }
+
+/// Table entries per doubling of h/dx in [`TargetSpacing`]'s lattice sums.
+const SUM_STEPS: i32 = 64;
 
 impl TargetSpacing {
     /// The scene's targets: its zones, and its particle spacing elsewhere.
     pub fn of(scene: &Scene, resolution: &Resolution, lattice_sum: f64) -> Self {
+        let lattice = Lattice::new(scene.dimension, 1.0);
+        let kernel = Wendland::new(scene.dimension);
         Self {
             zones: (resolution.zones.iter())
                 .map(|z| (z.region.clone(), z.spacing))
@@ -55,7 +64,28 @@ impl TargetSpacing {
             merge_below: resolution.merge_below,
             dimension: scene.dimension,
             lattice_sum,
+            lattice_sums: (-SUM_STEPS..=3 * SUM_STEPS)
+                .map(|k| {
+                    let h_over_dx =
+                        scene.numerics.h_over_dx * 2f64.powf(k as f64 / SUM_STEPS as f64);
+                    lattice.kernel_sum(&kernel, h_over_dx)
+                })
+                .collect(),
         }
+    }
+
+    /// E14's factor on the kernel sum of a column whose h is `h_over_dx` times its own
+    /// spacing: S at the scene's h/dx over S at that one, so that a column graded to a
+    /// wider kernel reads the depth its lattice would at the scene's h/dx. Beyond the
+    /// table (eta / 2 to 8 eta), its last entry.
+    pub fn sum_factor(&self, h_over_dx: f64) -> f64 {
+        let last = self.lattice_sums.len() - 1;
+        let t = (SUM_STEPS as f64 * ((h_over_dx / self.h_over_dx).log2() + 1.0))
+            .clamp(0.0, last as f64);
+        let k = (t.floor() as usize).min(last - 1);
+        let f = t - k as f64;
+        let s = (1.0 - f) * self.lattice_sums[k] + f * self.lattice_sums[k + 1];
+        self.lattice_sums[SUM_STEPS as usize] / s
     }
 
     /// The target spacing at x (m): the first zone holding x, else the scene's.
@@ -298,10 +328,10 @@ fn merged_column(
         .sum::<DVec2>()
         / m;
     let rho = mean(&|r| r.1.3.0);
-    let law = SmoothingLaw {
-        scale: target.h_over_dx * (m * target.lattice_sum).powf(1.0 / target.dimension as f64),
-        max: members().map(|r| r.2.max).fold(0.0, f64::max),
-    };
+    let law = SmoothingLaw::new(
+        target.h_over_dx * (m * target.lattice_sum).powf(1.0 / target.dimension as f64),
+        members().map(|r| r.2.max).fold(0.0, f64::max),
+    );
     let h = (law.scale * rho.powf(-1.0 / target.dimension as f64)).min(law.max);
     let inherited = (Alpha(mean(&|r| r.1.5.0)), DensityRate(mean(&|r| r.3.0)));
     (fluid_column(x, v, m, rho, h, law), inherited)
@@ -321,7 +351,9 @@ const H_GRADIENT: f64 = 1.25;
 /// spacing (m S / rho)^(1/D) of any neighbour of a coarser generation inside its
 /// support, and at least 1/1.25 of any neighbour's h there (E14): a column's kernel
 /// samples its coarser neighbours as finely as the scene's h/dx does, and h falls back
-/// to the fine columns' over a few of them rather than at one.
+/// to the fine columns' over a few of them rather than at one. The law's sum factor
+/// ([`TargetSpacing::sum_factor`]) then corrects the density sum for the h/dx the
+/// column has on its own lattice.
 pub fn grade_smoothing_laws(
     target: Res<TargetSpacing>,
     grid: Res<NeighbourGrid>,
@@ -363,14 +395,47 @@ pub fn grade_smoothing_laws(
                     g
                 }
             });
-            let nominal = eta * (m[i].0 * sum).powf(inv_d);
-            law.scale = nominal.max(graded * rho[i].0.powf(inv_d));
+            let own = (m[i].0 * sum).powf(inv_d);
+            law.scale = (eta * own).max(graded * rho[i].0.powf(inv_d));
+            law.sum_factor = target.sum_factor(law.scale / own);
         });
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_sum_factor_is_the_ratio_of_lattice_sums() {
+        for dimension in [1, 2] {
+            let scene = swesph_engine::scene::parse_scene(
+                &format!(
+                    "Scene(version: 1, name: \"s\", dimension: {dimension},
+                    numerics: (particle_spacing: 0.01, h_over_dx: 1.0),
+                    fluid: [(shape: Box(min: (0.0, 0.0), max: (1.0, 1.0)), depth: 0.1)],
+                    resolution: (), end_time: 1.0)"
+                ),
+                "s.ron",
+            )
+            .unwrap();
+            let target = TargetSpacing::of(&scene, scene.resolution.as_ref().unwrap(), 1.0);
+            let (lattice, kernel) = (Lattice::new(dimension, 1.0), Wendland::new(dimension));
+            let sum = |e: f64| lattice.kernel_sum(&kernel, e);
+            assert!((target.sum_factor(1.0) - 1.0).abs() < 1e-15);
+            for e in [2.0, 1.37, 0.8, 5.1] {
+                let exact = sum(1.0) / sum(e);
+                let c = target.sum_factor(e);
+                assert!(
+                    (c - exact).abs() < 2e-4,
+                    "D = {dimension}, h/dx {e}: {c} against {exact}"
+                );
+            }
+            // In 1-D at h/dx 1 against 2: 1.031 / 1.002 (E14).
+            if dimension == 1 {
+                assert!((target.sum_factor(2.0) - 1.029).abs() < 1e-3);
+            }
+        }
+    }
 
     #[test]
     fn daughters_sit_on_the_lattice_of_half_the_spacing_around_their_parent() {

@@ -169,10 +169,7 @@ pub fn spawn_scene(world: &mut World, scene: &Scene) -> SpawnReport {
             let (depth, velocity) = (still + eta, region.velocity + wave_velocity);
             let rho0 = physics.water_density * depth;
             let mass = rho0 * own.lattice.cell() / own.lattice_sum;
-            let law = SmoothingLaw {
-                scale: h0 * rho0.powf(1.0 / d as f64),
-                max: n.max_h_ratio * h0,
-            };
+            let law = SmoothingLaw::new(h0 * rho0.powf(1.0 / d as f64), n.max_h_ratio * h0);
             fastest_wave = fastest_wave.max((scene.gravity * depth).sqrt() + velocity.length());
             fluid.push(fluid_column(p, velocity, mass, rho0, h0, law));
             fluid_mass += mass;
@@ -289,10 +286,7 @@ pub fn reset_fluid_columns(world: &mut World, n: usize) {
     for e in old {
         world.despawn(e);
     }
-    let law = SmoothingLaw {
-        scale: 0.0,
-        max: 0.0,
-    };
+    let law = SmoothingLaw::new(0.0, 0.0);
     let blank = fluid_column(DVec2::ZERO, DVec2::ZERO, 0.0, 0.0, 0.0, law);
     spawn_fluid_columns(world, vec![blank; n]);
 }

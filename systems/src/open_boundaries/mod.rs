@@ -551,10 +551,7 @@ pub fn exchange_particles(world: &mut World) {
                 let (x, v, m, rho, alpha) = take_state(world, e);
                 changed = true;
                 if m > 0.0 {
-                    let law = SmoothingLaw {
-                        scale: buffer.h0 * rho.powf(exponent),
-                        max: buffer.h_max,
-                    };
+                    let law = SmoothingLaw::new(buffer.h0 * rho.powf(exponent), buffer.h_max);
                     columns_in.push(fluid_column(x, v, m, rho, buffer.h0, law));
                     alphas.push(alpha);
                     budget.created += m;

@@ -159,10 +159,7 @@ impl Simulation {
         }
         for (i, (row, mut law)) in q.iter_mut(&mut self.world).enumerate() {
             set_state(&k.fluid, i, row);
-            *law = SmoothingLaw {
-                scale: k.law_scale[i],
-                max: k.law_max[i],
-            };
+            *law = SmoothingLaw::new(k.law_scale[i], k.law_max[i]);
         }
         let mut q = (self.world)
             .query_filtered::<StateRowMut, (With<WallParticle>, Without<FluidColumn>)>();
