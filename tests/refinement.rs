@@ -75,13 +75,13 @@ fn ritter_front_with_splitting() {
         );
     }
     let lag = exact - refined.figure("front").unwrap();
-    // Measured: the front 0.040 m behind the exact one (the uniform one 0.51 m; with
-    // splitting at any depth 0.28 m ahead, with the floor at 0.1 mm 0.18 m ahead, at
-    // 0.5 mm 0.19 m behind), and the depth's L1 up from 0.084 % to 0.36 %: the parents
-    // before the line where columns split read up to 6.6 % deep, the first daughters
-    // after it 2.5-6.6 % shallow (E14). Known limit (README).
+    // Measured: the front 0.017 m ahead of the exact one (the uniform one 0.51 m
+    // behind), and the depth's L1 up from 0.084 % to 0.184 %: before each line where
+    // columns split the water piles up (E14). The scene's split_above 2.5 and 0.1 mm
+    // floor, against 1.5 and 0.25 mm: front 0.040 m behind, L1 0.357 %. Known limit
+    // (README).
     assert!(lag.abs() <= 0.2, "front {lag} m from the exact one");
-    assert!(refined.error <= 0.01, "relative L1 {}", refined.error);
+    assert!(refined.error <= 0.004, "relative L1 {}", refined.error);
     assert!(refined.mass_change < 1e-12);
 }
 
