@@ -17,7 +17,7 @@ fn gauge_at_the_dam_site_reads_ritters_critical_state() {
         position: glam::DVec2::new(5.0, 0.0),
     }];
     let (mut sim, _) = common::run_to_end(scene);
-    let sample = sim.gauge_sample();
+    let sample = sim.gauge_samples().0;
     let (d0, g): (f64, f64) = (0.005, 9.81);
     let (depth, u) = (4.0 / 9.0 * d0, 2.0 / 3.0 * (g * d0).sqrt());
     let (depth_error, u_error) = (

@@ -23,7 +23,7 @@ fn run_sampling(scene: Scene, from: f64, every: f64) -> (Simulation, Vec<GaugeSa
         sim.step().unwrap_or_else(|e| panic!("{e}"));
         if sim.clock().time >= next {
             next += every;
-            samples.push(sim.gauge_sample());
+            samples.push(sim.gauge_samples().0);
             let (now, _) = sim.totals();
             let b = *sim.world.resource::<MassBudget>();
             worst = worst.max((now - (initial + b.created - b.removed)).abs() / initial);

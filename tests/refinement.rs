@@ -155,7 +155,7 @@ fn no_light_columns_in_deep_water_after_a_run_up() {
                 (reading, ratio) = (reading.min(r), ratio.max(m));
             }
             if due.gauges {
-                gauge.push(sim.gauge_sample().depth[0]);
+                gauge.push(sim.gauge_samples().0.depth[0]);
             }
             sim.step().unwrap();
         }

@@ -417,9 +417,7 @@ pub fn plugins_for(scene: &Scene) -> Vec<Arc<dyn Plugin>> {
         plugins.push(Arc::new(source_terms::SourceTermsPlugin(terms)));
     }
     if let Some(resolution) = &scene.resolution {
-        let kernel = swesph_engine::kernel::Wendland::new(scene.dimension);
-        let lattice_sum = swesph_engine::scene::Discretisation::of(scene, &kernel).lattice_sum;
-        let target = refinement::TargetSpacing::of(scene, resolution, lattice_sum);
+        let target = refinement::TargetSpacing::of(scene, resolution);
         plugins.push(Arc::new(RefinementPlugin(target)));
     }
     plugins.push(Arc::new(IntegratorPlugin));

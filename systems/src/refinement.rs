@@ -19,11 +19,12 @@ use swesph_engine::components::{
     SmoothingLength, SphState, WallParticle, fluid_column,
 };
 use swesph_engine::grid::NeighbourGrid;
-use swesph_engine::kernel::SUPPORT;
-use swesph_engine::kernel::Wendland;
+use swesph_engine::kernel::{SUPPORT, Wendland};
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Physics, WallGeometry};
-use swesph_engine::scene::{Lattice, Resolution, Scene, Shape, spawn_fluid_columns};
+use swesph_engine::scene::{
+    Discretisation, Lattice, Resolution, Scene, Shape, spawn_fluid_columns,
+};
 use swesph_engine::tables::one_table;
 
 /// The target spacing of a column by where it is, and when it splits or merges.
@@ -49,9 +50,10 @@ const SUM_STEPS: i32 = 64;
 
 impl TargetSpacing {
     /// The scene's targets: its zones, and its particle spacing elsewhere.
-    pub fn of(scene: &Scene, resolution: &Resolution, lattice_sum: f64) -> Self {
+    pub fn of(scene: &Scene, resolution: &Resolution) -> Self {
         let lattice = Lattice::new(scene.dimension, 1.0);
         let kernel = Wendland::new(scene.dimension);
+        let lattice_sum = Discretisation::of(scene, &kernel).lattice_sum;
         Self {
             zones: (resolution.zones.iter())
                 .map(|z| (z.region.clone(), z.spacing))
@@ -264,16 +266,15 @@ fn merge_groups(world: &World, target: &TargetSpacing, rows: &[Row]) -> Vec<Vec<
     // The nearest neighbour j of i with fine[j] == fine_ones that i may merge with.
     let nearest = |i: usize, fine_ones: bool| {
         let (xi, reach) = (at(i), SUPPORT * rows[i].1.4.0);
-        let mut near: Vec<(f64, usize)> = (lists.of(i).iter())
+        (lists.of(i).iter())
             .map(|&j| j as usize)
             .filter(|&j| fine[j] == fine_ones)
             .map(|j| (xi.distance(at(j)), j))
-            .filter(|&(r, _)| r < reach)
-            .collect();
-        near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        (near.into_iter())
+            .filter(|&(r, j)| {
+                r < reach && walls.is_none_or(|w| w.first_inside(xi, at(j)).is_none())
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
             .map(|(_, j)| j)
-            .find(|&j| walls.is_none_or(|w| w.first_inside(xi, at(j)).is_none()))
     };
     let partner: Vec<Option<usize>> = (0..rows.len())
         .into_par_iter()
@@ -418,7 +419,7 @@ mod tests {
                 "s.ron",
             )
             .unwrap();
-            let target = TargetSpacing::of(&scene, scene.resolution.as_ref().unwrap(), 1.0);
+            let target = TargetSpacing::of(&scene, scene.resolution.as_ref().unwrap());
             let (lattice, kernel) = (Lattice::new(dimension, 1.0), Wendland::new(dimension));
             let sum = |e: f64| lattice.kernel_sum(&kernel, e);
             assert!((target.sum_factor(1.0) - 1.0).abs() < 1e-15);

@@ -566,8 +566,9 @@ pub fn write_due_outputs(
         recorder.write_diagnostics(sim.diagnostics())?;
     }
     if due.gauges {
-        recorder.write_gauges(sim.gauge_sample())?;
-        for line in sim.line_samples() {
+        let (points, lines) = sim.gauge_samples();
+        recorder.write_gauges(points)?;
+        for line in lines {
             recorder.write_line(line)?;
         }
     }

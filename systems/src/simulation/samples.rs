@@ -52,29 +52,33 @@ impl Simulation {
         f
     }
 
-    /// Depth and velocity at each gauge: the Shepard-normalised SPH interpolation of
-    /// [`crate::interpolate::shepard_sample`], the gauges in parallel.
-    pub fn gauge_sample(&mut self) -> GaugeSample {
+    /// Depth and velocity at each point gauge, and every line gauge sampled alike, from
+    /// one frame: the Shepard-normalised SPH interpolation of
+    /// [`crate::interpolate::shepard_sample`], the points in parallel.
+    pub fn gauge_samples(&mut self) -> (GaugeSample, Vec<LineSample>) {
         let frame = self.frame();
         let sample = self.sampler(&frame);
         let samples: Vec<_> = (self.scene.outputs.gauges.par_iter())
             .map(|g| sample(g.position))
             .collect();
-        GaugeSample {
+        let points = GaugeSample {
             time: frame.time,
             depth: samples.iter().map(|s| s.depth).collect(),
             vx: samples.iter().map(|s| s.velocity.x).collect(),
             vy: samples.iter().map(|s| s.velocity.y).collect(),
-        }
+        };
+        (points, self.line_samples(&frame, sample))
     }
 
-    /// Every line gauge sampled as the point gauges are. The water surface is
-    /// interpolated as a whole (so a lake at rest reads level up to its shore), and is
-    /// the bed, as the fluid sees it (E6), where the line is dry or the interpolated
-    /// surface would lie below it.
-    pub fn line_samples(&mut self) -> Vec<LineSample> {
-        let frame = self.frame();
-        let sample = self.sampler(&frame);
+    /// Every line gauge through `sample`. The water surface is interpolated as a whole
+    /// (so a lake at rest reads level up to its shore), and is the bed, as the fluid
+    /// sees it (E6), where the line is dry or the interpolated surface would lie below
+    /// it.
+    fn line_samples(
+        &self,
+        frame: &ParticleFrame,
+        sample: impl Fn(DVec2) -> crate::interpolate::PointSample + Sync,
+    ) -> Vec<LineSample> {
         let fit = self.world.get_resource::<BedFit>();
         let bed_at = |p| fit.and_then(|f| f.at(p)).map_or(0.0, |b| b.elevation);
         (self.scene.outputs.lines.iter().enumerate())
