@@ -5,6 +5,7 @@
 
 pub mod bed;
 pub mod components;
+pub mod decomposition;
 pub mod geometry;
 pub mod grid;
 pub mod kernel;

@@ -60,6 +60,28 @@ const SKIN_GROWTH: f64 = 2.0;
 /// At most this many h0 sampled (at a fixed stride) for their median.
 const MEDIAN_SAMPLE: usize = 4096;
 
+/// The stride at which the median of h samples `n` particles: at most [`MEDIAN_SAMPLE`]
+/// of them, particles 0, s, 2 s, ... of the fluid (of the walls where there is none).
+pub fn median_stride(n: usize) -> usize {
+    n.div_ceil(MEDIAN_SAMPLE).max(1)
+}
+
+/// The list radius R = 2 h (1 + s) of a particle of smoothing length h at a build whose
+/// median h is `h_ref`, for lists of relative skin `skin` ([`NeighbourGrid::new`]).
+pub fn list_radius(skin: f64, h_ref: f64, h: f64) -> f64 {
+    crate::kernel::SUPPORT * (1.0 + skin_at(skin, h_ref, h)) * h
+}
+
+/// The median of a sample of h, its element of rank len / 2 (1 where it is empty): a
+/// value of the sample, whatever its order.
+pub fn median(sample: &mut [f64]) -> f64 {
+    if sample.is_empty() {
+        return 1.0;
+    }
+    let mid = sample.len() / 2;
+    *sample.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
 /// Skin of a particle of smoothing length h at the build: `skin` up to `h_ref`, growing
 /// as (h / h_ref)^2 to SKIN_GROWTH x skin. Never falling as h grows, as the bound of
 /// the module doc needs.
@@ -128,6 +150,21 @@ impl NeighbourGrid {
             skin,
             ..Default::default()
         }
+    }
+
+    /// The relative skin at and below the median h.
+    pub fn skin(&self) -> f64 {
+        self.skin
+    }
+
+    /// The list radius of each fluid particle at the last build (m).
+    pub fn fluid_radii(&self) -> &[f64] {
+        &self.fluid_radii
+    }
+
+    /// The list radius of each wall particle at the last build (m).
+    pub fn wall_radii(&self) -> &[f64] {
+        &self.wall_radii
     }
 
     /// The largest h of fluid particle i that its lists are complete for now.
@@ -295,16 +332,12 @@ impl NeighbourGrid {
         Ok(())
     }
 
-    /// The median of (at most [`MEDIAN_SAMPLE`] of) the given h, sampled at a fixed stride.
+    /// The median of (at most [`MEDIAN_SAMPLE`] of) the given h: particles 0, s, 2 s, ..
+    /// for the stride s of [`median_stride`].
     fn median_h(&mut self, h: &[SmoothingLength]) -> f64 {
-        let stride = h.len().div_ceil(MEDIAN_SAMPLE).max(1);
         self.h_sample.clear();
-        self.h_sample.extend(h.iter().step_by(stride).map(|h| h.0));
-        if self.h_sample.is_empty() {
-            return 1.0;
-        }
-        let mid = self.h_sample.len() / 2;
-        *self.h_sample.select_nth_unstable_by(mid, f64::total_cmp).1
+        (self.h_sample).extend(h.iter().step_by(median_stride(h.len())).map(|h| h.0));
+        median(&mut self.h_sample)
     }
 
     /// Rebuilds all lists for the given positions and smoothing lengths.
@@ -315,11 +348,25 @@ impl NeighbourGrid {
         wall_x: &[Position],
         wall_h: &[SmoothingLength],
     ) {
+        let h_ref = self.median_h(if fluid_h.is_empty() { wall_h } else { fluid_h });
+        self.rebuild_about(h_ref, fluid_x, fluid_h, wall_x, wall_h);
+    }
+
+    /// [`NeighbourGrid::rebuild`] with the median h given: on one of several ranks, the
+    /// median of the sample of every rank's particles (E15), so that each rank's lists
+    /// take the skins that one process would.
+    pub fn rebuild_about(
+        &mut self,
+        h_ref: f64,
+        fluid_x: &[Position],
+        fluid_h: &[SmoothingLength],
+        wall_x: &[Position],
+        wall_h: &[SmoothingLength],
+    ) {
         self.stale = false;
-        self.h_ref = self.median_h(if fluid_h.is_empty() { wall_h } else { fluid_h });
-        let (skin, h_ref) = (self.skin, self.h_ref);
-        let radius =
-            |h: &SmoothingLength| crate::kernel::SUPPORT * (1.0 + skin_at(skin, h_ref, h.0)) * h.0;
+        self.h_ref = h_ref;
+        let skin = self.skin;
+        let radius = |h: &SmoothingLength| list_radius(skin, h_ref, h.0);
         self.fluid_radii.clear();
         self.fluid_radii.extend(fluid_h.iter().map(radius));
         self.wall_radii.clear();
