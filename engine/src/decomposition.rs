@@ -215,7 +215,7 @@ impl Reach {
     /// Bins particles at `points` with list radii `radii` into tiles of width `width`
     /// (the median list radius puts some ten columns in a tile of a 2-D lattice).
     pub fn of(points: impl IntoIterator<Item = (DVec2, f64)>, width: f64) -> Self {
-        let mut tiles: Vec<Tile> = points
+        let tiles: Vec<Tile> = points
             .into_iter()
             .map(|(x, radius)| Tile {
                 cell: cell_of(x, width),
@@ -223,6 +223,12 @@ impl Reach {
                 radius,
             })
             .collect();
+        Self::from_tiles(tiles, width)
+    }
+
+    /// The reach of these tiles of width `width`, as another rank sent them; tiles of
+    /// one cell are merged.
+    pub fn from_tiles(mut tiles: Vec<Tile>, width: f64) -> Self {
         tiles.sort_unstable_by_key(|t| t.cell);
         tiles.dedup_by(|t, kept| {
             let same = t.cell == kept.cell;
