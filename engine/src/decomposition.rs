@@ -67,89 +67,139 @@ pub struct Decomposition {
 
 impl Decomposition {
     /// Splits `points` among `ranks` regions of as nearly equal counts as the points
-    /// allow: each cut divides a set of points and ranks in the ratio of the ranks on
-    /// either side (3 ranks: 1 to 2), across the longer side of the points' extent (along
-    /// x in 1-D). The cut lies at a point's coordinate, so points on one coordinate stay
-    /// together and the counts can differ from the ratio by their number. The result
-    /// depends on the points alone, not on their order or the thread count.
+    /// allow ([`Decomposition::bisect_among`] on one process).
     pub fn bisect(points: &[DVec2], ranks: usize, dimension: usize) -> Self {
-        assert!(ranks > 0, "a decomposition needs at least one rank");
-        let mut decomposition = Self {
-            regions: vec![Region::ALL; ranks],
-            nodes: Vec::new(),
-        };
-        let mut order: Vec<u32> = (0..points.len() as u32).collect();
-        decomposition.split(points, &mut order, Region::ALL, 0, ranks, dimension);
-        decomposition
+        Self::bisect_among(points, ranks, dimension, &OneProcess)
     }
 
-    /// Adds the node of ranks `first..first + ranks` over the points `order` (indices into
-    /// `points`) in `region`, returning its index.
-    fn split(
-        &mut self,
+    /// Splits the points among `ranks` regions where each rank holds some of them
+    /// (`points`, this rank's), with sums and extremes over the ranks taken by
+    /// `collective`: every rank gets the regions [`Decomposition::bisect`] gives for all
+    /// the points. Each cut divides a set of points and ranks in the ratio of the ranks
+    /// on either side (3 ranks: 1 to 2), across the longer side of the points' extent
+    /// (along x in 1-D), at the coordinate of the point with the wanted count below it,
+    /// found by bisecting the coordinates' bit patterns (at most 64 sums of counts). The
+    /// points on one coordinate stay together, so the counts can differ from the ratio by
+    /// their number. The result depends on the points alone, not on their order, their
+    /// spread among the ranks or the thread count. The cuts of one level of the tree are
+    /// found together, so a bisection among P ranks takes about 64 log2(P) sums.
+    pub fn bisect_among(
         points: &[DVec2],
-        order: &mut [u32],
-        region: Region,
-        first: usize,
         ranks: usize,
         dimension: usize,
-    ) -> usize {
-        let node = self.nodes.len();
-        self.nodes.push(Node::Rank(first));
-        if ranks == 1 {
-            self.regions[first] = region;
-            return node;
+        collective: &impl Collective,
+    ) -> Self {
+        assert!(ranks > 0, "a decomposition needs at least one rank");
+        let mut d = Self {
+            regions: vec![Region::ALL; ranks],
+            nodes: vec![Node::Rank(0)],
+        };
+        // The nodes still to cut: (node, region, first rank, ranks), and each point's
+        // entry among them (usize::MAX once its node is one rank's).
+        let mut open = if ranks > 1 {
+            vec![(0, Region::ALL, 0, ranks)]
+        } else {
+            Vec::new()
+        };
+        let mut entry = vec![0; points.len()];
+        while !open.is_empty() {
+            let n = open.len();
+            // Counts and extents of the points of each open node.
+            let mut counts = vec![0u64; n];
+            let mut lo = vec![f64::INFINITY; 2 * n];
+            let mut hi = vec![f64::NEG_INFINITY; 2 * n];
+            for (x, &k) in points.iter().zip(&entry) {
+                if k != usize::MAX {
+                    counts[k] += 1;
+                    for a in 0..2 {
+                        lo[2 * k + a] = lo[2 * k + a].min(x[a]);
+                        hi[2 * k + a] = hi[2 * k + a].max(x[a]);
+                    }
+                }
+            }
+            collective.sum(&mut counts);
+            collective.min(&mut lo);
+            collective.max(&mut hi);
+            let axes: Vec<usize> = (0..n)
+                .map(|k| {
+                    usize::from(
+                        dimension > 1 && hi[2 * k + 1] - lo[2 * k + 1] > hi[2 * k] - lo[2 * k],
+                    )
+                })
+                .collect();
+            // The wanted count below each cut, and the cut at the coordinate with that
+            // many below it: the least key v with more than `wanted` points at or below.
+            let wanted: Vec<u64> = (open.iter().zip(&counts))
+                .map(|(&(_, _, _, r), &c)| c * (r / 2) as u64 / r as u64)
+                .collect();
+            let mut low: Vec<u64> = (0..n).map(|k| key(lo[2 * k + axes[k]])).collect();
+            let mut high: Vec<u64> = (0..n).map(|k| key(hi[2 * k + axes[k]])).collect();
+            while (0..n).any(|k| counts[k] > 0 && low[k] < high[k]) {
+                let mid: Vec<u64> = (0..n).map(|k| low[k] + (high[k] - low[k]) / 2).collect();
+                let mut at_or_below = vec![0u64; n];
+                for (x, &k) in points.iter().zip(&entry) {
+                    if k != usize::MAX && key(x[axes[k]]) <= mid[k] {
+                        at_or_below[k] += 1;
+                    }
+                }
+                collective.sum(&mut at_or_below);
+                for k in 0..n {
+                    if at_or_below[k] > wanted[k] {
+                        high[k] = mid[k];
+                    } else {
+                        low[k] = (mid[k] + 1).min(high[k]);
+                    }
+                }
+            }
+            // An empty node is cut below everything.
+            let cuts: Vec<f64> = (0..n)
+                .map(|k| {
+                    if counts[k] > 0 {
+                        from_key(low[k])
+                    } else {
+                        f64::NEG_INFINITY.next_up()
+                    }
+                })
+                .collect();
+            let mut next = Vec::new();
+            let mut child = vec![[usize::MAX; 2]; n];
+            for (k, &(node, region, first, r)) in open.iter().enumerate() {
+                let (axis, at, r_below) = (axes[k], cuts[k], r / 2);
+                let (mut below, mut above) = (region, region);
+                below.max[axis] = at;
+                above.min[axis] = at;
+                let mut sides = [0; 2];
+                for (side, (region, first, r)) in [
+                    (below, first, r_below),
+                    (above, first + r_below, r - r_below),
+                ]
+                .into_iter()
+                .enumerate()
+                {
+                    sides[side] = d.nodes.len();
+                    d.nodes.push(Node::Rank(first));
+                    if r == 1 {
+                        d.regions[first] = region;
+                    } else {
+                        child[k][side] = next.len();
+                        next.push((sides[side], region, first, r));
+                    }
+                }
+                d.nodes[node] = Node::Cut {
+                    axis,
+                    at,
+                    below: sides[0],
+                    above: sides[1],
+                };
+            }
+            for (x, k) in points.iter().zip(&mut entry) {
+                if *k != usize::MAX {
+                    *k = child[*k][usize::from(x[axes[*k]] >= cuts[*k])];
+                }
+            }
+            open = next;
         }
-        let axis = if dimension == 1 {
-            0
-        } else {
-            longer_axis(points, order)
-        };
-        let ranks_below = ranks / 2;
-        let wanted = order.len() * ranks_below / ranks;
-        let coordinate = |i: u32| points[i as usize][axis];
-        // The cut at the coordinate of the point that has `wanted` below it; ties broken
-        // by index so the choice does not depend on the order given.
-        let at = if wanted < order.len() {
-            let (_, &mut nth, _) = order.select_nth_unstable_by(wanted, |&a, &b| {
-                coordinate(a).total_cmp(&coordinate(b)).then(a.cmp(&b))
-            });
-            coordinate(nth)
-        } else {
-            order
-                .iter()
-                .map(|&i| coordinate(i))
-                .fold(f64::NEG_INFINITY, f64::max)
-                .next_up()
-        };
-        let below_count = partition(order, |i| coordinate(i) < at);
-        let (below_points, above_points) = order.split_at_mut(below_count);
-        let (mut below_region, mut above_region) = (region, region);
-        below_region.max[axis] = at;
-        above_region.min[axis] = at;
-        let below = self.split(
-            points,
-            below_points,
-            below_region,
-            first,
-            ranks_below,
-            dimension,
-        );
-        let above = self.split(
-            points,
-            above_points,
-            above_region,
-            first + ranks_below,
-            ranks - ranks_below,
-            dimension,
-        );
-        self.nodes[node] = Node::Cut {
-            axis,
-            at,
-            below,
-            above,
-        };
-        node
+        d
     }
 
     /// The number of ranks.
@@ -288,23 +338,39 @@ fn cell_of(x: DVec2, width: f64) -> (i64, i64) {
     (c.x as i64, c.y as i64)
 }
 
-/// Moves the entries for which `below` holds to the front, keeping the order within each
-/// side; returns how many there are.
-fn partition(order: &mut [u32], below: impl Fn(u32) -> bool) -> usize {
-    let (low, high): (Vec<u32>, Vec<u32>) = order.iter().partition(|&&i| below(i));
-    order[..low.len()].copy_from_slice(&low);
-    order[low.len()..].copy_from_slice(&high);
-    low.len()
+/// What a computation over several ranks needs of them: each value summed, or its least
+/// or largest taken, over all ranks, in place. On one process each is itself.
+pub trait Collective {
+    /// Sums each value over the ranks.
+    fn sum(&self, values: &mut [u64]);
+    /// The least of each value over the ranks.
+    fn min(&self, values: &mut [f64]);
+    /// The largest of each value over the ranks.
+    fn max(&self, values: &mut [f64]);
 }
 
-/// The axis along which the points spread further (x where they tie or there are none).
-fn longer_axis(points: &[DVec2], order: &[u32]) -> usize {
-    let (lo, hi) = order.iter().fold(
-        (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
-        |(lo, hi), &i| (lo.min(points[i as usize]), hi.max(points[i as usize])),
-    );
-    let extent = hi - lo;
-    usize::from(extent.y > extent.x)
+/// One process: nothing to combine.
+pub struct OneProcess;
+
+impl Collective for OneProcess {
+    fn sum(&self, _: &mut [u64]) {}
+    fn min(&self, _: &mut [f64]) {}
+    fn max(&self, _: &mut [f64]) {}
+}
+
+/// A key whose unsigned order is `f64::total_cmp`'s.
+fn key(x: f64) -> u64 {
+    let bits = x.to_bits();
+    if bits >> 63 == 1 {
+        !bits
+    } else {
+        bits | 1 << 63
+    }
+}
+
+/// The f64 of a [`key`].
+fn from_key(k: u64) -> f64 {
+    f64::from_bits(if k >> 63 == 1 { k & !(1 << 63) } else { !k })
 }
 
 /// Where each rank's own particles reach, for particles at `points` of list radii
@@ -401,6 +467,79 @@ mod tests {
                 Decomposition::bisect(&reversed, ranks, 2),
             );
             assert_eq!(a.regions, b.regions);
+        }
+    }
+
+    /// Ranks as threads of one process, combining through shared accumulators.
+    struct Threads {
+        barrier: std::sync::Barrier,
+        counts: std::sync::Mutex<Option<Vec<u64>>>,
+        values: std::sync::Mutex<Option<Vec<f64>>>,
+    }
+
+    impl Threads {
+        fn combine<T: Copy>(
+            &self,
+            values: &mut [T],
+            shared: &std::sync::Mutex<Option<Vec<T>>>,
+            op: fn(T, T) -> T,
+        ) {
+            match &mut *shared.lock().unwrap() {
+                Some(acc) => acc
+                    .iter_mut()
+                    .zip(&*values)
+                    .for_each(|(a, &v)| *a = op(*a, v)),
+                none => *none = Some(values.to_vec()),
+            }
+            self.barrier.wait();
+            values.copy_from_slice(shared.lock().unwrap().as_ref().unwrap());
+            if self.barrier.wait().is_leader() {
+                *shared.lock().unwrap() = None;
+            }
+            self.barrier.wait();
+        }
+    }
+
+    impl Collective for Threads {
+        fn sum(&self, values: &mut [u64]) {
+            self.combine(values, &self.counts, |a, b| a + b);
+        }
+        fn min(&self, values: &mut [f64]) {
+            self.combine(values, &self.values, f64::min);
+        }
+        fn max(&self, values: &mut [f64]) {
+            self.combine(values, &self.values, f64::max);
+        }
+    }
+
+    #[test]
+    fn ranks_holding_parts_of_the_points_find_the_regions_of_all_of_them() {
+        let (points, _) = cloud(1001);
+        for ranks in 1..=7 {
+            let whole = Decomposition::bisect(&points, ranks, 2);
+            let threads = Threads {
+                barrier: std::sync::Barrier::new(ranks),
+                counts: Default::default(),
+                values: Default::default(),
+            };
+            let found: Vec<Decomposition> = std::thread::scope(|scope| {
+                let (threads, points) = (&threads, &points);
+                let handles: Vec<_> = (0..ranks)
+                    .map(|r| {
+                        scope.spawn(move || {
+                            // Every ranks-th point: each rank's spread over the whole cloud.
+                            let mine: Vec<DVec2> =
+                                points.iter().skip(r).step_by(ranks).copied().collect();
+                            Decomposition::bisect_among(&mine, ranks, 2, threads)
+                        })
+                    })
+                    .collect();
+                handles.into_iter().map(|h| h.join().unwrap()).collect()
+            });
+            for (r, d) in found.iter().enumerate() {
+                assert_eq!(d.regions, whole.regions, "{ranks} ranks: rank {r}");
+                assert!(points.iter().all(|&x| d.owner(x) == whole.owner(x)));
+            }
         }
     }
 

@@ -33,6 +33,8 @@ pub struct EvaluateForces;
 /// 7. `BedForces`: the bed-slope term of E5 (classical or bed-following), which reads t_i
 ///    from the acceleration that `Forces` set; empty on a flat bed.
 /// 8. `SourceTerms`: body forces and sources; systems here only add to the acceleration.
+/// 9. `Halo`: on one of several ranks, the accelerations of the columns other ranks own,
+///    from their owners (E15); empty on one process.
 #[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
 pub enum ForceStage {
     /// 1. Prescribed motion of walls, gates and buffers.
@@ -51,6 +53,8 @@ pub enum ForceStage {
     BedForces,
     /// 8. Source terms: only add to the acceleration.
     SourceTerms,
+    /// 9. Halo copies from their owners (E15).
+    Halo,
 }
 
 /// The stages of [`Step`], in order:
@@ -168,6 +172,7 @@ pub fn install_schedules(world: &mut World) {
             ForceStage::Forces,
             ForceStage::BedForces,
             ForceStage::SourceTerms,
+            ForceStage::Halo,
         )
             .chain(),
     );

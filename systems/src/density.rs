@@ -16,13 +16,15 @@ use swesph_engine::components::{
     Alpha, Density, FluidColumn, Mass, Position, Safeguarded, SmoothingLaw, SmoothingLength,
     WallParticle, tally,
 };
-use swesph_engine::grid::NeighbourGrid;
+use swesph_engine::grid::{NeighbourGrid, list_radius};
 use swesph_engine::kernel::{KernelAt, sum_lanes};
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Numerics, Physics, Safeguards, StepStats};
 use swesph_engine::scene::Discretisation;
 use swesph_engine::tables::one_table;
 use wide::f64x4;
+
+use crate::distributed::Ranks;
 
 /// Kernel sums of one column at a trial h.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -323,6 +325,7 @@ pub fn solve_density(
     mut fluid: FluidDensityQuery,
     walls: WallMassQuery,
     mut scratch: Local<Scratch>,
+    ranks: Option<Res<Ranks>>,
 ) {
     let Some((x, m, law, mut rho, mut h, mut alpha, mut marks)) =
         one_table(fluid.contiguous_iter_mut().expect("dense query"))
@@ -405,6 +408,26 @@ pub fn solve_density(
         stats.newton_iterations_max = iterations;
         stats.newton_iterations_total += total;
         stats.capped_particles = capped;
+        // On several ranks a halo copy takes its owner's h and verdict, and all ranks
+        // rebuild together (E15).
+        let outgrown = match &ranks {
+            None => outgrown,
+            Some(ranks) => {
+                let h = h.bypass_change_detection();
+                let values: Vec<[f64; 3]> = (h.iter().zip(kept.iter()))
+                    .map(|(h, k)| [h.0, f64::from(u8::from(k.outgrown)), k.h_reached])
+                    .collect();
+                ranks.share(
+                    3,
+                    |i, out| out.extend(values[i]),
+                    |i, v| {
+                        h[i].0 = v[0];
+                        (kept[i].outgrown, kept[i].h_reached) = (v[1] > 0.0, v[2]);
+                    },
+                );
+                ranks.any(kept.iter().any(|k| k.outgrown))
+            }
+        };
         if !outgrown {
             let marks = marks.bypass_change_detection();
             count_safeguards(kept, marks, &mut tallies.safeguards);
@@ -420,7 +443,19 @@ pub fn solve_density(
                 h.0
             })
         }));
-        grid.rebuild(x, reach, wx, wh);
+        match &ranks {
+            None => grid.rebuild(x, reach, wx, wh),
+            Some(ranks) => {
+                let h_ref = ranks.median_h(|i| reach[i].0);
+                let (skin, points) = (grid.skin(), x.iter().map(|p| p.0).collect::<Vec<_>>());
+                let radius = |i: usize| list_radius(skin, h_ref, reach[i].0);
+                assert!(
+                    ranks.halo_holds(&points, radius, h_ref),
+                    "a rebuild of the neighbour lists that the density solve forced at larger h needs columns beyond the halo sent (method E15)"
+                );
+                grid.rebuild_about(h_ref, x, reach, wx, wh);
+            }
+        }
         repeat = true;
     }
 }

@@ -14,6 +14,8 @@ use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Numerics, Physics, Safeguards, SimClock};
 use swesph_engine::tables::one_table;
 
+use crate::distributed::Ranks;
+
 /// The step size that lands on `stop` from `time`: the whole remainder when dt reaches
 /// it, half of it when one full dt would leave less than half a step.
 pub fn landing_step(dt: f64, time: f64, stop: f64) -> (f64, bool) {
@@ -46,6 +48,7 @@ pub fn choose_time_step(
     numerics: Res<Numerics>,
     mut clock: ResMut<SimClock>,
     fluid: StepLimitQuery,
+    ranks: Option<Res<Ranks>>,
 ) {
     let (v, rho, h, a) =
         one_table(fluid.contiguous_iter().expect("dense query")).unwrap_or_default();
@@ -60,6 +63,8 @@ pub fn choose_time_step(
         })
         .reduce(|| f64::INFINITY, f64::min)
         .min(numerics.cfl / numerics.source_rate);
+    // On several ranks, the least of them all (E15).
+    let limit = ranks.map_or(limit, |ranks| ranks.least(limit));
     let (dt, lands) = landing_step(limit, clock.time, clock.next_stop);
     clock.dt = dt;
     clock.step_start = clock.time;

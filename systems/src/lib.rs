@@ -22,6 +22,7 @@ pub mod analytic;
 pub mod bed;
 pub mod compare;
 pub mod density;
+pub mod distributed;
 pub mod export;
 pub mod friction;
 pub mod gates;

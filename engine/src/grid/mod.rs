@@ -185,16 +185,41 @@ impl NeighbourGrid {
         wall_x: &[Position],
         wall_h: &[SmoothingLength],
     ) -> bool {
-        if self.same_particles(fluid_x, wall_x) {
-            let mut moved = std::mem::take(&mut self.fluid_moved);
-            let (moved_max, worst) = self.worst(fluid_x, fluid_h, wall_x, Some(&mut moved));
-            (self.fluid_moved, self.moved_max) = (moved, moved_max);
-            if worst + moved_max <= 2.0 {
-                return false;
-            }
+        if self.keeps(fluid_x, fluid_h, wall_x, |m| m) {
+            return false;
         }
         self.rebuild(fluid_x, fluid_h, wall_x, wall_h);
         true
+    }
+
+    /// Whether the lists still hold every interacting pair, updating
+    /// [`NeighbourGrid::h_limit`] for what the particles have moved. `combine` turns this
+    /// process's largest u and slack into those of all particles: on one of several
+    /// ranks, the largest over the ranks (E15), so that all keep or rebuild together and
+    /// bound h alike; particles the lists were not built for count as an infinite slack.
+    pub fn keeps(
+        &mut self,
+        fluid_x: &[Position],
+        fluid_h: &[SmoothingLength],
+        wall_x: &[Position],
+        combine: impl FnOnce([f64; 2]) -> [f64; 2],
+    ) -> bool {
+        let local = if self.same_particles(fluid_x, wall_x) {
+            let mut moved = std::mem::take(&mut self.fluid_moved);
+            let (moved_max, worst) = self.worst(fluid_x, fluid_h, wall_x, Some(&mut moved));
+            self.fluid_moved = moved;
+            [moved_max, worst]
+        } else {
+            [0.0, f64::INFINITY]
+        };
+        let [moved_max, worst] = combine(local);
+        self.moved_max = moved_max;
+        worst + moved_max <= 2.0
+    }
+
+    /// The median h of the last build.
+    pub fn h_ref(&self) -> f64 {
+        self.h_ref
     }
 
     /// Whether [`NeighbourGrid::refresh`] would keep the lists for these positions and

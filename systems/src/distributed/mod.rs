@@ -1,0 +1,632 @@
+//! A run on several ranks (method E15). Each rank holds the columns it owns and copies of
+//! those of other ranks its own may pair with (its halo), all in global order (the rows
+//! of one process), and runs the step's systems over all of them. A halo copy's own
+//! sums lack neighbours, so what it computes from them is replaced by its owner's: its
+//! rho, h and alpha after the density solve, its acceleration after the forces. Its
+//! per-particle updates then take exactly its owner's inputs and give its owner's
+//! results, so a copy equals its original at every point where a step reads it, and the
+//! time step, the lists' test and the stability check, taken over a rank's columns and
+//! combined over the ranks, are one process's. The lists are rebuilt on all ranks
+//! together; each rebuild first moves the columns that left a rank's region to their
+//! new owner and sends each rank its halo anew ([`redistribute_columns`]).
+//!
+//! Not yet distributed: walls, the bed, friction, open boundaries, gates, source terms
+//! and refinement ([`supported`]); the safeguards' and solver's counts, which count
+//! halo copies too; the run's log, which [`run_on_ranks`] replaces by the final state.
+
+pub mod in_process;
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+use swesph_engine::components::{
+    Acceleration, Alpha, Density, DensityRate, FluidBundle, FluidColumn, Mass, Position,
+    Safeguarded, SmoothingLaw, SmoothingLength, StepStart, Velocity,
+};
+use swesph_engine::decomposition::{Collective, Decomposition, Reach, Region, Tile, halo_ranks};
+use swesph_engine::grid::{NeighbourGrid, list_radius, median, median_stride};
+use swesph_engine::record::ParticleFrame;
+use swesph_engine::scene::{Elevation, Scene, spawn_fluid_columns};
+use swesph_engine::schedule::{EvaluateForces, ForceStage};
+
+use crate::Simulation;
+
+/// How ranks reach one another: sums and extremes over all of them, and an exchange in
+/// which each sends every other a buffer of its own. MPI is one (the `mpi` feature's
+/// example); [`in_process::Threads`] runs ranks as threads of one process.
+pub trait Transport: Collective + Send + Sync {
+    /// This rank, 0..ranks.
+    fn rank(&self) -> usize;
+    /// How many ranks there are.
+    fn ranks(&self) -> usize;
+    /// Sends `send[q]` to each rank q; returns what each rank sent this one, by rank.
+    fn exchange(&self, send: Vec<Vec<f64>>) -> Vec<Vec<f64>>;
+}
+
+/// A column as sent: global row, x, v, m, rho, h, alpha, a, drho/dt, its law, x^n, v^n
+/// and its safeguard marks.
+const ROW: usize = 20;
+
+/// The halo is sent for list radii this many times the build's, so that the rebuilds the
+/// density solve forces at larger h (E2-E4), after the columns have moved, still find
+/// their pairs on the rank: at 1.5 the radial dam break's first forced rebuild on 2 ranks
+/// needed columns beyond it ([`Ranks::halo_holds`] stopped the run), at 2 none did on 2-4
+/// ranks. Sending the halo anew at such a rebuild would need no margin.
+const HALO_MARGIN: f64 = 2.0;
+
+/// A tile as sent: its cell, its bounds' corners, its radius.
+const TILE: usize = 7;
+
+/// This rank's part of the run: its transport, the regions, which local columns it owns,
+/// and the halo it sends and receives.
+#[derive(Resource)]
+pub struct Ranks {
+    transport: Arc<dyn Transport>,
+    regions: Decomposition,
+    /// The global row of each local column, ascending.
+    global: Vec<u64>,
+    /// Whether this rank owns each local column.
+    owned: Vec<bool>,
+    /// Local rows of the columns this rank sends each rank as halo, in the order sent.
+    send: Vec<Vec<u32>>,
+    /// Local rows of the halo copies from each rank, in the order they come.
+    receive: Vec<Vec<u32>>,
+    /// The columns of all ranks.
+    columns: u64,
+    /// The lists' relative skin (`NeighbourGrid::skin`).
+    skin: f64,
+    /// The lists no longer hold: the columns move and the halos are sent anew before the
+    /// next build ([`redistribute_columns`]).
+    pub(crate) rebuild: bool,
+    /// What this rank sent the others, for the figures.
+    pub traffic: Traffic,
+}
+
+/// What a rank sent the others.
+#[derive(Debug, Default)]
+pub struct Traffic {
+    /// Times the columns were handed on and the halos sent anew.
+    pub redistributions: u64,
+    /// Bytes sent in those.
+    pub redistribution_bytes: AtomicU64,
+    /// Bytes sent to keep the halo copies equal to their owners between them.
+    pub halo_bytes: AtomicU64,
+}
+
+impl Ranks {
+    /// The largest of each value over the ranks.
+    pub fn largest<const N: usize>(&self, mut values: [f64; N]) -> [f64; N] {
+        self.transport.max(&mut values);
+        values
+    }
+
+    /// The least of a value over the ranks.
+    pub fn least(&self, value: f64) -> f64 {
+        let mut v = [value];
+        self.transport.min(&mut v);
+        v[0]
+    }
+
+    /// Whether any rank says so.
+    pub fn any(&self, yes: bool) -> bool {
+        let mut count = [u64::from(yes)];
+        self.transport.sum(&mut count);
+        count[0] > 0
+    }
+
+    /// The halo copies this rank holds.
+    pub fn halo_copies(&self) -> usize {
+        self.receive.iter().map(Vec::len).sum()
+    }
+
+    /// The columns this rank owns.
+    pub fn own_columns(&self) -> usize {
+        self.owned.iter().filter(|&&o| o).count()
+    }
+
+    /// Whether this rank owns local column `i`.
+    pub fn owns(&self, i: usize) -> bool {
+        self.owned[i]
+    }
+
+    /// The global row of local column `i`.
+    pub fn global_row(&self, i: usize) -> u64 {
+        self.global[i]
+    }
+
+    /// Gives each halo copy its owner's values: `read(i, out)` pushes `fields` values of
+    /// local column i, `write(i, values)` takes them.
+    pub fn share(
+        &self,
+        fields: usize,
+        read: impl Fn(usize, &mut Vec<f64>),
+        mut write: impl FnMut(usize, &[f64]),
+    ) {
+        let send = (self.send.iter())
+            .map(|rows| {
+                let mut buffer = Vec::with_capacity(rows.len() * fields);
+                rows.iter().for_each(|&i| read(i as usize, &mut buffer));
+                buffer
+            })
+            .collect::<Vec<Vec<f64>>>();
+        let bytes = send.iter().map(|b| 8 * b.len() as u64).sum();
+        self.traffic.halo_bytes.fetch_add(bytes, Ordering::Relaxed);
+        for (rows, values) in self.receive.iter().zip(self.transport.exchange(send)) {
+            for (&i, v) in rows.iter().zip(values.chunks_exact(fields)) {
+                write(i as usize, v);
+            }
+        }
+    }
+
+    /// Every rank's `mine`, by rank.
+    fn gather(&self, mine: Vec<f64>) -> Vec<Vec<f64>> {
+        self.transport.exchange(vec![mine; self.transport.ranks()])
+    }
+
+    /// The median h of the columns at global rows 0, s, 2 s, ... (E15), `h(i)` that of
+    /// local column i.
+    pub fn median_h(&self, h: impl Fn(usize) -> f64) -> f64 {
+        let stride = median_stride(self.columns as usize) as u64;
+        let sample = (0..self.global.len())
+            .filter(|&i| self.owned[i] && self.global[i].is_multiple_of(stride))
+            .map(h)
+            .collect();
+        median(&mut self.gather(sample).concat())
+    }
+
+    /// Where every rank's own columns reach with list radii `radius(i)` at positions `x`.
+    fn reaches(&self, x: &[DVec2], radius: impl Fn(usize) -> f64, width: f64) -> Vec<Reach> {
+        let own = (0..x.len()).filter(|&i| self.owned[i]);
+        let reach = Reach::of(own.map(|i| (x[i], radius(i))), width);
+        let tiles = reach.tiles.iter().flat_map(|t| {
+            let (b, c) = (t.bounds, t.cell);
+            [
+                c.0 as f64, c.1 as f64, b.min.x, b.min.y, b.max.x, b.max.y, t.radius,
+            ]
+        });
+        (self.gather(tiles.collect()).iter())
+            .map(|flat| {
+                let tile = |t: &[f64]| Tile {
+                    cell: (t[0] as i64, t[1] as i64),
+                    bounds: Region {
+                        min: DVec2::new(t[2], t[3]),
+                        max: DVec2::new(t[4], t[5]),
+                    },
+                    radius: t[6],
+                };
+                Reach::from_tiles(flat.chunks_exact(TILE).map(tile).collect(), width)
+            })
+            .collect()
+    }
+
+    /// Whether every rank's halo holds what lists of radii `radius(i)` at positions `x`
+    /// need: a rebuild the density solve forces takes larger radii than the halo was sent
+    /// for. The same answer on every rank.
+    pub fn halo_holds(&self, x: &[DVec2], radius: impl Fn(usize) -> f64, h_ref: f64) -> bool {
+        let me = self.transport.rank();
+        let reaches = self.reaches(x, &radius, list_radius(self.skin, h_ref, h_ref));
+        let mut sent = vec![Vec::new(); self.send.len()];
+        for (q, rows) in self.send.iter().enumerate() {
+            sent[q] = rows.clone();
+            sent[q].sort_unstable();
+        }
+        let missing = (0..x.len()).filter(|&i| self.owned[i]).any(|i| {
+            halo_ranks(x[i], radius(i), me, &reaches)
+                .any(|q| sent[q].binary_search(&(i as u32)).is_err())
+        });
+        !self.any(missing)
+    }
+}
+
+/// Whether the scene can run on several ranks yet: a one-line reason where not.
+pub fn supported(scene: &Scene) -> Result<(), String> {
+    let unsupported = [
+        (!scene.walls.is_empty(), "walls"),
+        (
+            scene.bed.elevation != Elevation::Flat,
+            "a bed that is not flat",
+        ),
+        (scene.bed.manning.is_some(), "friction"),
+        (!scene.open_boundaries.is_empty(), "open boundaries"),
+        (!scene.gates.is_empty(), "gates"),
+        (!scene.moving_walls.is_empty(), "moving walls"),
+        (!scene.source_terms.is_empty(), "source terms"),
+        (scene.resolution.is_some(), "resolution"),
+    ];
+    match unsupported.iter().find(|(has, _)| *has) {
+        Some((_, what)) => Err(format!(
+            "{}: {what} do not run on several ranks yet (method E15); run it on one",
+            scene.name
+        )),
+        None => Ok(()),
+    }
+}
+
+/// A local column's state as sent, its global row first.
+fn row_of(global: u64, c: ColumnRef) -> [f64; ROW] {
+    let (x, v, m, rho, h, alpha, a, rate, law, start, marks) = c;
+    [
+        global as f64,
+        x.0.x,
+        x.0.y,
+        v.0.x,
+        v.0.y,
+        m.0,
+        rho.0,
+        h.0,
+        alpha.0,
+        a.0.x,
+        a.0.y,
+        rate.0,
+        law.scale,
+        law.max,
+        law.sum_factor,
+        start.position.x,
+        start.position.y,
+        start.velocity.x,
+        start.velocity.y,
+        f64::from(marks.0),
+    ]
+}
+
+/// The column a sent row describes.
+fn column_of(r: &[f64]) -> FluidBundle {
+    let v2 = |k: usize| DVec2::new(r[k], r[k + 1]);
+    (
+        FluidColumn,
+        Position(v2(1)),
+        Velocity(v2(3)),
+        Mass(r[5]),
+        Density(r[6]),
+        SmoothingLength(r[7]),
+        Alpha(r[8]),
+        Acceleration(v2(9)),
+        DensityRate(r[11]),
+        SmoothingLaw {
+            scale: r[12],
+            max: r[13],
+            sum_factor: r[14],
+        },
+        StepStart {
+            position: v2(15),
+            velocity: v2(17),
+        },
+        Safeguarded(r[19] as u8),
+    )
+}
+
+/// What a row reads of a column.
+type ColumnRef<'a> = (
+    &'a Position,
+    &'a Velocity,
+    &'a Mass,
+    &'a Density,
+    &'a SmoothingLength,
+    &'a Alpha,
+    &'a Acceleration,
+    &'a DensityRate,
+    &'a SmoothingLaw,
+    &'a StepStart,
+    &'a Safeguarded,
+);
+
+/// The state of the local columns as rows, with their global rows, in table order.
+fn local_rows(world: &mut World, global: &[u64]) -> Vec<[f64; ROW]> {
+    let mut q = world.query_filtered::<ColumnRef<'static>, With<FluidColumn>>();
+    (q.iter(world).zip(global))
+        .map(|(c, &g)| row_of(g, c))
+        .collect()
+}
+
+/// The rows as the local columns, in their order: every column there was is replaced.
+fn respawn(world: &mut World, rows: &[[f64; ROW]]) {
+    let mut q = world.query_filtered::<Entity, With<FluidColumn>>();
+    for e in q.iter(world).collect::<Vec<_>>() {
+        world.despawn(e);
+    }
+    spawn_fluid_columns(world, rows.iter().map(|r| column_of(r)));
+}
+
+/// Hands this rank's columns to their owners, sends every rank its halo, and rebuilds
+/// the lists over what the rank then holds, `built` the positions and h to build them
+/// at (the columns' own but at the start, where the single process's lists were built
+/// earlier). `rows` are this rank's own columns.
+fn distribute(
+    world: &mut World,
+    ranks: &mut Ranks,
+    rows: Vec<[f64; ROW]>,
+    built: Option<(&[DVec2], &[f64], f64)>,
+) {
+    let (me, count) = (ranks.transport.rank(), ranks.transport.ranks());
+    // Each column to the rank whose region holds it.
+    let mut send = vec![Vec::new(); count];
+    for r in &rows {
+        send[ranks.regions.owner(DVec2::new(r[1], r[2]))].extend_from_slice(r);
+    }
+    ranks.traffic.redistributions += 1;
+    let to_others = |buffers: &[Vec<f64>]| {
+        (buffers.iter().enumerate())
+            .filter(|&(q, _)| q != me)
+            .map(|(_, b)| b.len())
+            .sum::<usize>()
+    };
+    let mut sent = to_others(&send);
+    let mut own: Vec<[f64; ROW]> = ranks
+        .transport
+        .exchange(send)
+        .concat()
+        .chunks_exact(ROW)
+        .map(|r| r.try_into().expect("a whole row"))
+        .collect();
+    own.sort_unstable_by_key(|r| r[0] as u64);
+    // The halo of the new ownership, for lists at the positions and h they are built at.
+    ranks.global = own.iter().map(|r| r[0] as u64).collect();
+    ranks.owned = vec![true; own.len()];
+    let h_ref = match &built {
+        Some((_, _, h_ref)) => *h_ref,
+        None => ranks.median_h(|i| own[i][7]),
+    };
+    // Where a column's lists are built from: its own place and h, or where given, the
+    // earlier ones by global row.
+    let place = |r: &[f64]| match &built {
+        Some((x, h, _)) => (x[r[0] as usize], h[r[0] as usize]),
+        None => (DVec2::new(r[1], r[2]), r[7]),
+    };
+    let (x, h): (Vec<DVec2>, Vec<f64>) = own.iter().map(|r| place(r)).unzip();
+    let skin = ranks.skin;
+    let radius = |i: usize| HALO_MARGIN * list_radius(skin, h_ref, h[i]);
+    let reaches = ranks.reaches(&x, radius, list_radius(skin, h_ref, h_ref));
+    let mut halo_of = vec![Vec::new(); count];
+    let mut halo = vec![Vec::new(); count];
+    for (i, r) in own.iter().enumerate() {
+        for q in halo_ranks(x[i], radius(i), me, &reaches) {
+            halo_of[q].push(i);
+            halo[q].extend_from_slice(r);
+        }
+    }
+    sent += to_others(&halo);
+    (ranks.traffic.redistribution_bytes).fetch_add(8 * sent as u64, Ordering::Relaxed);
+    let received = ranks.transport.exchange(halo);
+    // What the rank holds, in global order: its own and the copies, by global row.
+    let mut held: Vec<(u64, usize, usize)> = (0..own.len())
+        .map(|i| (ranks.global[i], usize::MAX, i))
+        .collect();
+    for (q, values) in received.iter().enumerate() {
+        held.extend((values.chunks_exact(ROW).enumerate()).map(|(k, r)| (r[0] as u64, q, k)));
+    }
+    held.sort_unstable_by_key(|&(g, _, _)| g);
+    let mut local_of_own = vec![0u32; own.len()];
+    let mut receive = vec![Vec::new(); count];
+    let mut state = Vec::with_capacity(held.len());
+    let mut built_x = Vec::with_capacity(held.len());
+    let mut built_h = Vec::with_capacity(held.len());
+    for (local, &(_, q, k)) in held.iter().enumerate() {
+        let (row, at, size): ([f64; ROW], DVec2, f64) = if q == usize::MAX {
+            local_of_own[k] = local as u32;
+            (own[k], x[k], h[k])
+        } else {
+            receive[q].push(local as u32);
+            let r: [f64; ROW] = received[q][k * ROW..(k + 1) * ROW]
+                .try_into()
+                .expect("a row");
+            let (at, size) = place(&r);
+            (r, at, size)
+        };
+        state.push(row);
+        built_x.push(Position(at));
+        built_h.push(SmoothingLength(size));
+    }
+    ranks.send = (halo_of.iter())
+        .map(|rows| rows.iter().map(|&i| local_of_own[i]).collect())
+        .collect();
+    ranks.receive = receive;
+    ranks.global = held.iter().map(|&(g, _, _)| g).collect();
+    ranks.owned = held.iter().map(|&(_, q, _)| q == usize::MAX).collect();
+    respawn(world, &state);
+    let mut grid = world.resource_mut::<NeighbourGrid>();
+    grid.rebuild_about(h_ref, &built_x, &built_h, &[], &[]);
+}
+
+/// Where the lists no longer hold (`refresh_neighbour_lists` found so on all ranks
+/// together), hands the columns that left this rank's region to their owners, sends
+/// every rank its halo anew and rebuilds the lists over what the rank then holds (E15).
+pub fn redistribute_columns(world: &mut World) {
+    world.resource_scope(|world, mut ranks: Mut<Ranks>| {
+        if !ranks.rebuild {
+            return;
+        }
+        ranks.rebuild = false;
+        let global = std::mem::take(&mut ranks.global);
+        let mut rows = local_rows(world, &global);
+        let owned = std::mem::take(&mut ranks.owned);
+        let mut keep = owned.iter();
+        rows.retain(|_| *keep.next().expect("a flag a column"));
+        distribute(world, &mut ranks, rows, None);
+    });
+}
+
+/// Gives each halo copy its owner's rho, h and alpha after the density solve.
+pub fn share_density(
+    ranks: Res<Ranks>,
+    mut fluid: Query<(&mut Density, &mut SmoothingLength, &mut Alpha), With<FluidColumn>>,
+) {
+    let mut rows: Vec<_> = fluid.iter_mut().collect();
+    let values: Vec<[f64; 3]> = rows.iter().map(|(rho, h, a)| [rho.0, h.0, a.0]).collect();
+    ranks.share(
+        3,
+        |i, out| out.extend(values[i]),
+        |i, v| {
+            let (rho, h, alpha) = &mut rows[i];
+            (rho.0, h.0, alpha.0) = (v[0], v[1], v[2]);
+        },
+    );
+}
+
+/// Gives each halo copy its owner's acceleration after the forces.
+pub fn share_accelerations(
+    ranks: Res<Ranks>,
+    mut fluid: Query<&mut Acceleration, With<FluidColumn>>,
+) {
+    let mut rows: Vec<_> = fluid.iter_mut().collect();
+    let values: Vec<DVec2> = rows.iter().map(|a| a.0).collect();
+    ranks.share(
+        2,
+        |i, out| out.extend([values[i].x, values[i].y]),
+        |i, v| {
+            rows[i].0 = DVec2::new(v[0], v[1]);
+        },
+    );
+}
+
+/// Splits a freshly built simulation among the ranks of `transport`: regions from all
+/// the columns (each rank has all of them at the start), each rank keeping its own and
+/// its halo, with the lists the single process built at the start.
+pub fn split_among_ranks(
+    sim: &mut Simulation,
+    transport: Arc<dyn Transport>,
+) -> Result<(), String> {
+    supported(&sim.scene)?;
+    let world = &mut sim.world;
+    let columns = world
+        .query_filtered::<(), With<FluidColumn>>()
+        .iter(world)
+        .count();
+    let global: Vec<u64> = (0..columns as u64).collect();
+    let rows = local_rows(world, &global);
+    let points: Vec<DVec2> = rows.iter().map(|r| DVec2::new(r[1], r[2])).collect();
+    let grid = world.resource::<NeighbourGrid>();
+    let from = grid
+        .built_from()
+        .ok_or("the lists were not built at the start")?;
+    let built_x: Vec<DVec2> = (from.fluid_x.iter().zip(&from.fluid_y))
+        .map(|(&x, &y)| DVec2::new(x, y))
+        .collect();
+    let mut ranks = Ranks {
+        regions: Decomposition::bisect(&points, transport.ranks(), sim.scene.dimension),
+        transport,
+        global,
+        owned: vec![true; columns],
+        send: Vec::new(),
+        receive: Vec::new(),
+        columns: columns as u64,
+        skin: grid.skin(),
+        rebuild: false,
+        traffic: Traffic::default(),
+    };
+    let h_ref = grid.h_ref();
+    let me = ranks.transport.rank();
+    let mine: Vec<usize> = (0..columns)
+        .filter(|&i| ranks.regions.owner(points[i]) == me)
+        .collect();
+    let built = (&built_x[..], &from.fluid_h[..], h_ref);
+    // Every rank holds every column: each keeps its own (the exchange sends each to
+    // itself) and the halo.
+    distribute(
+        world,
+        &mut ranks,
+        mine.iter().map(|&i| rows[i]).collect(),
+        Some(built),
+    );
+    world.insert_resource(ranks);
+    sim.add_systems(
+        EvaluateForces,
+        redistribute_columns
+            .in_set(ForceStage::NeighbourGrid)
+            .after(crate::neighbours::refresh_neighbour_lists),
+    );
+    sim.add_systems(
+        EvaluateForces,
+        share_density
+            .in_set(ForceStage::Density)
+            .after(crate::density::solve_density),
+    );
+    sim.add_systems(EvaluateForces, share_accelerations.in_set(ForceStage::Halo));
+    Ok(())
+}
+
+/// What one rank's part of a run gives.
+#[derive(Debug)]
+pub struct RankRun {
+    /// On rank 0, the final frame of every column in global order; empty elsewhere.
+    pub frame: ParticleFrame,
+    /// Steps taken.
+    pub steps: u64,
+    /// Columns this rank owns at the end.
+    pub own_columns: usize,
+    /// Halo copies it holds at the end.
+    pub halo_copies: usize,
+    /// What it sent.
+    pub traffic: Traffic,
+}
+
+/// Steps `scene` to its end on the ranks of `transport`; all ranks stop together where
+/// one goes unstable, with its message.
+pub fn run_on_ranks(scene: Scene, transport: Arc<dyn Transport>) -> Result<RankRun, String> {
+    let mut sim = Simulation::new(scene);
+    split_among_ranks(&mut sim, transport)?;
+    while !sim.finished() {
+        sim.due_outputs();
+        let result = sim.step();
+        let ranks = sim.world.resource::<Ranks>();
+        if ranks.any(result.is_err()) {
+            return Err(result
+                .err()
+                .unwrap_or_else(|| "another rank went unstable".into()));
+        }
+    }
+    let frame = gather_frame(&mut sim);
+    let steps = sim.clock().step;
+    let ranks = sim.world.remove_resource::<Ranks>().expect("the ranks");
+    Ok(RankRun {
+        frame,
+        steps,
+        own_columns: ranks.own_columns(),
+        halo_copies: ranks.halo_copies(),
+        traffic: ranks.traffic,
+    })
+}
+
+/// The frame of every rank's own columns, in global order, on rank 0.
+fn gather_frame(sim: &mut Simulation) -> ParticleFrame {
+    let frame = sim.frame();
+    let ranks = sim.world.resource::<Ranks>();
+    let fields = |i: usize| {
+        [
+            ranks.global[i] as f64,
+            frame.x[i],
+            frame.y[i],
+            frame.depth[i],
+            frame.vx[i],
+            frame.vy[i],
+            frame.h[i],
+            frame.mass[i],
+            frame.bed[i],
+        ]
+    };
+    let mine: Vec<f64> = (0..ranks.global.len())
+        .filter(|&i| ranks.owned[i])
+        .flat_map(fields)
+        .collect();
+    let mut send = vec![Vec::new(); ranks.transport.ranks()];
+    send[0] = mine;
+    let received = ranks.transport.exchange(send).concat();
+    let mut rows: Vec<&[f64]> = received.chunks_exact(9).collect();
+    rows.sort_unstable_by_key(|r| r[0] as u64);
+    let mut out = ParticleFrame {
+        time: frame.time,
+        ..Default::default()
+    };
+    for r in rows {
+        out.x.push(r[1]);
+        out.y.push(r[2]);
+        out.depth.push(r[3]);
+        out.vx.push(r[4]);
+        out.vy.push(r[5]);
+        out.h.push(r[6]);
+        out.mass.push(r[7]);
+        out.bed.push(r[8]);
+    }
+    out
+}
