@@ -6,7 +6,8 @@
 //!     cargo build --release --features mpi --example mpi_run
 //!     mpirun -np 3 target/release/examples/mpi_run scenes/radial_dam_break.ron 0.02
 //!
-//! (arguments: the scene and its particle spacing in m).
+//! (arguments: the scene, its particle spacing in m and, if given, the time to run to in
+//! s).
 
 use std::path::Path;
 use std::sync::Arc;
@@ -119,12 +120,15 @@ fn run() -> Result<(), String> {
     let world = universe.world();
     let (rank, ranks) = (world.rank(), world.size());
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let [path, dx] = args.as_slice() else {
-        return Err("usage: mpi_run SCENE DX".into());
+    let (path, dx, until) = match args.as_slice() {
+        [path, dx] => (path, dx, None),
+        [path, dx, until] => (path, dx, Some(until)),
+        _ => return Err("usage: mpi_run SCENE DX [UNTIL]".into()),
     };
-    let dx = dx.parse::<f64>().map_err(|e| format!("dx {dx:?}: {e}"))?;
+    let number = |s: &str| s.parse::<f64>().map_err(|e| format!("{s:?}: {e}"));
+    let (dx, until) = (number(dx)?, until.map(|t| number(t)).transpose()?);
     let (scene, _) = load_scene(Path::new(path)).map_err(|e| e.to_string())?;
-    let scene = apply_overrides(scene, Some(dx), None).map_err(|e| e.to_string())?;
+    let scene = apply_overrides(scene, Some(dx), until).map_err(|e| e.to_string())?;
     supported(&scene)?;
     let started = Instant::now();
     let run = run_on_ranks(scene.clone(), Arc::new(Mpi(universe.world())))?;
@@ -144,10 +148,13 @@ fn run() -> Result<(), String> {
     }
     let mut all = vec![0.0; figures.len() * ranks as usize];
     root.gather_into_root(&figures[..], &mut all[..]);
+    let particle_steps = (run.frame.x.len() as u64 * run.steps) as f64;
     println!(
-        "{path} at dx {dx} m on {ranks} ranks: {} columns, {} steps in {seconds:.2} s",
+        "{path} at dx {dx} m on {ranks} ranks: {} columns, {} steps in {:.2} s ({:.3e} particle-steps/s), {seconds:.2} s with the set-up and the split",
         run.frame.x.len(),
-        run.steps
+        run.steps,
+        run.step_seconds,
+        particle_steps / run.step_seconds
     );
     for (p, f) in all.chunks_exact(figures.len()).enumerate() {
         println!(

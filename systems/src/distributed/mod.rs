@@ -557,6 +557,8 @@ pub struct RankRun {
     pub own_columns: usize,
     /// Halo copies it holds at the end.
     pub halo_copies: usize,
+    /// Wall time of the steps (s), the set-up and the split left out.
+    pub step_seconds: f64,
     /// What it sent.
     pub traffic: Traffic,
 }
@@ -566,6 +568,7 @@ pub struct RankRun {
 pub fn run_on_ranks(scene: Scene, transport: Arc<dyn Transport>) -> Result<RankRun, String> {
     let mut sim = Simulation::new(scene);
     split_among_ranks(&mut sim, transport)?;
+    let started = std::time::Instant::now();
     while !sim.finished() {
         sim.due_outputs();
         let result = sim.step();
@@ -576,6 +579,7 @@ pub fn run_on_ranks(scene: Scene, transport: Arc<dyn Transport>) -> Result<RankR
                 .unwrap_or_else(|| "another rank went unstable".into()));
         }
     }
+    let step_seconds = started.elapsed().as_secs_f64();
     let frame = gather_frame(&mut sim);
     let steps = sim.clock().step;
     let ranks = sim.world.remove_resource::<Ranks>().expect("the ranks");
@@ -584,6 +588,7 @@ pub fn run_on_ranks(scene: Scene, transport: Arc<dyn Transport>) -> Result<RankR
         steps,
         own_columns: ranks.own_columns(),
         halo_copies: ranks.halo_copies(),
+        step_seconds,
         traffic: ranks.traffic,
     })
 }
