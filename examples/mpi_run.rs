@@ -138,6 +138,7 @@ fn run() -> Result<(), String> {
         run.own_columns as f64,
         run.halo_copies as f64,
         traffic.redistributions as f64,
+        traffic.rebalances as f64,
         traffic.halo_bytes.load(Ordering::Relaxed) as f64 / run.steps as f64,
         traffic.redistribution_bytes.load(Ordering::Relaxed) as f64 / run.steps as f64,
     ];
@@ -158,8 +159,8 @@ fn run() -> Result<(), String> {
     );
     for (p, f) in all.chunks_exact(figures.len()).enumerate() {
         println!(
-            "  rank {p}: owns {} columns, holds {} halo copies; {} redistributions; sent {:.0} bytes a step keeping the halo, {:.0} handing on and sending halos",
-            f[0], f[1], f[2], f[3], f[4]
+            "  rank {p}: owns {} columns, holds {} halo copies; {} redistributions, {} rebalances; sent {:.0} bytes a step keeping the halo, {:.0} handing on and sending halos",
+            f[0], f[1], f[2], f[3], f[4], f[5]
         );
     }
     let mut one = Simulation::new(scene);

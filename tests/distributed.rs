@@ -9,6 +9,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use swesph::distributed::in_process::Threads;
 
 use swesph::distributed::{RankRun, Transport, run_on_ranks, supported};
+use swesph_engine::decomposition::imbalance;
 use swesph_engine::record::ParticleFrame;
 
 /// Every value of a frame as bits.
@@ -53,10 +54,11 @@ fn the_radial_dam_break_ends_in_the_same_bytes_on_any_number_of_ranks() {
         );
         for (r, run) in runs.iter().enumerate() {
             println!(
-                "  rank {r}: owns {} columns, holds {} halo copies; {} redistributions; sent {:.0} bytes a step keeping the halo, {:.0} handing on and sending halos",
+                "  rank {r}: owns {} columns, holds {} halo copies; {} redistributions, {} rebalances; sent {:.0} bytes a step keeping the halo, {:.0} handing on and sending halos",
                 run.own_columns,
                 run.halo_copies,
                 run.traffic.redistributions,
+                run.traffic.rebalances,
                 per_step(&run.traffic.halo_bytes),
                 per_step(&run.traffic.redistribution_bytes),
             );
@@ -68,8 +70,14 @@ fn the_radial_dam_break_ends_in_the_same_bytes_on_any_number_of_ranks() {
             "{ranks} ranks: the final state differs"
         );
         assert!(runs[1..].iter().all(|r| r.frame.x.is_empty()));
-        let columns: usize = runs.iter().map(|r| r.own_columns).sum();
-        assert_eq!(columns, one.x.len(), "every column owned once");
+        let counts: Vec<usize> = runs.iter().map(|r| r.own_columns).collect();
+        assert_eq!(
+            counts.iter().sum::<usize>(),
+            one.x.len(),
+            "every column owned once"
+        );
+        // The regions are cut anew past 1.1 (3 ranks drifted to 1.30 without).
+        assert!(imbalance(&counts) < 1.15, "{ranks} ranks: {counts:?}");
     }
 }
 

@@ -87,7 +87,7 @@ impl Decomposition {
         points: &[DVec2],
         ranks: usize,
         dimension: usize,
-        collective: &impl Collective,
+        collective: &(impl Collective + ?Sized),
     ) -> Self {
         assert!(ranks > 0, "a decomposition needs at least one rank");
         let mut d = Self {

@@ -25,7 +25,9 @@ use swesph_engine::components::{
     Acceleration, Alpha, Density, DensityRate, FluidBundle, FluidColumn, Mass, Position,
     Safeguarded, SmoothingLaw, SmoothingLength, StepStart, Velocity,
 };
-use swesph_engine::decomposition::{Collective, Decomposition, Reach, Region, Tile, halo_ranks};
+use swesph_engine::decomposition::{
+    Collective, Decomposition, Reach, Region, Tile, halo_ranks, imbalance,
+};
 use swesph_engine::grid::{NeighbourGrid, list_radius, median, median_stride};
 use swesph_engine::record::ParticleFrame;
 use swesph_engine::scene::{Elevation, Scene, spawn_fluid_columns};
@@ -56,6 +58,11 @@ const ROW: usize = 20;
 /// ranks. Sending the halo anew at such a rebuild would need no margin.
 const HALO_MARGIN: f64 = 2.0;
 
+/// The regions are cut anew at a redistribution where the most loaded rank holds more
+/// than this times the mean count: the radial dam break on 3 ranks drifted to 1.30
+/// (851, 558 and 562 of 1,971 columns) with the regions of the start.
+const REBALANCE_ABOVE: f64 = 1.1;
+
 /// A tile as sent: its cell, its bounds' corners, its radius.
 const TILE: usize = 7;
 
@@ -77,6 +84,8 @@ pub struct Ranks {
     columns: u64,
     /// The lists' relative skin (`NeighbourGrid::skin`).
     skin: f64,
+    /// The scene's dimension, for the bisection.
+    dimension: usize,
     /// The lists no longer hold: the columns move and the halos are sent anew before the
     /// next build ([`redistribute_columns`]).
     pub(crate) rebuild: bool,
@@ -89,6 +98,8 @@ pub struct Ranks {
 pub struct Traffic {
     /// Times the columns were handed on and the halos sent anew.
     pub redistributions: u64,
+    /// Times the regions were cut anew first, the load having drifted.
+    pub rebalances: u64,
     /// Bytes sent in those.
     pub redistribution_bytes: AtomicU64,
     /// Bytes sent to keep the halo copies equal to their owners between them.
@@ -443,8 +454,26 @@ pub fn redistribute_columns(world: &mut World) {
         let owned = std::mem::take(&mut ranks.owned);
         let mut keep = owned.iter();
         rows.retain(|_| *keep.next().expect("a flag a column"));
+        rebalance(&mut ranks, &rows);
         distribute(world, &mut ranks, rows, None);
     });
+}
+
+/// Cuts the regions anew from the columns' places when the most loaded rank holds more
+/// than [`REBALANCE_ABOVE`] times the mean (E15); `rows` are this rank's own columns.
+fn rebalance(ranks: &mut Ranks, rows: &[[f64; ROW]]) {
+    let (me, count) = (ranks.transport.rank(), ranks.transport.ranks());
+    let mut counts = vec![0u64; count];
+    counts[me] = rows.len() as u64;
+    ranks.transport.sum(&mut counts);
+    let counts: Vec<usize> = counts.iter().map(|&c| c as usize).collect();
+    if imbalance(&counts) <= REBALANCE_ABOVE {
+        return;
+    }
+    let points: Vec<DVec2> = rows.iter().map(|r| DVec2::new(r[1], r[2])).collect();
+    let collective = &*ranks.transport;
+    ranks.regions = Decomposition::bisect_among(&points, count, ranks.dimension, collective);
+    ranks.traffic.rebalances += 1;
 }
 
 /// Gives each halo copy its owner's rho, h and alpha after the density solve.
@@ -512,6 +541,7 @@ pub fn split_among_ranks(
         receive: Vec::new(),
         columns: columns as u64,
         skin: grid.skin(),
+        dimension: sim.scene.dimension,
         rebuild: false,
         traffic: Traffic::default(),
     };
