@@ -1,5 +1,6 @@
-//! A run on several ranks (E15), ranks as threads: the radial dam break on 2, 3 and 4
-//! ranks ends in the same bytes as on one process, every column owned by one rank.
+//! A run on several ranks (E15), ranks as threads: the radial dam break, alone and
+//! against a wall, and Ritter's dam break between walls, on 2, 3 and 4 ranks end in the
+//! same bytes as on one process, every column owned by one rank.
 
 mod common;
 
@@ -8,9 +9,12 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use swesph::distributed::in_process::Threads;
 
+use glam::DVec2;
 use swesph::distributed::{RankRun, Transport, run_on_ranks, supported};
 use swesph_engine::decomposition::imbalance;
+use swesph_engine::geometry::Shape;
 use swesph_engine::record::ParticleFrame;
+use swesph_engine::scene::Scene;
 
 /// Every value of a frame as bits.
 fn bits(frame: &ParticleFrame) -> Vec<u64> {
@@ -28,9 +32,9 @@ fn bits(frame: &ParticleFrame) -> Vec<u64> {
     .collect()
 }
 
-#[test]
-fn the_radial_dam_break_ends_in_the_same_bytes_on_any_number_of_ranks() {
-    let scene = common::with(common::scene("radial_dam_break.ron"), Some(0.02), None);
+/// Runs `scene` on 2, 3 and 4 ranks as threads and checks each final state against one
+/// process's, byte for byte, printing what each rank owned, held and sent.
+fn same_bytes_on_any_number_of_ranks(name: &str, scene: Scene) {
     let (sim, one) = common::run_to_end(scene.clone());
     let steps = sim.clock().step;
     for ranks in 2..=4 {
@@ -49,12 +53,12 @@ fn the_radial_dam_break_ends_in_the_same_bytes_on_any_number_of_ranks() {
         let frame = &runs[0].frame;
         let per_step = |bytes: &AtomicU64| bytes.load(Ordering::Relaxed) as f64 / steps as f64;
         println!(
-            "radial dam break, dx 0.02 m, to 0.3 s ({steps} steps, {} columns) on {ranks} ranks:",
+            "{name} ({steps} steps, {} columns) on {ranks} ranks:",
             frame.x.len(),
         );
         for (r, run) in runs.iter().enumerate() {
             println!(
-                "  rank {r}: owns {} columns, holds {} halo copies; {} redistributions, {} rebalances; sent {:.0} bytes a step keeping the halo, {:.0} handing on and sending halos",
+                "  rank {r}: owns {} columns, holds {} halo copies; {} redistributions, {} rebalances; sent {:.0} bytes a step keeping the halo and walls, {:.0} handing on and sending halos",
                 run.own_columns,
                 run.halo_copies,
                 run.traffic.redistributions,
@@ -67,7 +71,7 @@ fn the_radial_dam_break_ends_in_the_same_bytes_on_any_number_of_ranks() {
         assert_eq!(frame.x.len(), one.x.len());
         assert!(
             bits(frame) == bits(&one),
-            "{ranks} ranks: the final state differs"
+            "{name}, {ranks} ranks: the final state differs"
         );
         assert!(runs[1..].iter().all(|r| r.frame.x.is_empty()));
         let counts: Vec<usize> = runs.iter().map(|r| r.own_columns).collect();
@@ -76,15 +80,39 @@ fn the_radial_dam_break_ends_in_the_same_bytes_on_any_number_of_ranks() {
             one.x.len(),
             "every column owned once"
         );
-        // The regions are cut anew past 1.1 (3 ranks drifted to 1.30 without).
-        assert!(imbalance(&counts) < 1.15, "{ranks} ranks: {counts:?}");
+        // The regions are cut anew past 1.1 (the radial case on 3 ranks drifted to 1.30
+        // without).
+        assert!(
+            imbalance(&counts) < 1.15,
+            "{name}, {ranks} ranks: {counts:?}"
+        );
     }
 }
 
 #[test]
-fn scenes_with_walls_are_refused_in_one_line() {
-    let scene = common::scene("dam_break_wet_1d.ron");
+fn the_radial_dam_break_ends_in_the_same_bytes_on_any_number_of_ranks() {
+    let scene = common::with(common::scene("radial_dam_break.ron"), Some(0.02), None);
+    same_bytes_on_any_number_of_ranks("radial dam break, dx 0.02 m, to 0.3 s", scene);
+}
+
+#[test]
+fn dam_breaks_against_walls_end_in_the_same_bytes_on_any_number_of_ranks() {
+    // Ritter's dam break, its front reaching the far wall by 2 s at 0.02 m.
+    let ritter = common::with(common::scene("dam_break_dry_1d.ron"), Some(0.02), Some(2.0));
+    same_bytes_on_any_number_of_ranks("Ritter's dam break, dx 0.02 m, to 2 s", ritter);
+    // The radial dam break against a wall 0.1 m thick across its path.
+    let mut radial = common::with(common::scene("radial_dam_break.ron"), Some(0.02), None);
+    radial.walls.push(Shape::Box {
+        min: DVec2::new(0.6, -0.4),
+        max: DVec2::new(0.7, 0.4),
+    });
+    same_bytes_on_any_number_of_ranks("radial dam break against a wall", radial);
+}
+
+#[test]
+fn scenes_with_a_bed_are_refused_in_one_line() {
+    let scene = common::scene("soares_frazao_2007_obstacle.ron");
     let error = supported(&scene).unwrap_err();
     println!("{error}");
-    assert!(error.contains("walls") && !error.contains('\n'));
+    assert!(error.contains("a bed that is not flat") && !error.contains('\n'));
 }

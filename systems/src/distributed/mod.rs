@@ -10,9 +10,13 @@
 //! together; each rebuild first moves the columns that left a rank's region to their
 //! new owner and sends each rank its halo anew ([`redistribute_columns`]).
 //!
-//! Not yet distributed: walls, the bed, friction, open boundaries, gates, source terms
-//! and refinement ([`supported`]); the safeguards' and solver's counts, which count
-//! halo copies too; the run's log, which [`run_on_ranks`] replaces by the final state.
+//! Fixed walls are held whole by every rank, each wall particle's state extrapolated
+//! (E8) by the rank whose region holds it and given to all ([`share_walls`]).
+//!
+//! Not yet distributed: the bed, friction, open boundaries, gates, moving walls, source
+//! terms and refinement ([`supported`]); the safeguards' and solver's counts, which
+//! count halo copies too; the run's log, which [`run_on_ranks`] replaces by the final
+//! state.
 
 pub mod in_process;
 
@@ -23,7 +27,7 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use swesph_engine::components::{
     Acceleration, Alpha, Density, DensityRate, FluidBundle, FluidColumn, Mass, Position,
-    Safeguarded, SmoothingLaw, SmoothingLength, StepStart, Velocity,
+    Safeguarded, SmoothingLaw, SmoothingLength, StepStart, Velocity, WallParticle,
 };
 use swesph_engine::decomposition::{
     Collective, Decomposition, Reach, Region, Tile, halo_ranks, imbalance,
@@ -34,6 +38,7 @@ use swesph_engine::scene::{Elevation, Scene, spawn_fluid_columns};
 use swesph_engine::schedule::{EvaluateForces, ForceStage};
 
 use crate::Simulation;
+use crate::walls::WallStateQuery;
 
 /// How ranks reach one another: sums and extremes over all of them, and an exchange in
 /// which each sends every other a buffer of its own. MPI is one (the `mpi` feature's
@@ -86,6 +91,8 @@ pub struct Ranks {
     skin: f64,
     /// The scene's dimension, for the bisection.
     dimension: usize,
+    /// Every wall particle's place and h: each rank holds them all, in global order.
+    walls: Vec<(DVec2, f64)>,
     /// The lists no longer hold: the columns move and the halos are sent anew before the
     /// next build ([`redistribute_columns`]).
     pub(crate) rebuild: bool,
@@ -188,9 +195,22 @@ impl Ranks {
     }
 
     /// Where every rank's own columns reach with list radii `radius(i)` at positions `x`.
-    fn reaches(&self, x: &[DVec2], radius: impl Fn(usize) -> f64, width: f64) -> Vec<Reach> {
-        let own = (0..x.len()).filter(|&i| self.owned[i]);
-        let reach = Reach::of(own.map(|i| (x[i], radius(i))), width);
+    /// The wall particles count where their own radius, `wall_radius(h)`, reaches.
+    fn reaches(
+        &self,
+        x: &[DVec2],
+        radius: impl Fn(usize) -> f64,
+        wall_radius: impl Fn(f64) -> f64,
+        width: f64,
+    ) -> Vec<Reach> {
+        let own = (0..x.len())
+            .filter(|&i| self.owned[i])
+            .map(|i| (x[i], radius(i)));
+        let me = self.transport.rank();
+        let walls = (self.walls.iter())
+            .filter(|(w, _)| self.regions.owner(*w) == me)
+            .map(|&(w, h)| (w, wall_radius(h)));
+        let reach = Reach::of(own.chain(walls), width);
         let tiles = reach.tiles.iter().flat_map(|t| {
             let (b, c) = (t.bounds, t.cell);
             [
@@ -217,7 +237,9 @@ impl Ranks {
     /// for. The same answer on every rank.
     pub fn halo_holds(&self, x: &[DVec2], radius: impl Fn(usize) -> f64, h_ref: f64) -> bool {
         let me = self.transport.rank();
-        let reaches = self.reaches(x, &radius, list_radius(self.skin, h_ref, h_ref));
+        let skin = self.skin;
+        let wall_radius = |h| list_radius(skin, h_ref, h);
+        let reaches = self.reaches(x, &radius, wall_radius, list_radius(skin, h_ref, h_ref));
         let mut sent = vec![Vec::new(); self.send.len()];
         for (q, rows) in self.send.iter().enumerate() {
             sent[q] = rows.clone();
@@ -234,7 +256,6 @@ impl Ranks {
 /// Whether the scene can run on several ranks yet: a one-line reason where not.
 pub fn supported(scene: &Scene) -> Result<(), String> {
     let unsupported = [
-        (!scene.walls.is_empty(), "walls"),
         (
             scene.bed.elevation != Elevation::Flat,
             "a bed that is not flat",
@@ -388,7 +409,8 @@ fn distribute(
     let (x, h): (Vec<DVec2>, Vec<f64>) = own.iter().map(|r| place(r)).unzip();
     let skin = ranks.skin;
     let radius = |i: usize| HALO_MARGIN * list_radius(skin, h_ref, h[i]);
-    let reaches = ranks.reaches(&x, radius, list_radius(skin, h_ref, h_ref));
+    let wall_radius = |h| HALO_MARGIN * list_radius(skin, h_ref, h);
+    let reaches = ranks.reaches(&x, radius, wall_radius, list_radius(skin, h_ref, h_ref));
     let mut halo_of = vec![Vec::new(); count];
     let mut halo = vec![Vec::new(); count];
     for (i, r) in own.iter().enumerate() {
@@ -436,8 +458,11 @@ fn distribute(
     ranks.global = held.iter().map(|&(g, _, _)| g).collect();
     ranks.owned = held.iter().map(|&(_, q, _)| q == usize::MAX).collect();
     respawn(world, &state);
+    let (wall_x, wall_h): (Vec<Position>, Vec<SmoothingLength>) = (ranks.walls.iter())
+        .map(|&(x, h)| (Position(x), SmoothingLength(h)))
+        .unzip();
     let mut grid = world.resource_mut::<NeighbourGrid>();
-    grid.rebuild_about(h_ref, &built_x, &built_h, &[], &[]);
+    grid.rebuild_about(h_ref, &built_x, &built_h, &wall_x, &wall_h);
 }
 
 /// Where the lists no longer hold (`refresh_neighbour_lists` found so on all ranks
@@ -493,6 +518,26 @@ pub fn share_density(
     );
 }
 
+/// Gives every wall particle the state its owner extrapolated (E8): each rank holds all
+/// of them, but only the owner of one holds all the columns beside it.
+pub fn share_walls(ranks: Res<Ranks>, mut walls: WallStateQuery) {
+    let me = ranks.transport.rank();
+    let mut rows: Vec<_> = walls.iter_mut().collect();
+    let mine: Vec<f64> = (rows.iter().enumerate())
+        .filter(|(_, (x, ..))| ranks.regions.owner(x.0) == me)
+        .flat_map(|(k, (_, _, v, m, rho, alpha))| [k as f64, v.0.x, v.0.y, m.0, rho.0, alpha.0])
+        .collect();
+    let others = 8 * mine.len() as u64 * (ranks.transport.ranks() as u64 - 1);
+    ranks
+        .traffic
+        .halo_bytes
+        .fetch_add(others, Ordering::Relaxed);
+    for r in ranks.gather(mine).concat().chunks_exact(6) {
+        let (_, _, v, m, rho, alpha) = &mut rows[r[0] as usize];
+        (v.0, m.0, rho.0, alpha.0) = (DVec2::new(r[1], r[2]), r[3], r[4], r[5]);
+    }
+}
+
 /// Gives each halo copy its owner's acceleration after the forces.
 pub fn share_accelerations(
     ranks: Res<Ranks>,
@@ -542,10 +587,13 @@ pub fn split_among_ranks(
         columns: columns as u64,
         skin: grid.skin(),
         dimension: sim.scene.dimension,
+        walls: Vec::new(),
         rebuild: false,
         traffic: Traffic::default(),
     };
     let h_ref = grid.h_ref();
+    let mut q = world.query_filtered::<(&Position, &SmoothingLength), (With<WallParticle>, Without<FluidColumn>)>();
+    ranks.walls = q.iter(world).map(|(x, h)| (x.0, h.0)).collect();
     let me = ranks.transport.rank();
     let mine: Vec<usize> = (0..columns)
         .filter(|&i| ranks.regions.owner(points[i]) == me)
@@ -573,6 +621,14 @@ pub fn split_among_ranks(
             .after(crate::density::solve_density),
     );
     sim.add_systems(EvaluateForces, share_accelerations.in_set(ForceStage::Halo));
+    if !sim.scene.walls.is_empty() {
+        sim.add_systems(
+            EvaluateForces,
+            share_walls
+                .in_set(ForceStage::WallExtrapolation)
+                .after(crate::walls::extrapolate_wall_particles),
+        );
+    }
     Ok(())
 }
 
