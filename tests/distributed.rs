@@ -110,9 +110,44 @@ fn dam_breaks_against_walls_end_in_the_same_bytes_on_any_number_of_ranks() {
 }
 
 #[test]
-fn scenes_with_a_bed_are_refused_in_one_line() {
-    let scene = common::scene("soares_frazao_2007_obstacle.ron");
+fn scenes_with_open_boundaries_are_refused_in_one_line() {
+    let scene = common::scene("hydrograph_channel_2d.ron");
     let error = supported(&scene).unwrap_err();
     println!("{error}");
-    assert!(error.contains("a bed that is not flat") && !error.contains('\n'));
+    assert!(error.contains("open boundaries") && !error.contains('\n'));
+}
+
+#[test]
+fn beds_friction_and_source_terms_end_in_the_same_bytes_on_any_number_of_ranks() {
+    let cases = [
+        ("thacker_2d.ron", 0.05, 0.5, "Thacker's 2-D basin (a bed)"),
+        (
+            "solitary_wave_beach.ron",
+            0.02,
+            2.0,
+            "the solitary wave on a beach (a bed, walls)",
+        ),
+        (
+            "wind_setup_1d.ron",
+            0.05,
+            2.0,
+            "wind set-up (wind stress, walls)",
+        ),
+        (
+            "rossby_adjustment.ron",
+            0.4,
+            2.0,
+            "Rossby's adjustment (Coriolis, walls)",
+        ),
+        (
+            "dem_example.ron",
+            0.05,
+            0.5,
+            "the raster scene (a bed, friction, walls)",
+        ),
+    ];
+    for (file, dx, until, name) in cases {
+        let scene = common::with(common::scene(file), Some(dx), Some(until));
+        same_bytes_on_any_number_of_ranks(&format!("{name}, dx {dx} m, to {until} s"), scene);
+    }
 }

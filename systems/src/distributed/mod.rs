@@ -2,9 +2,10 @@
 //! those of other ranks its own may pair with (its halo), all in global order (the rows
 //! of one process), and runs the step's systems over all of them. A halo copy's own
 //! sums lack neighbours, so what it computes from them is replaced by its owner's: its
-//! rho, h and alpha after the density solve, its acceleration after the forces. Its
-//! per-particle updates then take exactly its owner's inputs and give its owner's
-//! results, so a copy equals its original at every point where a step reads it, and the
+//! rho, h and alpha after the density solve, its acceleration and drho/dt after the
+//! forces. Its per-particle updates (the integrator, the bed, friction, source terms)
+//! then take exactly its owner's inputs and give its owner's results, so a copy equals
+//! its original at every point where a step reads it, and the
 //! time step, the lists' test and the stability check, taken over a rank's columns and
 //! combined over the ranks, are one process's. The lists are rebuilt on all ranks
 //! together; each rebuild first moves the columns that left a rank's region to their
@@ -13,10 +14,11 @@
 //! Fixed walls are held whole by every rank, each wall particle's state extrapolated
 //! (E8) by the rank whose region holds it and given to all ([`share_walls`]).
 //!
-//! Not yet distributed: the bed, friction, open boundaries, gates, moving walls, source
-//! terms and refinement ([`supported`]); the safeguards' and solver's counts, which
-//! count halo copies too; the run's log, which [`run_on_ranks`] replaces by the final
-//! state.
+//! The bed and its particles are held whole by every rank too.
+//!
+//! Not yet distributed: open boundaries, gates, moving walls, custom source terms and
+//! refinement ([`supported`]); the safeguards' and solver's counts, which count halo
+//! copies too; the run's log, which [`run_on_ranks`] replaces by the final state.
 
 pub mod in_process;
 
@@ -34,7 +36,7 @@ use swesph_engine::decomposition::{
 };
 use swesph_engine::grid::{NeighbourGrid, list_radius, median, median_stride};
 use swesph_engine::record::ParticleFrame;
-use swesph_engine::scene::{Elevation, Scene, spawn_fluid_columns};
+use swesph_engine::scene::{Scene, SourceTerm, spawn_fluid_columns};
 use swesph_engine::schedule::{EvaluateForces, ForceStage};
 
 use crate::Simulation;
@@ -256,15 +258,13 @@ impl Ranks {
 /// Whether the scene can run on several ranks yet: a one-line reason where not.
 pub fn supported(scene: &Scene) -> Result<(), String> {
     let unsupported = [
-        (
-            scene.bed.elevation != Elevation::Flat,
-            "a bed that is not flat",
-        ),
-        (scene.bed.manning.is_some(), "friction"),
         (!scene.open_boundaries.is_empty(), "open boundaries"),
         (!scene.gates.is_empty(), "gates"),
         (!scene.moving_walls.is_empty(), "moving walls"),
-        (!scene.source_terms.is_empty(), "source terms"),
+        (
+            (scene.source_terms.iter()).any(|t| matches!(t, SourceTerm::Custom { .. })),
+            "custom source terms",
+        ),
         (scene.resolution.is_some(), "resolution"),
     ];
     match unsupported.iter().find(|(has, _)| *has) {
@@ -538,18 +538,21 @@ pub fn share_walls(ranks: Res<Ranks>, mut walls: WallStateQuery) {
     }
 }
 
-/// Gives each halo copy its owner's acceleration after the forces.
+/// Gives each halo copy its owner's acceleration and drho/dt after the forces: the
+/// corrector moves a copy with the one, and the warm start carries its depth with the
+/// other, which friction then reads (E7).
 pub fn share_accelerations(
     ranks: Res<Ranks>,
-    mut fluid: Query<&mut Acceleration, With<FluidColumn>>,
+    mut fluid: Query<(&mut Acceleration, &mut DensityRate), With<FluidColumn>>,
 ) {
     let mut rows: Vec<_> = fluid.iter_mut().collect();
-    let values: Vec<DVec2> = rows.iter().map(|a| a.0).collect();
+    let values: Vec<[f64; 3]> = rows.iter().map(|(a, r)| [a.0.x, a.0.y, r.0]).collect();
     ranks.share(
-        2,
-        |i, out| out.extend([values[i].x, values[i].y]),
+        3,
+        |i, out| out.extend(values[i]),
         |i, v| {
-            rows[i].0 = DVec2::new(v[0], v[1]);
+            let (a, rate) = &mut rows[i];
+            (a.0, rate.0) = (DVec2::new(v[0], v[1]), v[2]);
         },
     );
 }
