@@ -151,3 +151,44 @@ fn beds_friction_and_source_terms_end_in_the_same_bytes_on_any_number_of_ranks()
         same_bytes_on_any_number_of_ranks(&format!("{name}, dx {dx} m, to {until} s"), scene);
     }
 }
+
+#[test]
+fn every_rank_stops_with_the_message_one_process_gives() {
+    // A speed limit the dam break passes within its first steps, and first a still
+    // pond 1 mm deep, so that the first column to fail is not the first row.
+    let mut scene = common::with(common::scene("radial_dam_break.ron"), Some(0.02), None);
+    scene.numerics.max_speed = Some(0.5);
+    let mut pond = scene.fluid[0].clone();
+    (pond.shape, pond.depth) = (
+        Shape::Circle {
+            centre: DVec2::new(3.0, 0.0),
+            radius: 0.1,
+        },
+        Some(0.001),
+    );
+    scene.fluid.insert(0, pond);
+    let mut sim = swesph::Simulation::new(scene.clone());
+    let one = loop {
+        sim.due_outputs();
+        if let Err(e) = sim.step() {
+            break e;
+        }
+    };
+    println!("one process: {one}");
+    assert!(!one.contains("fluid particle 0 "), "{one}");
+    for ranks in 2..=4 {
+        let messages: Vec<String> = std::thread::scope(|scope| {
+            let handles: Vec<_> = (Threads::set(ranks).into_iter())
+                .map(|rank| {
+                    let scene = scene.clone();
+                    scope.spawn(move || run_on_ranks(scene, Arc::new(rank)).unwrap_err())
+                })
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        assert!(
+            messages.iter().all(|m| *m == one),
+            "{ranks} ranks: {messages:?}"
+        );
+    }
+}

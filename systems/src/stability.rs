@@ -8,6 +8,8 @@ use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Instability, Numerics, Physics, SimClock};
 use swesph_engine::tables::one_table;
 
+use crate::distributed::Ranks;
+
 /// What is wrong with one particle's state, if anything.
 pub fn fault(
     x: &Position,
@@ -49,6 +51,7 @@ pub fn check_stability(
     numerics: Res<Numerics>,
     clock: Res<SimClock>,
     fluid: StateQuery,
+    ranks: Option<ResMut<Ranks>>,
 ) {
     let (x, v, rho) = one_table(fluid.contiguous_iter().expect("dense query")).unwrap_or_default();
     let fault = |x, v, rho| fault(x, v, rho, physics.water_density, numerics.max_speed);
@@ -59,9 +62,12 @@ pub fn check_stability(
     let found = (particles().enumerate())
         .find_map_first(|(i, (x, v, rho))| fault(x, v, rho).map(|what| (i, what, x.0)));
     if let Some((i, what, at)) = found {
+        // On several ranks the particle is named by its global row, as one process names
+        // it, and the ranks keep the report of the lowest (E15).
+        let row = ranks.map_or(i as u64, |mut ranks| ranks.faulty(i));
         instability.report(|| {
             format!(
-                "unstable at t = {:.6} s (step {}): fluid particle {i} at ({:.4}, {:.4}) m: {what}",
+                "unstable at t = {:.6} s (step {}): fluid particle {row} at ({:.4}, {:.4}) m: {what}",
                 clock.time, clock.step, at.x, at.y
             )
         });

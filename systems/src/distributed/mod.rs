@@ -7,7 +7,8 @@
 //! then take exactly its owner's inputs and give its owner's results, so a copy equals
 //! its original at every point where a step reads it, and the
 //! time step, the lists' test and the stability check, taken over a rank's columns and
-//! combined over the ranks, are one process's. The lists are rebuilt on all ranks
+//! combined over the ranks, are one process's; a run that goes unstable stops on every
+//! rank with the message one process gives. The lists are rebuilt on all ranks
 //! together; each rebuild first moves the columns that left a rank's region to their
 //! new owner and sends each rank its halo anew ([`redistribute_columns`]).
 //!
@@ -100,6 +101,8 @@ pub struct Ranks {
     pub(crate) rebuild: bool,
     /// What this rank sent the others, for the figures.
     pub traffic: Traffic,
+    /// The global row of the first column the stability check found faulty here.
+    fault: Option<u64>,
 }
 
 /// What a rank sent the others.
@@ -134,6 +137,30 @@ impl Ranks {
         let mut count = [u64::from(yes)];
         self.transport.sum(&mut count);
         count[0] > 0
+    }
+
+    /// Notes local column `i` as found faulty by the stability check; returns its global
+    /// row.
+    pub fn faulty(&mut self, i: usize) -> u64 {
+        let row = self.global[i];
+        self.fault = Some(row);
+        row
+    }
+
+    /// The message of the instability of lowest global row over the ranks, on every rank
+    /// (`mine` this rank's, if any): one process reports its first faulty column.
+    fn first_fault(&self, mine: Option<&str>) -> String {
+        let sent = mine.map_or_else(Vec::new, |message| {
+            let row = self.fault.unwrap_or(u64::MAX) as f64;
+            std::iter::once(row)
+                .chain(message.bytes().map(f64::from))
+                .collect()
+        });
+        let reports = self.gather(sent);
+        let first = (reports.iter().filter(|r| !r.is_empty()))
+            .min_by(|a, b| a[0].total_cmp(&b[0]))
+            .expect("a rank reported");
+        String::from_utf8(first[1..].iter().map(|&b| b as u8).collect()).expect("UTF-8 sent")
     }
 
     /// The halo copies this rank holds.
@@ -593,6 +620,7 @@ pub fn split_among_ranks(
         walls: Vec::new(),
         rebuild: false,
         traffic: Traffic::default(),
+        fault: None,
     };
     let h_ref = grid.h_ref();
     let mut q = world.query_filtered::<(&Position, &SmoothingLength), (With<WallParticle>, Without<FluidColumn>)>();
@@ -653,7 +681,7 @@ pub struct RankRun {
 }
 
 /// Steps `scene` to its end on the ranks of `transport`; all ranks stop together where
-/// one goes unstable, with its message.
+/// one goes unstable, each with the message one process gives.
 pub fn run_on_ranks(scene: Scene, transport: Arc<dyn Transport>) -> Result<RankRun, String> {
     let mut sim = Simulation::new(scene);
     split_among_ranks(&mut sim, transport)?;
@@ -663,9 +691,7 @@ pub fn run_on_ranks(scene: Scene, transport: Arc<dyn Transport>) -> Result<RankR
         let result = sim.step();
         let ranks = sim.world.resource::<Ranks>();
         if ranks.any(result.is_err()) {
-            return Err(result
-                .err()
-                .unwrap_or_else(|| "another rank went unstable".into()));
+            return Err(ranks.first_fault(result.as_ref().err().map(String::as_str)));
         }
     }
     let step_seconds = started.elapsed().as_secs_f64();
