@@ -1,6 +1,7 @@
 //! A run on several ranks (E15), ranks as threads: the radial dam break, alone and
 //! against a wall, and Ritter's dam break between walls, on 2, 3 and 4 ranks end in the
-//! same bytes as on one process, every column owned by one rank.
+//! same bytes as on one process, every column owned by one rank, with the safeguards and
+//! the solver's iterations counted as one process counts them.
 
 mod common;
 
@@ -14,6 +15,7 @@ use swesph::distributed::{RankRun, Transport, run_on_ranks, supported};
 use swesph_engine::decomposition::imbalance;
 use swesph_engine::geometry::Shape;
 use swesph_engine::record::ParticleFrame;
+use swesph_engine::resources::{Safeguards, StepStats};
 use swesph_engine::scene::Scene;
 
 /// Every value of a frame as bits.
@@ -37,6 +39,12 @@ fn bits(frame: &ParticleFrame) -> Vec<u64> {
 fn same_bytes_on_any_number_of_ranks(name: &str, scene: Scene) {
     let (sim, one) = common::run_to_end(scene.clone());
     let steps = sim.clock().step;
+    let safeguards = sim.world.resource::<Safeguards>().counts();
+    let iterations = sim.world.resource::<StepStats>().newton_iterations_total;
+    let acted: Vec<String> = (safeguards.iter().filter(|(_, c)| c.times > 0))
+        .map(|(n, c)| format!("{n} {} times on {} columns", c.times, c.columns))
+        .collect();
+    println!("{name}: {iterations} Newton iterations; safeguards: {acted:?}");
     for ranks in 2..=4 {
         let runs: Vec<RankRun> = std::thread::scope(|scope| {
             let handles: Vec<_> = (Threads::set(ranks).into_iter())
@@ -74,6 +82,10 @@ fn same_bytes_on_any_number_of_ranks(name: &str, scene: Scene) {
             "{name}, {ranks} ranks: the final state differs"
         );
         assert!(runs[1..].iter().all(|r| r.frame.x.is_empty()));
+        for run in &runs {
+            assert_eq!(run.safeguards, safeguards, "{name}, {ranks} ranks");
+            assert_eq!(run.newton_iterations, iterations, "{name}, {ranks} ranks");
+        }
         let counts: Vec<usize> = runs.iter().map(|r| r.own_columns).collect();
         assert_eq!(
             counts.iter().sum::<usize>(),

@@ -289,19 +289,31 @@ pub struct Tallies<'w> {
     safeguards: ResMut<'w, Safeguards>,
 }
 
-/// Counts the safeguards that acted in the columns' last solves ([`Safeguards`]).
-fn count_safeguards(kept: &[Kept], marks: &mut [Safeguarded], safeguards: &mut Safeguards) {
+/// Counts the safeguards that acted in the columns' last solves ([`Safeguards`]), of
+/// the columns that count here ([`Ranks::counts`]).
+fn count_safeguards(
+    kept: &[Kept],
+    marks: &mut [Safeguarded],
+    safeguards: &mut Safeguards,
+    ranks: Option<&Ranks>,
+) {
     let none = || [(0, 0); 4];
     let [limited, unconverged, capped, isolated] = (kept, marks)
         .into_par_iter()
         .with_min_len(MIN_PARALLEL_LEN)
-        .map(|(k, mark)| {
-            [
+        .enumerate()
+        .map(|(i, (k, mark))| {
+            let acted = [
                 mark.mark(k.limited, Safeguarded::DENSITY_LIMIT),
                 mark.mark(!k.converged && !k.limited, Safeguarded::DENSITY_UNCONVERGED),
                 mark.mark(k.capped, Safeguarded::H_CAP),
                 mark.mark(k.isolated && !k.capped, Safeguarded::ISOLATED),
-            ]
+            ];
+            if Ranks::counts(ranks, i) {
+                acted
+            } else {
+                none()
+            }
         })
         .reduce(none, |a, b| std::array::from_fn(|n| tally(a[n], b[n])));
     safeguards.density_limit.add(limited);
@@ -342,6 +354,7 @@ pub fn solve_density(
     let Scratch { kept, reach } = &mut *scratch;
     kept.resize(x.len(), Kept::default());
     let mut repeat = false;
+    let ranks_ref = ranks.as_deref();
     loop {
         let grid_ref = &*grid;
         let (iterations, total, capped, outgrown) = (
@@ -357,7 +370,13 @@ pub fn solve_density(
                 if !repeat {
                     kept.start = rho_i.0;
                 } else if !kept.outgrown {
-                    return (kept.iterations, 0, kept.capped as usize, false);
+                    let counted = Ranks::counts(ranks_ref, i);
+                    return (
+                        kept.iterations * u32::from(counted),
+                        0,
+                        usize::from(counted && kept.capped),
+                        false,
+                    );
                 }
                 let solved = solve_column(
                     law[i],
@@ -393,10 +412,12 @@ pub fn solve_density(
                     h_reached: solved.h_reached,
                     ..*kept
                 };
+                // The solver's work is counted by the rank that owns the column.
+                let counted = u32::from(Ranks::counts(ranks_ref, i));
                 (
-                    solved.iterations,
-                    solved.iterations as u64,
-                    solved.capped as usize,
+                    solved.iterations * counted,
+                    (solved.iterations * counted) as u64,
+                    solved.capped as usize * counted as usize,
                     kept.outgrown,
                 )
             })
@@ -430,7 +451,7 @@ pub fn solve_density(
         };
         if !outgrown {
             let marks = marks.bypass_change_detection();
-            count_safeguards(kept, marks, &mut tallies.safeguards);
+            count_safeguards(kept, marks, &mut tallies.safeguards, ranks.as_deref());
             return;
         }
         // The lists for the largest h each outgrown solve took, then those solves again.

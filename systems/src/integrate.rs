@@ -147,7 +147,9 @@ pub fn extrapolate_density(
     clock: Res<SimClock>,
     mut safeguards: ResMut<Safeguards>,
     mut fluid: Query<(&DensityRate, &mut Density, &mut Safeguarded), With<FluidColumn>>,
+    ranks: Option<Res<Ranks>>,
 ) {
+    let ranks = ranks.as_deref();
     let half = 0.5 * clock.dt;
     let Some((rate, mut rho, mut marks)) =
         one_table(fluid.contiguous_iter_mut().expect("dense query"))
@@ -161,11 +163,17 @@ pub fn extrapolate_density(
     )
         .into_par_iter()
         .with_min_len(MIN_PARALLEL_LEN)
-        .map(|(rate, rho, mark)| {
+        .enumerate()
+        .map(|(i, (rate, rho, mark))| {
             let change = half * rate.0;
             let limit = 0.1 * rho.0;
             rho.0 += change.clamp(-limit, limit);
-            mark.mark(change.abs() > limit, Safeguarded::WARM_START_LIMIT)
+            let held = mark.mark(change.abs() > limit, Safeguarded::WARM_START_LIMIT);
+            if Ranks::counts(ranks, i) {
+                held
+            } else {
+                (0, 0)
+            }
         })
         .reduce(|| (0, 0), tally);
     safeguards.warm_start_limit.add(held);

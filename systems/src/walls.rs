@@ -21,6 +21,8 @@ use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Physics, Safeguards, WallGeometry};
 use swesph_engine::tables::one_table;
 
+use crate::distributed::Ranks;
+
 /// What E8 reads of each column.
 pub type FluidStateQuery<'w, 's> = Query<'w, 's, SphState, With<FluidColumn>>;
 
@@ -127,7 +129,9 @@ pub fn keep_fluid_out_of_walls(
     mut fluid: ContactQuery,
     mut safeguards: ResMut<Safeguards>,
     mut removed: Local<Vec<Removed>>,
+    ranks: Option<Res<Ranks>>,
 ) {
+    let ranks = ranks.as_deref();
     let Some((start, m, mut x, mut v, mut marks)) =
         one_table(fluid.contiguous_iter_mut().expect("dense query"))
     else {
@@ -145,17 +149,24 @@ pub fn keep_fluid_out_of_walls(
     )
         .into_par_iter()
         .with_min_len(MIN_PARALLEL_LEN)
-        .map(|(start, m, x, v, mark, removed)| {
+        .enumerate()
+        .map(|(i, (start, m, x, v, mark, removed))| {
             let before = v.0;
             let (pushed, reset) = push_out_of_walls(&walls, start, x, v);
-            *removed = (
-                m.0 * (before - v.0).length(),
-                0.5 * m.0 * (before.length_squared() - v.0.length_squared()),
-            );
-            (
+            let counted = Ranks::counts(ranks, i);
+            *removed = if counted {
+                (
+                    m.0 * (before - v.0).length(),
+                    0.5 * m.0 * (before.length_squared() - v.0.length_squared()),
+                )
+            } else {
+                (0.0, 0.0)
+            };
+            let acted = (
                 mark.mark(pushed, Safeguarded::WALL_CONTACT),
                 mark.mark(reset, Safeguarded::WALL_CONTACT_RESET),
-            )
+            );
+            if counted { acted } else { ((0, 0), (0, 0)) }
         })
         .reduce(
             || ((0, 0), (0, 0)),

@@ -8,7 +8,8 @@
 //! its original at every point where a step reads it, and the
 //! time step, the lists' test and the stability check, taken over a rank's columns and
 //! combined over the ranks, are one process's; a run that goes unstable stops on every
-//! rank with the message one process gives. The lists are rebuilt on all ranks
+//! rank with the message one process gives; the safeguards and the solver's work are
+//! counted by the rank that owns each column ([`Ranks::counts`]). The lists are rebuilt on all ranks
 //! together; each rebuild first moves the columns that left a rank's region to their
 //! new owner and sends each rank its halo anew ([`redistribute_columns`]).
 //!
@@ -18,8 +19,8 @@
 //! The bed and its particles are held whole by every rank too.
 //!
 //! Not yet distributed: open boundaries, gates, moving walls, custom source terms and
-//! refinement ([`supported`]); the safeguards' and solver's counts, which count halo
-//! copies too; the run's log, which [`run_on_ranks`] replaces by the final state.
+//! refinement ([`supported`]); the run's log, which [`run_on_ranks`] replaces by the
+//! final state and the counts.
 
 pub mod in_process;
 
@@ -37,6 +38,7 @@ use swesph_engine::decomposition::{
 };
 use swesph_engine::grid::{NeighbourGrid, list_radius, median, median_stride};
 use swesph_engine::record::ParticleFrame;
+use swesph_engine::resources::{SafeguardCount, Safeguards, StepStats};
 use swesph_engine::scene::{Scene, SourceTerm, spawn_fluid_columns};
 use swesph_engine::schedule::{EvaluateForces, ForceStage};
 
@@ -137,6 +139,13 @@ impl Ranks {
         let mut count = [u64::from(yes)];
         self.transport.sum(&mut count);
         count[0] > 0
+    }
+
+    /// Whether local column `i` counts here: whether this rank owns it, where there are
+    /// ranks (a halo copy is counted by its owner). Counts of safeguards and of the
+    /// solver's work count only what a rank owns.
+    pub fn counts(ranks: Option<&Ranks>, i: usize) -> bool {
+        ranks.is_none_or(|r| r.owned[i])
     }
 
     /// Notes local column `i` as found faulty by the stability check; returns its global
@@ -638,6 +647,11 @@ pub fn split_among_ranks(
         mine.iter().map(|&i| rows[i]).collect(),
         Some(built),
     );
+    // Every rank settled the whole scene alike; rank 0 alone keeps the count of it.
+    if me != 0 {
+        world.insert_resource(Safeguards::default());
+        world.resource_mut::<StepStats>().newton_iterations_total = 0;
+    }
     world.insert_resource(ranks);
     sim.add_systems(
         EvaluateForces,
@@ -676,6 +690,11 @@ pub struct RankRun {
     pub halo_copies: usize,
     /// Wall time of the steps (s), the set-up and the split left out.
     pub step_seconds: f64,
+    /// How often each safeguard acted and on how many columns, over all ranks
+    /// ([`Safeguards::counts`]).
+    pub safeguards: [(&'static str, SafeguardCount); 7],
+    /// The density solve's Newton iterations, over all ranks.
+    pub newton_iterations: u64,
     /// What it sent.
     pub traffic: Traffic,
 }
@@ -697,6 +716,7 @@ pub fn run_on_ranks(scene: Scene, transport: Arc<dyn Transport>) -> Result<RankR
     let step_seconds = started.elapsed().as_secs_f64();
     let frame = gather_frame(&mut sim);
     let steps = sim.clock().step;
+    let (safeguards, newton_iterations) = counts_over_ranks(&sim.world);
     let ranks = sim.world.remove_resource::<Ranks>().expect("the ranks");
     Ok(RankRun {
         frame,
@@ -704,8 +724,24 @@ pub fn run_on_ranks(scene: Scene, transport: Arc<dyn Transport>) -> Result<RankR
         own_columns: ranks.own_columns(),
         halo_copies: ranks.halo_copies(),
         step_seconds,
+        safeguards,
+        newton_iterations,
         traffic: ranks.traffic,
     })
+}
+
+/// The safeguards' counts and the Newton iterations, each rank's own summed.
+fn counts_over_ranks(world: &World) -> ([(&'static str, SafeguardCount); 7], u64) {
+    let mut counts = world.resource::<Safeguards>().counts();
+    let mut values: Vec<u64> = (counts.iter())
+        .flat_map(|(_, c)| [c.times, c.columns])
+        .collect();
+    values.push(world.resource::<StepStats>().newton_iterations_total);
+    world.resource::<Ranks>().transport.sum(&mut values);
+    for (k, (_, c)) in counts.iter_mut().enumerate() {
+        (c.times, c.columns) = (values[2 * k], values[2 * k + 1]);
+    }
+    (counts, values[values.len() - 1])
 }
 
 /// The frame of every rank's own columns, in global order, on rank 0.
