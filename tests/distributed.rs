@@ -41,10 +41,15 @@ fn same_bytes_on_any_number_of_ranks(name: &str, scene: Scene) {
     let steps = sim.clock().step;
     let safeguards = sim.world.resource::<Safeguards>().counts();
     let iterations = sim.world.resource::<StepStats>().newton_iterations_total;
+    let sums = sim.world.resource::<Safeguards>();
+    let removed = (sums.contact_momentum_removed, sums.contact_energy_removed);
     let acted: Vec<String> = (safeguards.iter().filter(|(_, c)| c.times > 0))
         .map(|(n, c)| format!("{n} {} times on {} columns", c.times, c.columns))
         .collect();
-    println!("{name}: {iterations} Newton iterations; safeguards: {acted:?}");
+    println!(
+        "{name}: {iterations} Newton iterations; safeguards: {acted:?}; contact removed {:.6e} kg m/s, {:.6e} J",
+        removed.0, removed.1
+    );
     for ranks in 2..=4 {
         let runs: Vec<RankRun> = std::thread::scope(|scope| {
             let handles: Vec<_> = (Threads::set(ranks).into_iter())
@@ -85,6 +90,7 @@ fn same_bytes_on_any_number_of_ranks(name: &str, scene: Scene) {
         for run in &runs {
             assert_eq!(run.safeguards, safeguards, "{name}, {ranks} ranks");
             assert_eq!(run.newton_iterations, iterations, "{name}, {ranks} ranks");
+            assert!(run.contact_removed == removed, "{name}, {ranks} ranks");
         }
         let counts: Vec<usize> = runs.iter().map(|r| r.own_columns).collect();
         assert_eq!(

@@ -174,11 +174,16 @@ pub fn keep_fluid_out_of_walls(
         );
     safeguards.wall_contact.add((pushes, new_pushed));
     safeguards.wall_contact_reset.add((resets, new_reset));
-    if pushes + resets > 0 {
-        for (momentum, energy) in removed.iter() {
-            safeguards.contact_momentum_removed += momentum;
-            safeguards.contact_energy_removed += energy;
-        }
+    let acted = pushes + resets > 0;
+    // On several ranks every rank adds every rank's in global order, as one process does.
+    let removed = match ranks {
+        None if acted => removed.clone(),
+        Some(ranks) if ranks.any(acted) => ranks.in_global_order(&removed),
+        _ => return,
+    };
+    for (momentum, energy) in removed {
+        safeguards.contact_momentum_removed += momentum;
+        safeguards.contact_energy_removed += energy;
     }
 }
 

@@ -148,6 +148,19 @@ impl Ranks {
         ranks.is_none_or(|r| r.owned[i])
     }
 
+    /// The pairs of this rank's own columns and every other rank's, the nonzero ones, in
+    /// global order: what a sum over all columns adds, in one process's order.
+    pub fn in_global_order(&self, values: &[(f64, f64)]) -> Vec<(f64, f64)> {
+        let mine = (values.iter().enumerate())
+            .filter(|&(i, v)| self.owned[i] && *v != (0.0, 0.0))
+            .flat_map(|(i, v)| [self.global[i] as f64, v.0, v.1])
+            .collect();
+        let all = self.gather(mine).concat();
+        let mut rows: Vec<&[f64]> = all.chunks_exact(3).collect();
+        rows.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]));
+        rows.iter().map(|r| (r[1], r[2])).collect()
+    }
+
     /// Notes local column `i` as found faulty by the stability check; returns its global
     /// row.
     pub fn faulty(&mut self, i: usize) -> u64 {
@@ -647,9 +660,15 @@ pub fn split_among_ranks(
         mine.iter().map(|&i| rows[i]).collect(),
         Some(built),
     );
-    // Every rank settled the whole scene alike; rank 0 alone keeps the count of it.
+    // Every rank settled the whole scene alike; rank 0 alone keeps the count of it, every
+    // rank the sums, to which all add every rank's contact in global order.
     if me != 0 {
-        world.insert_resource(Safeguards::default());
+        let sums = *world.resource::<Safeguards>();
+        world.insert_resource(Safeguards {
+            contact_momentum_removed: sums.contact_momentum_removed,
+            contact_energy_removed: sums.contact_energy_removed,
+            ..Default::default()
+        });
         world.resource_mut::<StepStats>().newton_iterations_total = 0;
     }
     world.insert_resource(ranks);
@@ -695,6 +714,8 @@ pub struct RankRun {
     pub safeguards: [(&'static str, SafeguardCount); 7],
     /// The density solve's Newton iterations, over all ranks.
     pub newton_iterations: u64,
+    /// The momentum and energy the wall contact removed, over all ranks.
+    pub contact_removed: (f64, f64),
     /// What it sent.
     pub traffic: Traffic,
 }
@@ -717,6 +738,8 @@ pub fn run_on_ranks(scene: Scene, transport: Arc<dyn Transport>) -> Result<RankR
     let frame = gather_frame(&mut sim);
     let steps = sim.clock().step;
     let (safeguards, newton_iterations) = counts_over_ranks(&sim.world);
+    let sums = sim.world.resource::<Safeguards>();
+    let contact_removed = (sums.contact_momentum_removed, sums.contact_energy_removed);
     let ranks = sim.world.remove_resource::<Ranks>().expect("the ranks");
     Ok(RankRun {
         frame,
@@ -726,6 +749,7 @@ pub fn run_on_ranks(scene: Scene, transport: Arc<dyn Transport>) -> Result<RankR
         step_seconds,
         safeguards,
         newton_iterations,
+        contact_removed,
         traffic: ranks.traffic,
     })
 }
