@@ -23,7 +23,6 @@ use swesph::distributed::{Transport, run_on_ranks, supported};
 use swesph::run::apply_overrides;
 use swesph::simulation::Simulation;
 use swesph_engine::decomposition::Collective;
-use swesph_engine::record::ParticleFrame;
 use swesph_engine::scene::load_scene;
 
 /// The ranks of an MPI communicator.
@@ -92,22 +91,6 @@ impl Transport for Mpi {
     }
 }
 
-/// Every value of a frame as bits.
-fn bits(frame: &ParticleFrame) -> Vec<u64> {
-    [
-        &frame.x,
-        &frame.y,
-        &frame.depth,
-        &frame.vx,
-        &frame.vy,
-        &frame.h,
-        &frame.mass,
-    ]
-    .iter()
-    .flat_map(|v| v.iter().map(|x| x.to_bits()))
-    .collect()
-}
-
 fn main() {
     if let Err(e) = run() {
         eprintln!("mpi_run: {e}");
@@ -168,7 +151,7 @@ fn run() -> Result<(), String> {
         one.due_outputs();
         one.step()?;
     }
-    if bits(&one.frame()) != bits(&run.frame) {
+    if !one.frame().same_bytes(&run.frame) {
         return Err(format!(
             "the final state on {ranks} ranks differs from one process's"
         ));

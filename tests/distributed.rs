@@ -14,25 +14,8 @@ use glam::DVec2;
 use swesph::distributed::{RankRun, Transport, run_on_ranks, supported};
 use swesph_engine::decomposition::imbalance;
 use swesph_engine::geometry::Shape;
-use swesph_engine::record::ParticleFrame;
 use swesph_engine::resources::{Safeguards, StepStats};
 use swesph_engine::scene::Scene;
-
-/// Every value of a frame as bits.
-fn bits(frame: &ParticleFrame) -> Vec<u64> {
-    [
-        &frame.x,
-        &frame.y,
-        &frame.depth,
-        &frame.vx,
-        &frame.vy,
-        &frame.h,
-        &frame.mass,
-    ]
-    .iter()
-    .flat_map(|v| v.iter().map(|x| x.to_bits()))
-    .collect()
-}
 
 /// Runs `scene` on 2, 3 and 4 ranks as threads and checks each final state against one
 /// process's, byte for byte, printing what each rank owned, held and sent.
@@ -83,7 +66,7 @@ fn same_bytes_on_any_number_of_ranks(name: &str, scene: Scene) {
         }
         assert_eq!(frame.x.len(), one.x.len());
         assert!(
-            bits(frame) == bits(&one),
+            frame.same_bytes(&one),
             "{name}, {ranks} ranks: the final state differs"
         );
         assert!(runs[1..].iter().all(|r| r.frame.x.is_empty()));

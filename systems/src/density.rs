@@ -435,17 +435,14 @@ pub fn solve_density(
             None => outgrown,
             Some(ranks) => {
                 let h = h.bypass_change_detection();
-                let values: Vec<[f64; 3]> = (h.iter().zip(kept.iter()))
-                    .map(|(h, k)| [h.0, f64::from(u8::from(k.outgrown)), k.h_reached])
-                    .collect();
-                ranks.share(
-                    3,
-                    |i, out| out.extend(values[i]),
-                    |i, v| {
-                        h[i].0 = v[0];
-                        (kept[i].outgrown, kept[i].h_reached) = (v[1] > 0.0, v[2]);
-                    },
-                );
+                let received = ranks.send_to_halos(|i, out| {
+                    let k = &kept[i];
+                    out.extend([h[i].0, f64::from(u8::from(k.outgrown)), k.h_reached]);
+                });
+                ranks.take_from_owners(received, 3, |i, v| {
+                    h[i].0 = v[0];
+                    (kept[i].outgrown, kept[i].h_reached) = (v[1] > 0.0, v[2]);
+                });
                 ranks.any(kept.iter().any(|k| k.outgrown))
             }
         };

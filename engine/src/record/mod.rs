@@ -264,10 +264,9 @@ fn one_length(what: &str, time: f64, arrays: &[&[f64]]) -> Result<(), String> {
 }
 
 impl ParticleFrame {
-    /// Its arrays are one per particle, or empty where not recorded: the error says
-    /// which message is ragged.
-    pub fn check(&self) -> Result<(), String> {
-        let arrays = [
+    /// Its per-particle arrays: x, y, depth, vx, vy, h, mass, bed.
+    fn arrays(&self) -> [&Vec<f64>; 8] {
+        [
             &self.x,
             &self.y,
             &self.depth,
@@ -276,9 +275,21 @@ impl ParticleFrame {
             &self.h,
             &self.mass,
             &self.bed,
-        ];
+        ]
+    }
+
+    /// Whether the two frames hold the same particles to the bit (a run on several ranks
+    /// against one process's).
+    pub fn same_bytes(&self, other: &ParticleFrame) -> bool {
+        let bits = |a: &Vec<f64>| a.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        (self.arrays().iter().zip(other.arrays())).all(|(a, b)| bits(a) == bits(b))
+    }
+
+    /// Its arrays are one per particle, or empty where not recorded: the error says
+    /// which message is ragged.
+    pub fn check(&self) -> Result<(), String> {
         let n = self.x.len();
-        let recorded = arrays.map(|a| a.as_slice());
+        let recorded = self.arrays().map(|a| a.as_slice());
         let recorded: Vec<&[f64]> = (recorded.iter().enumerate())
             .filter(|(k, a)| *k < 2 || !a.is_empty() || n == 0)
             .map(|(_, a)| *a)

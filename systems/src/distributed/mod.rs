@@ -42,6 +42,8 @@ use swesph_engine::resources::{SafeguardCount, Safeguards, StepStats};
 use swesph_engine::scene::{Scene, SourceTerm, spawn_fluid_columns};
 use swesph_engine::schedule::{EvaluateForces, ForceStage};
 
+use swesph_engine::tables::one_table;
+
 use crate::Simulation;
 use crate::walls::WallStateQuery;
 
@@ -205,24 +207,31 @@ impl Ranks {
         self.global[i]
     }
 
-    /// Gives each halo copy its owner's values: `read(i, out)` pushes `fields` values of
-    /// local column i, `write(i, values)` takes them.
-    pub fn share(
-        &self,
-        fields: usize,
-        read: impl Fn(usize, &mut Vec<f64>),
-        mut write: impl FnMut(usize, &[f64]),
-    ) {
-        let send = (self.send.iter())
+    /// Sends each rank its halo copies' values from their owners here: `read(i, out)`
+    /// pushes those of local column i. Returns what every rank sent this one, for
+    /// [`Ranks::take_from_owners`].
+    pub fn send_to_halos(&self, read: impl Fn(usize, &mut Vec<f64>)) -> Vec<Vec<f64>> {
+        let send: Vec<Vec<f64>> = (self.send.iter())
             .map(|rows| {
-                let mut buffer = Vec::with_capacity(rows.len() * fields);
+                let mut buffer = Vec::new();
                 rows.iter().for_each(|&i| read(i as usize, &mut buffer));
                 buffer
             })
-            .collect::<Vec<Vec<f64>>>();
+            .collect();
         let bytes = send.iter().map(|b| 8 * b.len() as u64).sum();
         self.traffic.halo_bytes.fetch_add(bytes, Ordering::Relaxed);
-        for (rows, values) in self.receive.iter().zip(self.transport.exchange(send)) {
+        self.transport.exchange(send)
+    }
+
+    /// Gives each halo copy the `fields` values its owner sent: `write(i, values)` for
+    /// local column i.
+    pub fn take_from_owners(
+        &self,
+        received: Vec<Vec<f64>>,
+        fields: usize,
+        mut write: impl FnMut(usize, &[f64]),
+    ) {
+        for (rows, values) in self.receive.iter().zip(received) {
             for (&i, v) in rows.iter().zip(values.chunks_exact(fields)) {
                 write(i as usize, v);
             }
@@ -555,16 +564,20 @@ pub fn share_density(
     ranks: Res<Ranks>,
     mut fluid: Query<(&mut Density, &mut SmoothingLength, &mut Alpha), With<FluidColumn>>,
 ) {
-    let mut rows: Vec<_> = fluid.iter_mut().collect();
-    let values: Vec<[f64; 3]> = rows.iter().map(|(rho, h, a)| [rho.0, h.0, a.0]).collect();
-    ranks.share(
-        3,
-        |i, out| out.extend(values[i]),
-        |i, v| {
-            let (rho, h, alpha) = &mut rows[i];
-            (rho.0, h.0, alpha.0) = (v[0], v[1], v[2]);
-        },
+    let Some((mut rho, mut h, mut alpha)) =
+        one_table(fluid.contiguous_iter_mut().expect("dense query"))
+    else {
+        return;
+    };
+    let received = ranks.send_to_halos(|i, out| out.extend([rho[i].0, h[i].0, alpha[i].0]));
+    let (rho, h, alpha) = (
+        rho.bypass_change_detection(),
+        h.bypass_change_detection(),
+        alpha.bypass_change_detection(),
     );
+    ranks.take_from_owners(received, 3, |i, v| {
+        (rho[i].0, h[i].0, alpha[i].0) = (v[0], v[1], v[2]);
+    });
 }
 
 /// Gives every wall particle the state its owner extrapolated (E8): each rank holds all
@@ -594,16 +607,15 @@ pub fn share_accelerations(
     ranks: Res<Ranks>,
     mut fluid: Query<(&mut Acceleration, &mut DensityRate), With<FluidColumn>>,
 ) {
-    let mut rows: Vec<_> = fluid.iter_mut().collect();
-    let values: Vec<[f64; 3]> = rows.iter().map(|(a, r)| [a.0.x, a.0.y, r.0]).collect();
-    ranks.share(
-        3,
-        |i, out| out.extend(values[i]),
-        |i, v| {
-            let (a, rate) = &mut rows[i];
-            (a.0, rate.0) = (DVec2::new(v[0], v[1]), v[2]);
-        },
-    );
+    let Some((mut a, mut rate)) = one_table(fluid.contiguous_iter_mut().expect("dense query"))
+    else {
+        return;
+    };
+    let received = ranks.send_to_halos(|i, out| out.extend([a[i].0.x, a[i].0.y, rate[i].0]));
+    let (a, rate) = (a.bypass_change_detection(), rate.bypass_change_detection());
+    ranks.take_from_owners(received, 3, |i, v| {
+        (a[i].0, rate[i].0) = (DVec2::new(v[0], v[1]), v[2]);
+    });
 }
 
 /// Splits a freshly built simulation among the ranks of `transport`: regions from all
