@@ -347,6 +347,13 @@ pub trait Collective {
     fn min(&self, values: &mut [f64]);
     /// The largest of each value over the ranks.
     fn max(&self, values: &mut [f64]);
+
+    /// Whether any rank says so.
+    fn any(&self, yes: bool) -> bool {
+        let mut count = [u64::from(yes)];
+        self.sum(&mut count);
+        count[0] > 0
+    }
 }
 
 /// One process: nothing to combine.

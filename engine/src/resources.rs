@@ -140,6 +140,19 @@ impl Safeguards {
             ("isolated", self.isolated),
         ]
     }
+
+    /// Each count, in the order of [`Safeguards::counts`].
+    pub fn counts_mut(&mut self) -> [&mut SafeguardCount; 7] {
+        [
+            &mut self.wall_contact,
+            &mut self.wall_contact_reset,
+            &mut self.density_limit,
+            &mut self.density_unconverged,
+            &mut self.warm_start_limit,
+            &mut self.h_cap,
+            &mut self.isolated,
+        ]
+    }
 }
 
 /// Fluid mass that open boundaries let in and out (kg), all run long, summed in the order

@@ -9,7 +9,7 @@ use std::path::Path;
 
 use swesph::run::apply_overrides;
 use swesph::simulation::Simulation;
-use swesph_engine::record::ParticleFrame;
+use swesph_engine::record::{ParticleFrame, RunLog};
 use swesph_engine::scene::{Scene, load_scene};
 
 pub fn scene(name: &str) -> Scene {
@@ -61,4 +61,30 @@ pub fn killed_run(dir: &Path, bytes: u64) -> std::path::PathBuf {
     child.kill().expect("SIGKILL"); // Child::kill sends SIGKILL on Unix
     child.wait().unwrap();
     log
+}
+
+/// Every record of the logs at `a` and `b` the same bytes (frames, diagnostics, gauges,
+/// keyframes); how many of each there were.
+pub fn same_logs(a: &Path, b: &Path) -> [usize; 4] {
+    let (a, b) = (RunLog::read(a).unwrap(), RunLog::read(b).unwrap());
+    assert_eq!(a.frames.len(), b.frames.len());
+    for (fa, fb) in a.frames.iter().zip(&b.frames) {
+        assert!(fa.same_bytes(fb), "the frames at t = {} s differ", fa.time);
+        assert_eq!(fa.step, fb.step);
+    }
+    assert_eq!(json(&a.diagnostics), json(&b.diagnostics));
+    assert_eq!(json(&a.gauges), json(&b.gauges));
+    assert_eq!(json(&a.lines), json(&b.lines));
+    assert_eq!(json(&a.keyframes), json(&b.keyframes));
+    [
+        a.frames.len(),
+        a.diagnostics.len(),
+        a.gauges.len(),
+        a.keyframes.len(),
+    ]
+}
+
+/// JSON text of records, which keeps every bit and tells -0.0 from 0.0.
+fn json(records: &impl serde::Serialize) -> String {
+    serde_json::to_string(records).unwrap()
 }

@@ -7,6 +7,7 @@ mod map_view;
 mod plan_view;
 mod plot;
 mod progress;
+mod ranks;
 mod replay;
 mod run;
 mod validation_docs;
@@ -258,6 +259,8 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // Another rank stopped the run and said why.
+        Err(e) if e.is::<swesph::run::StoppedElsewhere>() => ExitCode::FAILURE,
         Err(e) if e.is::<swesph::run::Interrupted>() => {
             eprintln!("{e:#}");
             ExitCode::from(130)

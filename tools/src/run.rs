@@ -9,21 +9,27 @@ use bevy_ecs::world::World;
 use swesph::engine::scene::{load_scene_with, parse_scene, spawn_scene};
 use swesph::run::{
     Interrupted, LogWriteFailed, RunOptions, Summary, apply_overrides, check_capacity, describe,
-    run_scene, stop_on_signals,
+    resume_on_ranks, run_scene, run_scene_on_ranks, stop_on_signals,
 };
 use swesph::scenes::DEFAULT_SCENE;
 
 use crate::command_line;
+use crate::ranks::{Launched, launched};
 
-/// Runs `go` under `options` with its progress shown (a bar, or lines in a batch log)
-/// and a Ctrl-C that stops the run cleanly, then prints the summary.
+/// Runs `go` under `options` with a Ctrl-C that stops the run cleanly and, where `shown`
+/// (one process, or rank 0 of several), its progress (a bar, or lines in a batch log)
+/// and then the summary.
 fn attended(
     mut options: RunOptions,
-    go: impl FnOnce(&RunOptions) -> Result<Summary>,
+    shown: bool,
+    go: impl FnOnce(&RunOptions) -> Result<Option<Summary>>,
 ) -> Result<()> {
+    options.stop = Some(stop_on_signals()?);
+    if !shown {
+        return go(&options).map(|_| ());
+    }
     let (progress, bar) = crate::progress::shown();
     options.progress = Some(progress);
-    options.stop = Some(stop_on_signals()?);
     let above = bar.clone();
     options.warn = Some(Arc::new(move |w| {
         above.suspend(|| eprintln!("warning: {w}"))
@@ -36,7 +42,7 @@ fn attended(
     );
     match summary {
         Ok(summary) => {
-            print_summary(&options.out, &summary);
+            summary.iter().for_each(|s| print_summary(&options.out, s));
             Ok(())
         }
         Err(e) if e.is::<Interrupted>() => Err(Interrupted(format!("{e}; {resume}")).into()),
@@ -48,7 +54,13 @@ fn attended(
     }
 }
 
-/// `swesph run SCENE`: into `out`, by default `runs/<scene name>/`.
+/// Whether this process shows the run: it runs alone, or is rank 0.
+fn shows(ranks: Option<&Launched>) -> bool {
+    ranks.is_none_or(|r| r.transport.rank() == 0)
+}
+
+/// `swesph run SCENE`: into `out`, by default `runs/<scene name>/`; on the ranks of
+/// `mpirun -np N`, split among them (E15).
 pub fn run(
     scene_path: &Path,
     sets: &[String],
@@ -59,11 +71,18 @@ pub fn run(
     (options.source_terms.check(&scene, scene_path)).map_err(anyhow::Error::msg)?;
     options.out = out.unwrap_or_else(|| Path::new("runs").join(&scene.name));
     let sized = apply_overrides(scene.clone(), options.dx, options.until)?;
+    let ranks = launched()?;
+    let shown = shows(ranks.as_ref());
     let estimate = check_capacity(&sized, &options.out, options.no_size_check)?;
-    println!("{}: {}", sized.name, describe(&estimate));
+    if shown {
+        println!("{}: {}", sized.name, describe(&estimate));
+    }
     let folder = scene_path.parent().unwrap_or(Path::new(""));
     options.scene_folder = std::fs::canonicalize(folder).unwrap_or(folder.to_path_buf());
-    attended(options, |options| run_scene(scene, &text, options))
+    attended(options, shown, |options| match &ranks {
+        None => run_scene(scene, &text, options).map(Some),
+        Some(r) => run_scene_on_ranks(scene, &text, options, r.transport.clone()),
+    })
 }
 
 /// `swesph resume RUN`: into `out`, by default the run's folder with `-resumed`.
@@ -75,7 +94,11 @@ pub fn resume(log: &Path, out: Option<PathBuf>, mut options: RunOptions) -> Resu
             .map_or("run".into(), |n| n.to_string_lossy());
         folder.with_file_name(format!("{name}-resumed"))
     });
-    attended(options, |options| swesph::run::resume(log, options))
+    let ranks = launched()?;
+    attended(options, shows(ranks.as_ref()), |options| match &ranks {
+        None => swesph::run::resume(log, options).map(Some),
+        Some(r) => resume_on_ranks(log, options, r.transport.clone()),
+    })
 }
 
 fn print_summary(out: &Path, s: &Summary) {
@@ -188,7 +211,9 @@ pub fn run_default() -> Result<()> {
         command_line: command_line(),
         ..Default::default()
     };
-    attended(options, |options| run_scene(scene, text, options))?;
+    attended(options, true, |options| {
+        run_scene(scene, text, options).map(Some)
+    })?;
     println!(
         "next: swesph replay {}/run.mcap --at 6 --csv final.csv",
         out.display()

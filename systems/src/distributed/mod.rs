@@ -18,11 +18,19 @@
 //!
 //! The bed and its particles are held whole by every rank too.
 //!
-//! Not yet distributed: open boundaries, gates, moving walls, custom source terms and
-//! refinement ([`supported`]); the run's log, which [`run_on_ranks`] replaces by the
-//! final state and the counts.
+//! A run's log and summary are written by rank 0 from the whole run it holds, set from
+//! all ranks' before each output ([`gather_whole`], [`crate::run::run_scene_on_ranks`]);
+//! [`run_on_ranks`] steps a scene without them, to its final state and counts.
+//!
+//! Not yet distributed: open boundaries, gates, moving walls, custom source terms,
+//! refinement, flood maps and run-up zones and lines ([`supported`]).
 
 pub mod in_process;
+#[cfg(feature = "mpi")]
+pub mod mpi;
+mod whole;
+
+pub use whole::gather_whole;
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -138,9 +146,12 @@ impl Ranks {
 
     /// Whether any rank says so.
     pub fn any(&self, yes: bool) -> bool {
-        let mut count = [u64::from(yes)];
-        self.transport.sum(&mut count);
-        count[0] > 0
+        self.transport.any(yes)
+    }
+
+    /// The columns of all ranks.
+    pub fn columns(&self) -> usize {
+        self.columns as usize
     }
 
     /// Whether local column `i` counts here: whether this rank owns it, where there are
@@ -173,18 +184,13 @@ impl Ranks {
 
     /// The message of the instability of lowest global row over the ranks, on every rank
     /// (`mine` this rank's, if any): one process reports its first faulty column.
-    fn first_fault(&self, mine: Option<&str>) -> String {
-        let sent = mine.map_or_else(Vec::new, |message| {
-            let row = self.fault.unwrap_or(u64::MAX) as f64;
-            std::iter::once(row)
-                .chain(message.bytes().map(f64::from))
-                .collect()
-        });
-        let reports = self.gather(sent);
+    pub(crate) fn first_fault(&self, mine: Option<&str>) -> String {
+        let row = self.fault.unwrap_or(u64::MAX) as f64;
+        let reports = self.gather(mine.map_or_else(Vec::new, |m| report(row, m)));
         let first = (reports.iter().filter(|r| !r.is_empty()))
             .min_by(|a, b| a[0].total_cmp(&b[0]))
             .expect("a rank reported");
-        String::from_utf8(first[1..].iter().map(|&b| b as u8).collect()).expect("UTF-8 sent")
+        text_of(first)
     }
 
     /// The halo copies this rank holds.
@@ -313,18 +319,61 @@ impl Ranks {
     }
 }
 
-/// Whether the scene can run on several ranks yet: a one-line reason where not.
+/// The message of the lowest rank that has one (`mine` this rank's, if any), on every
+/// rank; none where no rank has. Every rank calls it at once.
+pub fn first_error(transport: &dyn Transport, mine: Option<&str>) -> Option<String> {
+    let sent = mine.map_or_else(Vec::new, |m| report(0.0, m));
+    let reports = transport.exchange(vec![sent; transport.ranks()]);
+    reports.iter().find(|r| !r.is_empty()).map(|r| text_of(r))
+}
+
+/// A message as sent between ranks: a leading figure (what orders the reports), then
+/// its bytes.
+fn report(lead: f64, message: &str) -> Vec<f64> {
+    std::iter::once(lead)
+        .chain(message.bytes().map(f64::from))
+        .collect()
+}
+
+/// The message of a [`report`].
+fn text_of(report: &[f64]) -> String {
+    String::from_utf8(report[1..].iter().map(|&b| b as u8).collect()).expect("UTF-8 sent")
+}
+
+/// Whether the scene's steps can run on several ranks yet: a one-line reason where not.
+pub fn steps_supported(scene: &Scene) -> Result<(), String> {
+    refuse(
+        scene,
+        &[
+            (!scene.open_boundaries.is_empty(), "open boundaries"),
+            (!scene.gates.is_empty(), "gates"),
+            (!scene.moving_walls.is_empty(), "moving walls"),
+            (
+                (scene.source_terms.iter()).any(|t| matches!(t, SourceTerm::Custom { .. })),
+                "custom source terms",
+            ),
+            (scene.resolution.is_some(), "resolution"),
+        ],
+    )
+}
+
+/// Whether the scene can run on several ranks yet, with the outputs it asks for
+/// ([`crate::run::run_scene_on_ranks`]): a one-line reason where not.
 pub fn supported(scene: &Scene) -> Result<(), String> {
-    let unsupported = [
-        (!scene.open_boundaries.is_empty(), "open boundaries"),
-        (!scene.gates.is_empty(), "gates"),
-        (!scene.moving_walls.is_empty(), "moving walls"),
-        (
-            (scene.source_terms.iter()).any(|t| matches!(t, SourceTerm::Custom { .. })),
-            "custom source terms",
-        ),
-        (scene.resolution.is_some(), "resolution"),
-    ];
+    steps_supported(scene)?;
+    let outputs = &scene.outputs;
+    refuse(
+        scene,
+        &[
+            (!outputs.maps.is_empty(), "flood maps"),
+            (!outputs.runup.is_empty(), "run-up zones"),
+            (!outputs.runup_lines.is_empty(), "run-up lines"),
+        ],
+    )
+}
+
+/// The first of `unsupported` the scene has, as a one-line reason.
+fn refuse(scene: &Scene, unsupported: &[(bool, &str)]) -> Result<(), String> {
     match unsupported.iter().find(|(has, _)| *has) {
         Some((_, what)) => Err(format!(
             "{}: {what} do not run on several ranks yet (method E15); run it on one",
@@ -625,7 +674,7 @@ pub fn split_among_ranks(
     sim: &mut Simulation,
     transport: Arc<dyn Transport>,
 ) -> Result<(), String> {
-    supported(&sim.scene)?;
+    steps_supported(&sim.scene)?;
     let world = &mut sim.world;
     let columns = world
         .query_filtered::<(), With<FluidColumn>>()
@@ -684,6 +733,8 @@ pub fn split_among_ranks(
         world.resource_mut::<StepStats>().newton_iterations_total = 0;
     }
     world.insert_resource(ranks);
+    // The columns spawned anew have no bed under them yet.
+    sim.sample_bed_now()?;
     sim.add_systems(
         EvaluateForces,
         redistribute_columns
@@ -749,8 +800,7 @@ pub fn run_on_ranks(scene: Scene, transport: Arc<dyn Transport>) -> Result<RankR
     let step_seconds = started.elapsed().as_secs_f64();
     let frame = gather_frame(&mut sim);
     let steps = sim.clock().step;
-    let (safeguards, newton_iterations) = counts_over_ranks(&sim.world);
-    let sums = sim.world.resource::<Safeguards>();
+    let (sums, stats) = whole::totals_over_ranks(&sim.world);
     let contact_removed = (sums.contact_momentum_removed, sums.contact_energy_removed);
     let ranks = sim.world.remove_resource::<Ranks>().expect("the ranks");
     Ok(RankRun {
@@ -759,25 +809,11 @@ pub fn run_on_ranks(scene: Scene, transport: Arc<dyn Transport>) -> Result<RankR
         own_columns: ranks.own_columns(),
         halo_copies: ranks.halo_copies(),
         step_seconds,
-        safeguards,
-        newton_iterations,
+        safeguards: sums.counts(),
+        newton_iterations: stats.newton_iterations_total,
         contact_removed,
         traffic: ranks.traffic,
     })
-}
-
-/// The safeguards' counts and the Newton iterations, each rank's own summed.
-fn counts_over_ranks(world: &World) -> ([(&'static str, SafeguardCount); 7], u64) {
-    let mut counts = world.resource::<Safeguards>().counts();
-    let mut values: Vec<u64> = (counts.iter())
-        .flat_map(|(_, c)| [c.times, c.columns])
-        .collect();
-    values.push(world.resource::<StepStats>().newton_iterations_total);
-    world.resource::<Ranks>().transport.sum(&mut values);
-    for (k, (_, c)) in counts.iter_mut().enumerate() {
-        (c.times, c.columns) = (values[2 * k], values[2 * k + 1]);
-    }
-    (counts, values[values.len() - 1])
 }
 
 /// The frame of every rank's own columns, in global order, on rank 0.

@@ -17,14 +17,17 @@ use swesph_engine::scene::{
 use swesph_engine::schedule::Plugin;
 
 mod capacity;
+mod part;
 
 pub use capacity::{available_disk, available_memory, check_capacity, describe};
 
+use crate::distributed::{Transport, first_error, supported};
 use crate::inundation::Inundation;
 use crate::open_boundaries::OpenBoundaries;
 use crate::refinement::Refinements;
 use crate::simulation::{Due, Simulation};
 use crate::source_terms::CustomTerms;
+use part::Part;
 
 /// How far a run has come, told after each step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -132,6 +135,24 @@ impl RecordedScene {
 /// Continues the run recorded in `log` from its last keyframe, as `options` say (`until`
 /// the new end time); the continuation is a run of its own in `options.out`.
 pub fn resume(log: &Path, options: &RunOptions) -> Result<Summary> {
+    let (scene, text, options) = resumed(log, options)?;
+    run_scene(scene, &text, &options)
+}
+
+/// Continues the run recorded in `log` as [`resume`] does, on the ranks of `transport`
+/// (E15), whatever number of ranks made it: rank 0 returns the summary.
+pub fn resume_on_ranks(
+    log: &Path,
+    options: &RunOptions,
+    transport: Arc<dyn Transport>,
+) -> Result<Option<Summary>> {
+    let (scene, text, options) = resumed(log, options)?;
+    run_scene_on_ranks(scene, &text, &options, transport)
+}
+
+/// The scene recorded in `log`, its text, and `options` to continue it from its last
+/// keyframe.
+fn resumed(log: &Path, options: &RunOptions) -> Result<(Scene, String, RunOptions)> {
     let recorded = RunLog::read(log)?;
     let keyframe = (recorded.keyframes.last())
         .with_context(|| format!("{}: holds no keyframe to resume from", log.display()))?
@@ -168,7 +189,7 @@ pub fn resume(log: &Path, options: &RunOptions) -> Result<Summary> {
         start: Some(Arc::new(keyframe)),
         ..options.clone()
     };
-    run_scene(scene, &text, &options)
+    Ok((scene, text, options))
 }
 
 /// How a run ended.
@@ -247,8 +268,11 @@ pub struct Summary {
     pub volume_final: f64,
     /// Total momentum at the end (kg m/s).
     pub momentum_final: [f64; 2],
-    /// Worker threads.
+    /// Worker threads (of each rank).
     pub threads: usize,
+    /// Ranks the run was split among (E15).
+    #[serde(default = "one_rank")]
+    pub ranks: usize,
     /// "completed", or the instability message.
     pub status: String,
     /// The maximum run-up of each of the scene's run-up zones (over this run's steps).
@@ -286,6 +310,11 @@ pub struct RefinementReport {
     pub merges: u64,
     /// (t (s), columns) at each frame.
     pub columns: Vec<(f64, usize)>,
+}
+
+/// Runs written before runs on ranks ran in one process.
+fn one_rank() -> usize {
+    1
 }
 
 /// Where a resumed run started: its keyframe's time and step.
@@ -501,6 +530,47 @@ fn prepare_out_dir(out: &Path) -> Result<()> {
 /// keeps its log, closed properly, and its summary, and returns the instability as the
 /// error.
 pub fn run_scene(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<Summary> {
+    let summary = run_among(scene, scene_text, options, None)?;
+    Ok(summary.expect("one process writes the summary"))
+}
+
+/// Runs `scene` as [`run_scene`] does, on the ranks of `transport` (E15): every rank
+/// calls it at once, and rank 0 writes the log and the summary, one process's byte for
+/// byte, and returns the summary; the others return none. Where one rank cannot go on,
+/// all stop: the others with [`StoppedElsewhere`].
+pub fn run_scene_on_ranks(
+    scene: Scene,
+    scene_text: &str,
+    options: &RunOptions,
+    transport: Arc<dyn Transport>,
+) -> Result<Option<Summary>> {
+    run_among(scene, scene_text, options, Some(transport))
+}
+
+/// The error of a rank whose run another rank stopped, which says why.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct StoppedElsewhere(pub String);
+
+/// `result`, where it holds on every rank; else the error of the lowest rank where it
+/// does not, which rank 0 returns as its own and the others as [`StoppedElsewhere`].
+/// Every rank calls it at once.
+fn agreed<T>(transport: Option<&Arc<dyn Transport>>, result: Result<T>) -> Result<T> {
+    let Some(t) = transport else {
+        return result;
+    };
+    let mine = result.as_ref().err().map(|e| format!("{e:#}"));
+    match (first_error(t.as_ref(), mine.as_deref()), t.rank()) {
+        (None, _) => result,
+        (Some(_), 0) if result.is_err() => result,
+        (Some(first), 0) => Err(anyhow::Error::msg(first)),
+        (Some(first), _) => Err(StoppedElsewhere(first).into()),
+    }
+}
+
+/// The scene with the options' overrides, and the options, checked; on `ranks`, the
+/// scene's support there too.
+fn checked(scene: Scene, options: &RunOptions, ranks: bool) -> Result<Scene> {
     let scene = apply_overrides(scene, options.dx, options.until)?;
     (options.source_terms.plugins_for(&scene))
         .map_err(|e| anyhow::anyhow!("scene {}: {e}", scene.name))?;
@@ -513,11 +583,35 @@ pub fn run_scene(scene: Scene, scene_text: &str, options: &RunOptions) -> Result
     if let Some(n) = options.threads {
         swesph_engine::parallel::check_threads(n).map_err(anyhow::Error::msg)?;
     }
-    check_capacity(&scene, &options.out, options.no_size_check)?;
-    let _lock = OutputLock::take(&options.out)?;
-    refuse_existing_run(&options.out, options.force)?;
+    if ranks {
+        supported(&scene).map_err(anyhow::Error::msg)?;
+    }
+    Ok(scene)
+}
+
+/// A run in this process or on the ranks of `transport`.
+fn run_among(
+    scene: Scene,
+    scene_text: &str,
+    options: &RunOptions,
+    transport: Option<Arc<dyn Transport>>,
+) -> Result<Option<Summary>> {
+    // The process that writes the run takes its folder; the others learn whether it could.
+    let writes = transport.as_ref().is_none_or(|t| t.rank() == 0);
+    let checked = checked(scene, options, transport.is_some()).and_then(|scene| {
+        let lock = writes
+            .then(|| {
+                check_capacity(&scene, &options.out, options.no_size_check)?;
+                let lock = OutputLock::take(&options.out)?;
+                refuse_existing_run(&options.out, options.force)?;
+                Ok::<_, anyhow::Error>(lock)
+            })
+            .transpose()?;
+        Ok((scene, lock))
+    });
+    let (scene, _lock) = agreed(transport.as_ref(), checked)?;
     swesph_engine::parallel::in_worker_pool(options.threads, || {
-        run_in_pool(scene, scene_text, options)
+        run_in_pool(scene, scene_text, options, transport)
     })
     .context("cannot start the worker threads")?
 }
@@ -593,7 +687,9 @@ fn write_frame(recorder: &mut Recorder, sim: &mut Simulation) -> Result<()> {
 /// The steps of a run and what they record, to the end, an instability or a stop; the
 /// error of a log that cannot be written.
 struct Recording<'a> {
-    recorder: Recorder,
+    /// The log, where this process writes it.
+    recorder: Option<Recorder>,
+    part: Part,
     inundation: Inundation,
     options: &'a RunOptions,
     checkpoint_every: Duration,
@@ -607,17 +703,18 @@ struct Recording<'a> {
 
 impl Recording<'_> {
     fn steps(&mut self, sim: &mut Simulation) -> Result<Ending> {
-        let recorder = &mut self.recorder;
         let mut last_keyframe = Instant::now();
         loop {
             let mut due = sim.due_outputs();
-            // A checkpoint: a keyframe the wall clock asks for.
-            due.keyframe |= last_keyframe.elapsed() >= self.checkpoint_every;
+            // A checkpoint: a keyframe the wall clock asks for (on any rank: all take it).
+            due.keyframe |= (self.part).any(sim, last_keyframe.elapsed() >= self.checkpoint_every);
             if due.keyframe {
                 last_keyframe = Instant::now();
             }
-            write_due_outputs(recorder, sim, due, Some(&self.inundation))?;
-            let columns = sim.fluid_count();
+            self.write(sim, due, |recorder, view, inundation| {
+                write_due_outputs(recorder, view, due, Some(inundation))
+            })?;
+            let columns = self.part.columns(sim);
             if due.frame && sim.world.contains_resource::<Refinements>() {
                 self.columns.push((sim.clock().time, columns));
             }
@@ -628,19 +725,26 @@ impl Recording<'_> {
                 return Ok(Ending::Completed);
             }
             self.particle_steps += columns as u64;
-            if let Err(message) = sim.step() {
-                write_frame(recorder, sim)?;
+            if let Err(message) = self.part.step(sim) {
+                let frame = Due {
+                    frame: true,
+                    ..Due::default()
+                };
+                self.write(sim, frame, |recorder, view, _| write_frame(recorder, view))?;
                 return Ok(Ending::Unstable(message));
             }
             self.inundation.observe(sim);
-            if (self.options.stop.as_ref()).is_some_and(|f| f.load(Ordering::SeqCst)) {
+            let stop = (self.options.stop.as_ref()).is_some_and(|f| f.load(Ordering::SeqCst));
+            if self.part.any(sim, stop) {
                 // A frame and a keyframe, so that the run can be resumed from here.
                 let last = Due {
                     frame: true,
                     gauges: false,
                     keyframe: true,
                 };
-                write_due_outputs(recorder, sim, last, Some(&self.inundation))?;
+                self.write(sim, last, |recorder, view, inundation| {
+                    write_due_outputs(recorder, view, last, Some(inundation))
+                })?;
                 let clock = sim.clock();
                 return Ok(Ending::Interrupted(format!(
                     "interrupted at t = {} s (step {})",
@@ -659,6 +763,29 @@ impl Recording<'_> {
             }
         }
     }
+
+    /// Writes what `write` writes of the whole run where outputs are `due`, on ranks
+    /// from rank 0's whole run; where rank 0 cannot, every rank stops.
+    fn write(
+        &mut self,
+        sim: &mut Simulation,
+        due: Due,
+        write: impl FnOnce(&mut Recorder, &mut Simulation, &Inundation) -> Result<()>,
+    ) -> Result<()> {
+        if !(due.frame || due.gauges || due.keyframe) {
+            return Ok(());
+        }
+        let written = match (self.part.view(sim, due), self.recorder.as_mut()) {
+            (Some(view), Some(recorder)) => write(recorder, view, &self.inundation),
+            _ => Ok(()),
+        };
+        match self.part.any(sim, written.is_err()) {
+            true if written.is_ok() => {
+                Err(StoppedElsewhere("rank 0 could not write the log".into()).into())
+            }
+            _ => written,
+        }
+    }
 }
 
 /// The error of a run whose log could not be written (a full disk): the log is readable
@@ -668,56 +795,82 @@ impl Recording<'_> {
 #[error("{0}")]
 pub struct LogWriteFailed(pub String);
 
-/// The run itself, inside its worker pool.
-fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<Summary> {
+/// The run itself, inside its worker pool: on ranks, this rank's part of it, the
+/// summary on rank 0.
+fn run_in_pool(
+    scene: Scene,
+    scene_text: &str,
+    options: &RunOptions,
+    transport: Option<Arc<dyn Transport>>,
+) -> Result<Option<Summary>> {
     let started = Instant::now();
     let checkpoint_every = (options.checkpoint_every)
         .or(scene.outputs.checkpoint_every)
         .unwrap_or(DEFAULT_CHECKPOINT_EVERY);
-    let mut sim = Simulation::builder(scene)
-        .custom_terms(options.source_terms.clone())
-        .plugins(options.plugins.iter().cloned())
-        .try_build()
-        .map_err(anyhow::Error::msg)?;
-    require_fluid(&sim.spawned, &sim.scene.name)?;
-    let warnings = warnings(&sim.scene, &sim.spawned);
-    if let Some(warn) = &options.warn {
-        warnings.iter().for_each(|w| warn(w));
-    }
+    let build = || -> Result<Simulation> {
+        let mut sim = Simulation::builder(scene.clone())
+            .custom_terms(options.source_terms.clone())
+            .plugins(options.plugins.iter().cloned())
+            .try_build()
+            .map_err(anyhow::Error::msg)?;
+        require_fluid(&sim.spawned, &sim.scene.name)?;
+        if let Some(k) = &options.start {
+            sim.restore(k)
+                .map_err(|e| anyhow::anyhow!("cannot resume: {e}"))?;
+        }
+        Ok(sim)
+    };
+    let mut sim = build()?;
     let mut inundation = Inundation::of(&sim);
     // The maxima go on from the keyframe's, which took the state there in already (one
     // written before keyframes kept them has none: they start afresh, from the state at
     // the keyframe).
     let mut seen = false;
-    if let Some(k) = &options.start {
-        sim.restore(k)
-            .map_err(|e| anyhow::anyhow!("cannot resume: {e}"))?;
-        if let Some(saved) = &k.inundation {
-            (inundation.restore(saved)).map_err(|e| anyhow::anyhow!("cannot resume: {e}"))?;
-            seen = true;
-        }
+    if let Some(saved) = options.start.as_ref().and_then(|k| k.inundation.as_ref()) {
+        (inundation.restore(saved)).map_err(|e| anyhow::anyhow!("cannot resume: {e}"))?;
+        seen = true;
     }
-    // Only now, with a scene that runs, may an old run be replaced.
-    prepare_out_dir(&options.out)?;
+    let mut part = Part::of(&mut sim, transport.clone(), build)?;
+    let warnings = warnings(&sim.scene, &sim.spawned);
+    if let Some(warn) = options.warn.as_ref().filter(|_| part.writes()) {
+        warnings.iter().for_each(|w| warn(w));
+    }
+    let start = sim.clock();
     let mcap_path = options.out.join("run.mcap");
-    let mut recorder = create_recorder(
-        &mcap_path,
-        &sim,
-        scene_text,
-        &options.scene_folder,
-        &options.command_line,
-    )?;
-    if let Some(bed) = sim.bed_cloud() {
-        recorder.write_bed(sim.clock().time, bed)?;
-    }
-    let (mass_initial, _) = sim.totals();
-    let (start, fluid_start) = (sim.clock(), sim.fluid_count());
-    let budget_start = sim.world.get_resource::<MassBudget>().copied();
+    // The whole run as it starts, where this process writes it.
+    let opened = match part.view(&mut sim, Due::default()) {
+        Some(whole) => {
+            let (mass_initial, _) = whole.totals();
+            let budget_start = whole.world.get_resource::<MassBudget>().copied();
+            // Only now, with a scene that runs, may an old run be replaced.
+            let recorder = prepare_out_dir(&options.out).and_then(|()| {
+                let mut recorder = create_recorder(
+                    &mcap_path,
+                    whole,
+                    scene_text,
+                    &options.scene_folder,
+                    &options.command_line,
+                )?;
+                if let Some(bed) = whole.bed_cloud() {
+                    recorder.write_bed(start.time, bed)?;
+                }
+                Ok(recorder)
+            });
+            recorder.map(|r| Some((r, mass_initial, whole.fluid_count(), budget_start)))
+        }
+        None => Ok(None),
+    };
+    let opened = agreed(transport.as_ref(), opened)?;
     if !seen {
         inundation.observe(&mut sim);
     }
+    let (recorder, opening) = match opened {
+        Some((recorder, mass, columns, budget)) => (Some(recorder), Some((mass, columns, budget))),
+        None => (None, None),
+    };
     let mut recording = Recording {
         recorder,
+        part,
         inundation,
         options,
         checkpoint_every: Duration::from_secs_f64(checkpoint_every),
@@ -728,6 +881,7 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
     let ending = recording.steps(&mut sim);
     let Recording {
         recorder,
+        mut part,
         inundation,
         particle_steps,
         columns,
@@ -739,7 +893,23 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
             clock.time, clock.step
         ))
     };
-    let ending = ending.map_err(|e| lost(e, sim.clock()))?;
+    let ending = match ending {
+        Err(e) if e.is::<StoppedElsewhere>() => return Err(e),
+        ending => ending.map_err(|e| lost(e, sim.clock()))?,
+    };
+    let ranks = match &transport {
+        Some(t) => t.ranks(),
+        None => 1,
+    };
+    let (Some(recorder), Some((mass_initial, fluid_start, budget_start)), Some(sim)) =
+        (recorder, opening, part.view(&mut sim, Due::default()))
+    else {
+        // A rank other than 0: rank 0 tells how the run ended.
+        return match ending {
+            Ending::Completed => Ok(None),
+            Ending::Unstable(why) | Ending::Interrupted(why) => Err(StoppedElsewhere(why).into()),
+        };
+    };
     recorder.finish().map_err(|e| lost(e.into(), sim.clock()))?;
     let maps = match &inundation.maps {
         Some(maps) => maps.write(&options.out)?,
@@ -778,6 +948,7 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
         volume_final: sim.water_volume(mass_final),
         momentum_final: [momentum.x, momentum.y],
         threads: rayon::current_num_threads(),
+        ranks,
         status: match &ending {
             Ending::Completed => "completed".into(),
             Ending::Unstable(why) | Ending::Interrupted(why) => why.clone(),
@@ -797,7 +968,7 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
             let asked: Vec<_> = (sim.scene.open_boundaries.iter())
                 .map(|b| b.asked_volume(start.time, clock.time))
                 .collect();
-            MassBudgetReport::of(&sim, &budget, (mass_initial, mass_final), &asked)
+            MassBudgetReport::of(sim, &budget, (mass_initial, mass_final), &asked)
         }),
     };
     let summary_path = options.out.join("summary.json");
@@ -816,7 +987,7 @@ fn run_in_pool(scene: Scene, scene_text: &str, options: &RunOptions) -> Result<S
             );
         }
     }
-    Ok(summary)
+    Ok(Some(summary))
 }
 
 #[cfg(test)]

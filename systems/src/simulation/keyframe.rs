@@ -4,7 +4,9 @@
 //! one section per plugin with state of its own ([`PluginState`]).
 
 use bevy_ecs::prelude::*;
+use bevy_ecs::system::RunSystemOnce;
 use glam::DVec2;
+use swesph_engine::bed::BedFit;
 use swesph_engine::components::{
     Alpha, Density, FluidColumn, Mass, Position, SmoothingLaw, SmoothingLength, SphState, Velocity,
     WallParticle,
@@ -177,6 +179,16 @@ impl Simulation {
         (clock.time, clock.step, clock.dt) = (k.time, k.step, k.dt);
         (self.next_frame, self.next_gauge, self.next_keyframe) =
             (k.next_frame, k.next_gauge, k.next_keyframe);
+        self.sample_bed_now()
+    }
+
+    /// The bed under each column where it is now (E6), which the steps sample before
+    /// they read it: for the outputs before the next step.
+    pub(crate) fn sample_bed_now(&mut self) -> Result<(), String> {
+        if !self.world.contains_resource::<BedFit>() {
+            return Ok(());
+        }
+        (self.world.run_system_once(crate::bed::sample_bed)).map_err(|e| e.to_string())?;
         Ok(())
     }
 }

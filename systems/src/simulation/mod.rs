@@ -226,6 +226,12 @@ impl Simulation {
         }
     }
 
+    /// Takes `other`'s output schedule: when its next frame, gauges and keyframe are due.
+    pub(crate) fn follow_outputs_of(&mut self, other: &Simulation) {
+        (self.next_frame, self.next_gauge, self.next_keyframe) =
+            (other.next_frame, other.next_gauge, other.next_keyframe);
+    }
+
     /// The fluid columns now.
     pub fn fluid_count(&mut self) -> usize {
         let mut q = self.world.query_filtered::<(), With<FluidColumn>>();

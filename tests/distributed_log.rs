@@ -1,0 +1,140 @@
+//! The log of a run on several ranks (E15), ranks as threads: rank 0 writes one process's
+//! log byte for byte (every frame, diagnostic, gauge sample and keyframe) and summary,
+//! and a keyframe written on 3 ranks resumes on 2 and on one process to the same bytes.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use swesph::distributed::Transport;
+use swesph::distributed::in_process::Threads;
+use swesph::run::{RunOptions, Summary, resume, resume_on_ranks, run_scene, run_scene_on_ranks};
+use swesph_engine::scene::Scene;
+
+fn options(out: &Path) -> RunOptions {
+    RunOptions {
+        out: out.to_path_buf(),
+        threads: Some(1),
+        // No keyframe the wall clock asks for: the logs hold the scene's alone.
+        checkpoint_every: Some(1e9),
+        scene_folder: Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes"),
+        command_line: "test".into(),
+        ..RunOptions::default()
+    }
+}
+
+/// Runs `go(transport)` on `ranks` ranks as threads; rank 0's summary, the others
+/// checked to return none.
+fn on_ranks(
+    ranks: usize,
+    go: impl Fn(Arc<dyn Transport>) -> anyhow::Result<Option<Summary>> + Sync,
+) -> Summary {
+    let mut summaries: Vec<Option<Summary>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (Threads::set(ranks).into_iter())
+            .map(|rank| {
+                let go = &go;
+                scope.spawn(move || go(Arc::new(rank)).unwrap_or_else(|e| panic!("{e:#}")))
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert!(summaries[1..].iter().all(Option::is_none));
+    summaries.swap_remove(0).expect("rank 0's summary")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    common::cli::scratch(name)
+}
+
+/// One process, then 2 and 3 ranks: the same log; the 3 ranks' resumed on 2 ranks and
+/// on one process: the same log again.
+fn same_log_on_any_number_of_ranks(name: &str, file: &str, scene: Scene, resume_to: f64) {
+    let text = std::fs::read_to_string(Path::new("scenes").join(file)).unwrap();
+    let dir = scratch(&format!("distributed_log_{name}"));
+    let one = dir.join("one");
+    let summary = run_scene(scene.clone(), &text, &options(&one)).unwrap();
+    for ranks in [2, 3] {
+        let out = dir.join(format!("ranks{ranks}"));
+        let opts = options(&out);
+        let on = on_ranks(ranks, |t| {
+            run_scene_on_ranks(scene.clone(), &text, &opts, t)
+        });
+        let counts = common::same_logs(&one.join("run.mcap"), &out.join("run.mcap"));
+        println!(
+            "{name} on {ranks} ranks: the same {} frames, {} diagnostics, {} gauge samples and {} keyframes as one process, {} steps",
+            counts[0], counts[1], counts[2], counts[3], on.steps
+        );
+        assert!(
+            counts[3] >= 2,
+            "{name}: keyframes on the way and at the end"
+        );
+        assert_eq!(on.ranks, ranks);
+        assert_eq!(summary.ranks, 1);
+        assert_eq!(
+            (on.steps, on.particle_steps, on.fluid_particles),
+            (
+                summary.steps,
+                summary.particle_steps,
+                summary.fluid_particles
+            )
+        );
+        assert_eq!(on.mass_final.to_bits(), summary.mass_final.to_bits());
+        assert_eq!(on.safeguards, summary.safeguards);
+    }
+    let log = dir.join("ranks3").join("run.mcap");
+    let mut later = options(&dir.join("resumed_one"));
+    later.until = Some(resume_to);
+    let resumed = resume(&log, &later).unwrap();
+    later.out = dir.join("resumed_ranks2");
+    let on = on_ranks(2, |t| resume_on_ranks(&log, &later, t));
+    let counts = common::same_logs(
+        &dir.join("resumed_one").join("run.mcap"),
+        &later.out.join("run.mcap"),
+    );
+    println!(
+        "{name}: the 3 ranks' keyframe at t = {} s resumed to {resume_to} s on 2 ranks and on one process: the same {} frames",
+        on.resumed_from.unwrap().time,
+        counts[0]
+    );
+    assert_eq!(on.steps, resumed.steps);
+}
+
+#[test]
+fn ritter_logs_the_same_bytes_on_any_number_of_ranks() {
+    let mut scene = common::with(common::scene("dam_break_dry_1d.ron"), Some(0.02), Some(1.0));
+    scene.outputs.keyframe_interval = Some(0.4);
+    same_log_on_any_number_of_ranks("ritter", "dam_break_dry_1d.ron", scene, 1.5);
+}
+
+#[test]
+fn the_raster_scene_logs_the_same_bytes_on_any_number_of_ranks() {
+    let mut scene = common::with(common::scene("dem_example.ron"), Some(0.05), Some(0.3));
+    scene.outputs.maps.clear();
+    scene.outputs.keyframe_interval = Some(0.15);
+    same_log_on_any_number_of_ranks("raster", "dem_example.ron", scene, 0.4);
+}
+
+#[test]
+fn flood_maps_on_ranks_are_refused_in_one_line() {
+    let scene = common::scene("dem_example.ron");
+    let dir = scratch("distributed_log_refused");
+    let text = std::fs::read_to_string("scenes/dem_example.ron").unwrap();
+    let opts = options(&dir.join("out"));
+    let errors: Vec<String> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (Threads::set(2).into_iter())
+            .map(|rank| {
+                let (scene, text, opts) = (scene.clone(), &text, &opts);
+                scope.spawn(move || {
+                    let e = run_scene_on_ranks(scene, text, opts, Arc::new(rank)).unwrap_err();
+                    format!("{e:#}")
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    println!("{}", errors[0]);
+    assert!(errors.iter().all(|e| e == &errors[0] && !e.contains('\n')));
+    assert!(errors[0].contains("flood maps do not run on several ranks yet"));
+    assert!(!dir.join("out").exists(), "nothing written");
+}
