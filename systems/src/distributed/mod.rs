@@ -786,6 +786,7 @@ pub struct RankRun {
 /// Steps `scene` to its end on the ranks of `transport`; all ranks stop together where
 /// one goes unstable, each with the message one process gives.
 pub fn run_on_ranks(scene: Scene, transport: Arc<dyn Transport>) -> Result<RankRun, String> {
+    let mut whole = (transport.rank() == 0).then(|| Simulation::new(scene.clone()));
     let mut sim = Simulation::new(scene);
     split_among_ranks(&mut sim, transport)?;
     let started = std::time::Instant::now();
@@ -798,7 +799,10 @@ pub fn run_on_ranks(scene: Scene, transport: Arc<dyn Transport>) -> Result<RankR
         }
     }
     let step_seconds = started.elapsed().as_secs_f64();
-    let frame = gather_frame(&mut sim);
+    gather_whole(&mut sim, whole.as_mut(), false);
+    let frame = whole
+        .as_mut()
+        .map_or_else(ParticleFrame::default, Simulation::frame);
     let steps = sim.clock().step;
     let (sums, stats) = whole::totals_over_ranks(&sim.world);
     let contact_removed = (sums.contact_momentum_removed, sums.contact_energy_removed);
@@ -814,47 +818,4 @@ pub fn run_on_ranks(scene: Scene, transport: Arc<dyn Transport>) -> Result<RankR
         contact_removed,
         traffic: ranks.traffic,
     })
-}
-
-/// The frame of every rank's own columns, in global order, on rank 0.
-fn gather_frame(sim: &mut Simulation) -> ParticleFrame {
-    let frame = sim.frame();
-    let ranks = sim.world.resource::<Ranks>();
-    let fields = |i: usize| {
-        [
-            ranks.global[i] as f64,
-            frame.x[i],
-            frame.y[i],
-            frame.depth[i],
-            frame.vx[i],
-            frame.vy[i],
-            frame.h[i],
-            frame.mass[i],
-            frame.bed[i],
-        ]
-    };
-    let mine: Vec<f64> = (0..ranks.global.len())
-        .filter(|&i| ranks.owned[i])
-        .flat_map(fields)
-        .collect();
-    let mut send = vec![Vec::new(); ranks.transport.ranks()];
-    send[0] = mine;
-    let received = ranks.transport.exchange(send).concat();
-    let mut rows: Vec<&[f64]> = received.chunks_exact(9).collect();
-    rows.sort_unstable_by_key(|r| r[0] as u64);
-    let mut out = ParticleFrame {
-        time: frame.time,
-        ..Default::default()
-    };
-    for r in rows {
-        out.x.push(r[1]);
-        out.y.push(r[2]);
-        out.depth.push(r[3]);
-        out.vx.push(r[4]);
-        out.vy.push(r[5]);
-        out.h.push(r[6]);
-        out.mass.push(r[7]);
-        out.bed.push(r[8]);
-    }
-    out
 }

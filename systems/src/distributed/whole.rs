@@ -130,11 +130,12 @@ fn gathered_rows(world: &mut World) -> Vec<[f64; GATHERED]> {
     }
     let mut send = vec![Vec::new(); ranks.transport.ranks()];
     send[0] = mine;
-    let mut rows: Vec<[f64; GATHERED]> = (ranks.transport.exchange(send).concat())
-        .chunks_exact(GATHERED)
-        .map(|r| r.try_into().expect("a whole row"))
-        .collect();
-    rows.sort_unstable_by_key(|r| r[0] as u64);
+    let received = ranks.transport.exchange(send).concat();
+    // The global rows are 0..columns, each owned once: each row goes to its place.
+    let mut rows = vec![[0.0; GATHERED]; received.len() / GATHERED];
+    for r in received.chunks_exact(GATHERED) {
+        rows[r[0] as usize].copy_from_slice(r);
+    }
     rows
 }
 

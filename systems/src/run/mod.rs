@@ -246,6 +246,10 @@ pub struct Summary {
     pub end_time: f64,
     /// Wall time of the run (s).
     pub wall_seconds: f64,
+    /// Of that, the time spent writing the log's frames, diagnostics, gauges and
+    /// keyframes (on ranks: with gathering them to rank 0) (s).
+    #[serde(default)]
+    pub recording_seconds: f64,
     /// The fluid columns of each step, summed over this run's steps.
     #[serde(default)]
     pub particle_steps: u64,
@@ -699,6 +703,8 @@ struct Recording<'a> {
     start: SimClock,
     /// The number of columns at each frame, in a scene that splits them.
     columns: Vec<(f64, usize)>,
+    /// Wall time spent writing the outputs, on ranks with gathering them (s).
+    recording_seconds: f64,
 }
 
 impl Recording<'_> {
@@ -775,11 +781,14 @@ impl Recording<'_> {
         if !(due.frame || due.gauges || due.keyframe) {
             return Ok(());
         }
+        let started = Instant::now();
         let written = match (self.part.view(sim, due), self.recorder.as_mut()) {
             (Some(view), Some(recorder)) => write(recorder, view, &self.inundation),
             _ => Ok(()),
         };
-        match self.part.any(sim, written.is_err()) {
+        let failed = self.part.any(sim, written.is_err());
+        self.recording_seconds += started.elapsed().as_secs_f64();
+        match failed {
             true if written.is_ok() => {
                 Err(StoppedElsewhere("rank 0 could not write the log".into()).into())
             }
@@ -877,6 +886,7 @@ fn run_in_pool(
         particle_steps: 0,
         start,
         columns: Vec::new(),
+        recording_seconds: 0.0,
     };
     let ending = recording.steps(&mut sim);
     let Recording {
@@ -885,6 +895,7 @@ fn run_in_pool(
         inundation,
         particle_steps,
         columns,
+        recording_seconds,
         ..
     } = recording;
     let lost = |e: anyhow::Error, clock: SimClock| {
@@ -938,6 +949,7 @@ fn run_in_pool(
         simulated_time: clock.time,
         end_time: sim.scene.end_time,
         wall_seconds,
+        recording_seconds,
         particle_steps,
         particle_steps_per_second: particle_steps as f64 / wall_seconds,
         mass_initial,
