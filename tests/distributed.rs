@@ -111,6 +111,34 @@ fn dam_breaks_against_walls_end_in_the_same_bytes_on_any_number_of_ranks() {
 }
 
 #[test]
+fn moving_walls_and_gates_end_in_the_same_bytes_on_any_number_of_ranks() {
+    let piston = common::with(common::scene("piston_bore_1d.ron"), Some(0.04), Some(1.0));
+    same_bytes_on_any_number_of_ranks("the piston, dx 0.04 m, to 1 s", piston);
+    let gate = common::parse(
+        r#"Scene(version: 1, name: "gate", dimension: 1,
+            numerics: (particle_spacing: 0.02),
+            fluid: [(shape: Box(min: (0.0, 0.0), max: (5.0, 0.0)), depth: 0.1)],
+            walls: [Box(min: (-0.1, 0.0), max: (0.0, 0.0)), Box(min: (10.0, 0.0), max: (10.1, 0.0))],
+            gates: [(shape: Box(min: (5.0, 0.0), max: (5.1, 0.0)), opens_at: 0.5)],
+            end_time: 1.2)"#,
+    );
+    same_bytes_on_any_number_of_ranks("a gate removed at 0.5 s, to 1.2 s", gate);
+    let sliding = common::parse(
+        r#"Scene(version: 1, name: "sliding_gate", dimension: 2,
+            numerics: (particle_spacing: 0.04),
+            fluid: [(shape: Box(min: (0.0, 0.0), max: (1.0, 1.0)), depth: 0.1)],
+            walls: [
+                Box(min: (-0.1, -0.1), max: (3.0, 0.0)),
+                Box(min: (-0.1, 1.0), max: (3.0, 1.1)),
+                Box(min: (-0.1, 0.0), max: (0.0, 1.0)),
+            ],
+            gates: [(shape: Box(min: (1.0, 0.0), max: (1.06, 1.0)), opens_at: 0.1, slide: (0.0, 1.2), duration: 0.2)],
+            end_time: 0.5)"#,
+    );
+    same_bytes_on_any_number_of_ranks("a gate sliding open from 0.1 s, to 0.5 s", sliding);
+}
+
+#[test]
 fn scenes_with_open_boundaries_are_refused_in_one_line() {
     let scene = common::scene("hydrograph_channel_2d.ron");
     let error = supported(&scene).unwrap_err();

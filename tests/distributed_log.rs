@@ -49,17 +49,14 @@ fn scratch(name: &str) -> PathBuf {
 
 /// One process, then 2 and 3 ranks: the same log; the 3 ranks' resumed on 2 ranks and
 /// on one process: the same log again.
-fn same_log_on_any_number_of_ranks(name: &str, file: &str, scene: Scene, resume_to: f64) {
-    let text = std::fs::read_to_string(Path::new("scenes").join(file)).unwrap();
+fn same_log_on_any_number_of_ranks(name: &str, text: &str, scene: Scene, resume_to: f64) {
     let dir = scratch(&format!("distributed_log_{name}"));
     let one = dir.join("one");
-    let summary = run_scene(scene.clone(), &text, &options(&one)).unwrap();
+    let summary = run_scene(scene.clone(), text, &options(&one)).unwrap();
     for ranks in [2, 3] {
         let out = dir.join(format!("ranks{ranks}"));
         let opts = options(&out);
-        let on = on_ranks(ranks, |t| {
-            run_scene_on_ranks(scene.clone(), &text, &opts, t)
-        });
+        let on = on_ranks(ranks, |t| run_scene_on_ranks(scene.clone(), text, &opts, t));
         let counts = common::same_logs(&one.join("run.mcap"), &out.join("run.mcap"));
         println!(
             "{name} on {ranks} ranks: the same {} frames, {} diagnostics, {} gauge samples and {} keyframes as one process, {} steps",
@@ -104,7 +101,7 @@ fn same_log_on_any_number_of_ranks(name: &str, file: &str, scene: Scene, resume_
 fn ritter_logs_the_same_bytes_on_any_number_of_ranks() {
     let mut scene = common::with(common::scene("dam_break_dry_1d.ron"), Some(0.02), Some(1.0));
     scene.outputs.keyframe_interval = Some(0.4);
-    same_log_on_any_number_of_ranks("ritter", "dam_break_dry_1d.ron", scene, 1.5);
+    same_log_on_any_number_of_ranks("ritter", &scene_text("dam_break_dry_1d.ron"), scene, 1.5);
 }
 
 #[test]
@@ -112,7 +109,29 @@ fn the_raster_scene_logs_the_same_bytes_on_any_number_of_ranks() {
     let mut scene = common::with(common::scene("dem_example.ron"), Some(0.05), Some(0.3));
     scene.outputs.maps.clear();
     scene.outputs.keyframe_interval = Some(0.15);
-    same_log_on_any_number_of_ranks("raster", "dem_example.ron", scene, 0.4);
+    same_log_on_any_number_of_ranks("raster", &scene_text("dem_example.ron"), scene, 0.4);
+}
+
+#[test]
+fn a_gate_and_a_piston_log_the_same_bytes_on_any_number_of_ranks() {
+    // Keyframes before and after the gate opens at 0.5 s; the 3 ranks' last, at 0.9 s,
+    // resumes with the gate gone.
+    let gate = r#"Scene(version: 1, name: "gate", dimension: 1,
+        numerics: (particle_spacing: 0.02),
+        fluid: [(shape: Box(min: (0.0, 0.0), max: (5.0, 0.0)), depth: 0.1)],
+        walls: [Box(min: (-0.1, 0.0), max: (0.0, 0.0)), Box(min: (10.0, 0.0), max: (10.1, 0.0))],
+        gates: [(shape: Box(min: (5.0, 0.0), max: (5.1, 0.0)), opens_at: 0.5)],
+        end_time: 0.9,
+        outputs: (frame_interval: 0.3, keyframe_interval: 0.4))"#;
+    same_log_on_any_number_of_ranks("gate", gate, common::parse(gate), 1.2);
+    let mut piston = common::with(common::scene("piston_bore_1d.ron"), Some(0.04), Some(0.6));
+    piston.outputs.keyframe_interval = Some(0.25);
+    let text = scene_text("piston_bore_1d.ron");
+    same_log_on_any_number_of_ranks("piston", &text, piston, 0.9);
+}
+
+fn scene_text(file: &str) -> String {
+    std::fs::read_to_string(Path::new("scenes").join(file)).unwrap()
 }
 
 #[test]

@@ -467,8 +467,9 @@ pub fn solve_density(
                 let h_ref = ranks.median_h(|i| reach[i].0);
                 let (skin, points) = (grid.skin(), x.iter().map(|p| p.0).collect::<Vec<_>>());
                 let radius = |i: usize| list_radius(skin, h_ref, reach[i].0);
+                let walls: Vec<_> = wx.iter().zip(wh).map(|(x, h)| (x.0, h.0)).collect();
                 assert!(
-                    ranks.halo_holds(&points, radius, h_ref),
+                    ranks.halo_holds(&points, radius, &walls, h_ref),
                     "a rebuild of the neighbour lists that the density solve forced at larger h needs columns beyond the halo sent (method E15)"
                 );
                 grid.rebuild_about(h_ref, x, reach, wx, wh);

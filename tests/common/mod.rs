@@ -19,6 +19,11 @@ pub fn scene(name: &str) -> Scene {
     load_scene(&path).unwrap_or_else(|e| panic!("{e}")).0
 }
 
+/// The scene of a RON text.
+pub fn parse(text: &str) -> Scene {
+    swesph_engine::scene::parse_scene(text, "test.ron").unwrap_or_else(|e| panic!("{e}"))
+}
+
 /// Runs `scene` to its end time (outputs skipped) and returns the final frame.
 pub fn run_to_end(scene: Scene) -> (Simulation, ParticleFrame) {
     let mut sim = Simulation::new(scene);

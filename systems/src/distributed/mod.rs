@@ -13,8 +13,9 @@
 //! together; each rebuild first moves the columns that left a rank's region to their
 //! new owner and sends each rank its halo anew ([`redistribute_columns`]).
 //!
-//! Fixed walls are held whole by every rank, each wall particle's state extrapolated
-//! (E8) by the rank whose region holds it and given to all ([`share_walls`]).
+//! Walls are held whole by every rank, which all move them and open their gates alike,
+//! each wall particle's state extrapolated (E8) by the rank whose region held it at the
+//! last build of the lists and given to all ([`share_walls`]).
 //!
 //! The bed and its particles are held whole by every rank too.
 //!
@@ -22,8 +23,8 @@
 //! all ranks' before each output ([`gather_whole`], [`crate::run::run_scene_on_ranks`]);
 //! [`run_on_ranks`] steps a scene without them, to its final state and counts.
 //!
-//! Not yet distributed: open boundaries, gates, moving walls, custom source terms,
-//! refinement, flood maps and run-up zones and lines ([`supported`]).
+//! Not yet distributed: open boundaries, custom source terms, refinement, flood maps
+//! and run-up zones and lines ([`supported`]).
 
 pub mod in_process;
 #[cfg(feature = "mpi")]
@@ -106,8 +107,9 @@ pub struct Ranks {
     skin: f64,
     /// The scene's dimension, for the bisection.
     dimension: usize,
-    /// Every wall particle's place and h: each rank holds them all, in global order.
-    walls: Vec<(DVec2, f64)>,
+    /// Which wall particles this rank extrapolates for all (E8): those in its region at
+    /// the last build. Each rank holds them all, in global order.
+    walls_mine: Vec<bool>,
     /// The lists no longer hold: the columns move and the halos are sent anew before the
     /// next build ([`redistribute_columns`]).
     pub(crate) rebuild: bool,
@@ -261,21 +263,21 @@ impl Ranks {
     }
 
     /// Where every rank's own columns reach with list radii `radius(i)` at positions `x`.
-    /// The wall particles count where their own radius, `wall_radius(h)`, reaches.
+    /// The wall particles it extrapolates count where their own radius, `wall_radius(h)`,
+    /// reaches from `walls` (every wall particle's place and h).
     fn reaches(
         &self,
         x: &[DVec2],
         radius: impl Fn(usize) -> f64,
-        wall_radius: impl Fn(f64) -> f64,
+        (walls, wall_radius): (&[(DVec2, f64)], impl Fn(f64) -> f64),
         width: f64,
     ) -> Vec<Reach> {
         let own = (0..x.len())
             .filter(|&i| self.owned[i])
             .map(|i| (x[i], radius(i)));
-        let me = self.transport.rank();
-        let walls = (self.walls.iter())
-            .filter(|(w, _)| self.regions.owner(*w) == me)
-            .map(|&(w, h)| (w, wall_radius(h)));
+        let walls = (walls.iter().zip(&self.walls_mine))
+            .filter(|(_, mine)| **mine)
+            .map(|(&(w, h), _)| (w, wall_radius(h)));
         let reach = Reach::of(own.chain(walls), width);
         let tiles = reach.tiles.iter().flat_map(|t| {
             let (b, c) = (t.bounds, t.cell);
@@ -299,13 +301,21 @@ impl Ranks {
     }
 
     /// Whether every rank's halo holds what lists of radii `radius(i)` at positions `x`
-    /// need: a rebuild the density solve forces takes larger radii than the halo was sent
-    /// for. The same answer on every rank.
-    pub fn halo_holds(&self, x: &[DVec2], radius: impl Fn(usize) -> f64, h_ref: f64) -> bool {
+    /// need, with the wall particles at `walls` (place and h): a rebuild the density
+    /// solve forces takes larger radii than the halo was sent for. The same answer on
+    /// every rank.
+    pub fn halo_holds(
+        &self,
+        x: &[DVec2],
+        radius: impl Fn(usize) -> f64,
+        walls: &[(DVec2, f64)],
+        h_ref: f64,
+    ) -> bool {
         let me = self.transport.rank();
         let skin = self.skin;
         let wall_radius = |h| list_radius(skin, h_ref, h);
-        let reaches = self.reaches(x, &radius, wall_radius, list_radius(skin, h_ref, h_ref));
+        let width = list_radius(skin, h_ref, h_ref);
+        let reaches = self.reaches(x, &radius, (walls, wall_radius), width);
         let mut sent = vec![Vec::new(); self.send.len()];
         for (q, rows) in self.send.iter().enumerate() {
             sent[q] = rows.clone();
@@ -346,8 +356,6 @@ pub fn steps_supported(scene: &Scene) -> Result<(), String> {
         scene,
         &[
             (!scene.open_boundaries.is_empty(), "open boundaries"),
-            (!scene.gates.is_empty(), "gates"),
-            (!scene.moving_walls.is_empty(), "moving walls"),
             (
                 (scene.source_terms.iter()).any(|t| matches!(t, SourceTerm::Custom { .. })),
                 "custom source terms",
@@ -471,12 +479,14 @@ fn respawn(world: &mut World, rows: &[[f64; ROW]]) {
 /// Hands this rank's columns to their owners, sends every rank its halo, and rebuilds
 /// the lists over what the rank then holds, `built` the positions and h to build them
 /// at (the columns' own but at the start, where the single process's lists were built
-/// earlier). `rows` are this rank's own columns.
+/// earlier) and `walls` the wall particles' (every one's place and h). `rows` are this
+/// rank's own columns.
 fn distribute(
     world: &mut World,
     ranks: &mut Ranks,
     rows: Vec<[f64; ROW]>,
     built: Option<(&[DVec2], &[f64], f64)>,
+    walls: &[(DVec2, f64)],
 ) {
     let (me, count) = (ranks.transport.rank(), ranks.transport.ranks());
     // Each column to the rank whose region holds it.
@@ -517,7 +527,11 @@ fn distribute(
     let skin = ranks.skin;
     let radius = |i: usize| HALO_MARGIN * list_radius(skin, h_ref, h[i]);
     let wall_radius = |h| HALO_MARGIN * list_radius(skin, h_ref, h);
-    let reaches = ranks.reaches(&x, radius, wall_radius, list_radius(skin, h_ref, h_ref));
+    ranks.walls_mine = (walls.iter())
+        .map(|&(w, _)| ranks.regions.owner(w) == me)
+        .collect();
+    let width = list_radius(skin, h_ref, h_ref);
+    let reaches = ranks.reaches(&x, radius, (walls, wall_radius), width);
     let mut halo_of = vec![Vec::new(); count];
     let mut halo = vec![Vec::new(); count];
     for (i, r) in own.iter().enumerate() {
@@ -565,7 +579,7 @@ fn distribute(
     ranks.global = held.iter().map(|&(g, _, _)| g).collect();
     ranks.owned = held.iter().map(|&(_, q, _)| q == usize::MAX).collect();
     respawn(world, &state);
-    let (wall_x, wall_h): (Vec<Position>, Vec<SmoothingLength>) = (ranks.walls.iter())
+    let (wall_x, wall_h): (Vec<Position>, Vec<SmoothingLength>) = (walls.iter())
         .map(|&(x, h)| (Position(x), SmoothingLength(h)))
         .unzip();
     let mut grid = world.resource_mut::<NeighbourGrid>();
@@ -587,8 +601,15 @@ pub fn redistribute_columns(world: &mut World) {
         let mut keep = owned.iter();
         rows.retain(|_| *keep.next().expect("a flag a column"));
         rebalance(&mut ranks, &rows);
-        distribute(world, &mut ranks, rows, None);
+        let walls = wall_places(world);
+        distribute(world, &mut ranks, rows, None, &walls);
     });
+}
+
+/// Every wall particle's place and h now, in table order.
+fn wall_places(world: &mut World) -> Vec<(DVec2, f64)> {
+    let mut q = world.query_filtered::<(&Position, &SmoothingLength), (With<WallParticle>, Without<FluidColumn>)>();
+    q.iter(world).map(|(x, h)| (x.0, h.0)).collect()
 }
 
 /// Cuts the regions anew from the columns' places when the most loaded rank holds more
@@ -632,10 +653,9 @@ pub fn share_density(
 /// Gives every wall particle the state its owner extrapolated (E8): each rank holds all
 /// of them, but only the owner of one holds all the columns beside it.
 pub fn share_walls(ranks: Res<Ranks>, mut walls: WallStateQuery) {
-    let me = ranks.transport.rank();
     let mut rows: Vec<_> = walls.iter_mut().collect();
     let mine: Vec<f64> = (rows.iter().enumerate())
-        .filter(|(_, (x, ..))| ranks.regions.owner(x.0) == me)
+        .filter(|&(k, _)| ranks.walls_mine[k])
         .flat_map(|(k, (_, _, v, m, rho, alpha))| [k as f64, v.0.x, v.0.y, m.0, rho.0, alpha.0])
         .collect();
     let others = 8 * mine.len() as u64 * (ranks.transport.ranks() as u64 - 1);
@@ -700,14 +720,17 @@ pub fn split_among_ranks(
         columns: columns as u64,
         skin: grid.skin(),
         dimension: sim.scene.dimension,
-        walls: Vec::new(),
+        walls_mine: Vec::new(),
         rebuild: false,
         traffic: Traffic::default(),
         fault: None,
     };
     let h_ref = grid.h_ref();
-    let mut q = world.query_filtered::<(&Position, &SmoothingLength), (With<WallParticle>, Without<FluidColumn>)>();
-    ranks.walls = q.iter(world).map(|(x, h)| (x.0, h.0)).collect();
+    // The walls where the single process's lists were built (a resumed run's moving
+    // walls have moved on since).
+    let walls: Vec<(DVec2, f64)> = (0..from.wall_x.len())
+        .map(|k| (DVec2::new(from.wall_x[k], from.wall_y[k]), from.wall_h[k]))
+        .collect();
     let me = ranks.transport.rank();
     let mine: Vec<usize> = (0..columns)
         .filter(|&i| ranks.regions.owner(points[i]) == me)
@@ -720,6 +743,7 @@ pub fn split_among_ranks(
         &mut ranks,
         mine.iter().map(|&i| rows[i]).collect(),
         Some(built),
+        &walls,
     );
     // Every rank settled the whole scene alike; rank 0 alone keeps the count of it, every
     // rank the sums, to which all add every rank's contact in global order.
@@ -748,12 +772,14 @@ pub fn split_among_ranks(
             .after(crate::density::solve_density),
     );
     sim.add_systems(EvaluateForces, share_accelerations.in_set(ForceStage::Halo));
-    if !sim.scene.walls.is_empty() {
+    if sim.spawned.wall_particles > 0 {
+        // Before a moving wall's particles mirror the shared state about its motion.
         sim.add_systems(
             EvaluateForces,
             share_walls
                 .in_set(ForceStage::WallExtrapolation)
-                .after(crate::walls::extrapolate_wall_particles),
+                .after(crate::walls::extrapolate_wall_particles)
+                .before(crate::wall_motion::mirror_about_wall_motion),
         );
     }
     Ok(())

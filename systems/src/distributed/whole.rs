@@ -1,6 +1,6 @@
 //! The whole run on rank 0, for its log and its summary (E15): a simulation of the scene
 //! that never steps, set before each output to the state of every rank's own columns in
-//! global order, the walls, the clock, the counts summed over the ranks and, for a
+//! global order, the walls (the gates opened, the moving walls moved), the clock, the counts summed over the ranks and, for a
 //! keyframe, what the lists were built from. Rank 0 then writes every output of a run
 //! (frames, diagnostics, gauges, keyframes, the summary) from it with the code one
 //! process uses, so the log is one process's, byte for byte, and a keyframe resumes on
@@ -14,7 +14,7 @@ use swesph_engine::components::{
     SmoothingLaw, SmoothingLength, SphState, StepStart, Velocity, WallParticle,
 };
 use swesph_engine::grid::{ListsBuiltFrom, NeighbourGrid};
-use swesph_engine::resources::{Safeguards, SimClock, StepStats};
+use swesph_engine::resources::{Safeguards, SimClock, StepStats, WallGeometry};
 
 use super::{ColumnRef, ROW, Ranks, column_of, row_of};
 use crate::Simulation;
@@ -42,6 +42,14 @@ pub fn gather_whole(sim: &mut Simulation, whole: Option<&mut Simulation>, lists:
         return;
     };
     set_columns(&mut whole.world, &rows);
+    // The gates opened since, and where the moving walls are.
+    if let Some(geometry) = sim.world.get_resource::<WallGeometry>().cloned() {
+        let done = whole.world.resource::<WallGeometry>().removals().len();
+        for batch in &geometry.removals()[done..] {
+            crate::gates::remove_pieces(&mut whole.world, batch);
+        }
+        *whole.world.resource_mut::<WallGeometry>() = geometry;
+    }
     let mut q =
         (sim.world).query_filtered::<SphState, (With<WallParticle>, Without<FluidColumn>)>();
     let walls: Vec<_> = q.iter(&sim.world).collect();
