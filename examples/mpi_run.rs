@@ -10,10 +10,11 @@
 //! s).
 
 use std::path::Path;
+use std::sync::Arc;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
-use swesph::distributed::{run_on_ranks, supported};
+use swesph::distributed::{Timed, run_on_ranks, supported};
 use swesph::run::apply_overrides;
 use swesph::simulation::Simulation;
 use swesph_engine::scene::load_scene;
@@ -40,7 +41,8 @@ fn run() -> Result<(), String> {
     let scene = apply_overrides(scene, Some(dx), until).map_err(|e| e.to_string())?;
     supported(&scene)?;
     let started = Instant::now();
-    let run = run_on_ranks(scene.clone(), transport.clone())?;
+    let timed = Arc::new(Timed::new(transport.clone()));
+    let run = run_on_ranks(scene.clone(), timed.clone())?;
     let seconds = started.elapsed().as_secs_f64();
     let traffic = &run.traffic;
     let figures = vec![
@@ -50,6 +52,8 @@ fn run() -> Result<(), String> {
         traffic.rebalances as f64,
         traffic.halo_bytes.load(Ordering::Relaxed) as f64 / run.steps as f64,
         traffic.redistribution_bytes.load(Ordering::Relaxed) as f64 / run.steps as f64,
+        timed.seconds(),
+        run.step_seconds,
     ];
     let mut send = vec![Vec::new(); ranks];
     send[0] = figures;
@@ -67,8 +71,16 @@ fn run() -> Result<(), String> {
     );
     for (p, f) in all.iter().enumerate() {
         println!(
-            "  rank {p}: owns {} columns, holds {} halo copies; {} redistributions, {} rebalances; sent {:.0} bytes a step keeping the halo, {:.0} handing on and sending halos",
-            f[0], f[1], f[2], f[3], f[4], f[5]
+            "  rank {p}: owns {} columns, holds {} halo copies; {} redistributions, {} rebalances; sent {:.0} bytes a step keeping the halo, {:.0} handing on and sending halos; {:.3} s of its {:.3} s of steps in exchanges and reductions ({:.1} %, the split's included)",
+            f[0],
+            f[1],
+            f[2],
+            f[3],
+            f[4],
+            f[5],
+            f[6],
+            f[7],
+            100.0 * f[6] / f[7]
         );
     }
     let mut one = Simulation::new(scene);

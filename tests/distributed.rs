@@ -139,11 +139,39 @@ fn moving_walls_and_gates_end_in_the_same_bytes_on_any_number_of_ranks() {
 }
 
 #[test]
-fn scenes_with_open_boundaries_are_refused_in_one_line() {
-    let scene = common::scene("hydrograph_channel_2d.ron");
+fn open_boundaries_end_in_the_same_bytes_on_any_number_of_ranks() {
+    let cases = [
+        (
+            "open_channel_level_1d.ron",
+            0.02,
+            3.0,
+            "a level in, out through a non-reflecting end",
+        ),
+        (
+            "open_channel_discharge_1d.ron",
+            0.02,
+            3.0,
+            "a discharge in, out through a non-reflecting end",
+        ),
+        (
+            "hydrograph_channel_2d.ron",
+            0.2,
+            2.0,
+            "a hydrograph into a 2-D channel",
+        ),
+    ];
+    for (file, dx, until, name) in cases {
+        let scene = common::with(common::scene(file), Some(dx), Some(until));
+        same_bytes_on_any_number_of_ranks(&format!("{name}, dx {dx} m, to {until} s"), scene);
+    }
+}
+
+#[test]
+fn scenes_with_refinement_are_refused_in_one_line() {
+    let scene = common::scene("lake_at_rest_refined.ron");
     let error = supported(&scene).unwrap_err();
     println!("{error}");
-    assert!(error.contains("open boundaries") && !error.contains('\n'));
+    assert!(error.contains("resolution") && !error.contains('\n'));
 }
 
 #[test]

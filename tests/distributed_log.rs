@@ -78,6 +78,10 @@ fn same_log_on_any_number_of_ranks(name: &str, text: &str, scene: Scene, resume_
         );
         assert_eq!(on.mass_final.to_bits(), summary.mass_final.to_bits());
         assert_eq!(on.safeguards, summary.safeguards);
+        assert_eq!(
+            common::json(&on.mass_budget),
+            common::json(&summary.mass_budget)
+        );
     }
     let log = dir.join("ranks3").join("run.mcap");
     let mut later = options(&dir.join("resumed_one"));
@@ -128,6 +132,20 @@ fn a_gate_and_a_piston_log_the_same_bytes_on_any_number_of_ranks() {
     piston.outputs.keyframe_interval = Some(0.25);
     let text = scene_text("piston_bore_1d.ron");
     same_log_on_any_number_of_ranks("piston", &text, piston, 0.9);
+}
+
+#[test]
+fn open_boundaries_log_the_same_bytes_on_any_number_of_ranks() {
+    // Columns come in at a level and leave through a non-reflecting end; the mass budget
+    // is in every keyframe.
+    let file = "open_channel_level_1d.ron";
+    let mut scene = common::with(common::scene(file), Some(0.02), Some(2.0));
+    scene.outputs.keyframe_interval = Some(0.7);
+    same_log_on_any_number_of_ranks("level", &scene_text(file), scene, 3.0);
+    let file = "hydrograph_channel_2d.ron";
+    let mut scene = common::with(common::scene(file), Some(0.2), Some(1.0));
+    scene.outputs.keyframe_interval = Some(0.4);
+    same_log_on_any_number_of_ranks("hydrograph", &scene_text(file), scene, 1.5);
 }
 
 fn scene_text(file: &str) -> String {

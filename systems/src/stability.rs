@@ -59,11 +59,17 @@ pub fn check_stability(
     if !particles().any(|(x, v, rho)| fault(x, v, rho).is_some()) {
         return;
     }
-    let found = (particles().enumerate())
-        .find_map_first(|(i, (x, v, rho))| fault(x, v, rho).map(|what| (i, what, x.0)));
+    let faulty = |(i, (x, v, rho))| fault(x, v, rho).map(|what| (i, what, x.0));
+    // On several ranks the particle is named by its global row, as one process names it,
+    // the lowest of the rank's (an exchange at the open boundaries leaves the local rows
+    // out of global order until the next build), and the ranks keep the report of the
+    // lowest (E15).
+    let found = match &ranks {
+        None => particles().enumerate().find_map_first(faulty),
+        Some(ranks) => (particles().enumerate().filter_map(faulty))
+            .min_by_key(|&(i, _, _)| ranks.global_row(i)),
+    };
     if let Some((i, what, at)) = found {
-        // On several ranks the particle is named by its global row, as one process names
-        // it, and the ranks keep the report of the lowest (E15).
         let row = ranks.map_or(i as u64, |mut ranks| ranks.faulty(i));
         instability.report(|| {
             format!(

@@ -90,6 +90,6 @@ pub fn same_logs(a: &Path, b: &Path) -> [usize; 4] {
 }
 
 /// JSON text of records, which keeps every bit and tells -0.0 from 0.0.
-fn json(records: &impl serde::Serialize) -> String {
+pub fn json(records: &impl serde::Serialize) -> String {
     serde_json::to_string(records).unwrap()
 }

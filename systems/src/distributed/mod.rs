@@ -23,13 +23,22 @@
 //! all ranks' before each output ([`gather_whole`], [`crate::run::run_scene_on_ranks`]);
 //! [`run_on_ranks`] steps a scene without them, to its final state and counts.
 //!
-//! Not yet distributed: open boundaries, custom source terms, refinement, flood maps
-//! and run-up zones and lines ([`supported`]).
+//! At the open boundaries every rank moves the buffers and imposes their state alike,
+//! from the interior state summed over every rank's own columns in global order; the
+//! columns that leave and come keep one process's rows ([`rows::Renumbering`]), and the
+//! lists are then rebuilt, the columns handed on.
+//!
+//! Not yet distributed: custom source terms, refinement, flood maps and run-up zones
+//! and lines ([`supported`]).
 
 pub mod in_process;
 #[cfg(feature = "mpi")]
 pub mod mpi;
+pub(crate) mod rows;
+mod timed;
 mod whole;
+
+pub use timed::Timed;
 
 pub use whole::gather_whole;
 
@@ -168,12 +177,25 @@ impl Ranks {
     pub fn in_global_order(&self, values: &[(f64, f64)]) -> Vec<(f64, f64)> {
         let mine = (values.iter().enumerate())
             .filter(|&(i, v)| self.owned[i] && *v != (0.0, 0.0))
-            .flat_map(|(i, v)| [self.global[i] as f64, v.0, v.1])
+            .map(|(i, v)| (self.global[i], [v.0, v.1]))
             .collect();
-        let all = self.gather(mine).concat();
-        let mut rows: Vec<&[f64]> = all.chunks_exact(3).collect();
-        rows.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]));
-        rows.iter().map(|r| (r[1], r[2])).collect()
+        (self.all_by_row(mine).into_iter())
+            .map(|(_, v)| (v[0], v[1]))
+            .collect()
+    }
+
+    /// Every rank's `mine` (global row, values), by global row: what a sum in one
+    /// process's order adds.
+    pub fn all_by_row<const N: usize>(&self, mine: Vec<(u64, [f64; N])>) -> Vec<(u64, [f64; N])> {
+        let flat = mine
+            .iter()
+            .flat_map(|(row, v)| std::iter::once(*row as f64).chain(*v));
+        let all = self.gather(flat.collect()).concat();
+        let mut rows: Vec<(u64, [f64; N])> = (all.chunks_exact(N + 1))
+            .map(|r| (r[0] as u64, r[1..].try_into().expect("N values")))
+            .collect();
+        rows.sort_unstable_by_key(|&(row, _)| row);
+        rows
     }
 
     /// Notes local column `i` as found faulty by the stability check; returns its global
@@ -355,7 +377,6 @@ pub fn steps_supported(scene: &Scene) -> Result<(), String> {
     refuse(
         scene,
         &[
-            (!scene.open_boundaries.is_empty(), "open boundaries"),
             (
                 (scene.source_terms.iter()).any(|t| matches!(t, SourceTerm::Custom { .. })),
                 "custom source terms",
@@ -773,13 +794,15 @@ pub fn split_among_ranks(
     );
     sim.add_systems(EvaluateForces, share_accelerations.in_set(ForceStage::Halo));
     if sim.spawned.wall_particles > 0 {
-        // Before a moving wall's particles mirror the shared state about its motion.
+        // Before a moving wall's particles mirror the shared state about its motion, and
+        // before the buffers' take their imposed state.
         sim.add_systems(
             EvaluateForces,
             share_walls
                 .in_set(ForceStage::WallExtrapolation)
                 .after(crate::walls::extrapolate_wall_particles)
-                .before(crate::wall_motion::mirror_about_wall_motion),
+                .before(crate::wall_motion::mirror_about_wall_motion)
+                .before(crate::open_boundaries::impose_buffer_state),
         );
     }
     Ok(())

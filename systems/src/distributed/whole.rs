@@ -18,6 +18,7 @@ use swesph_engine::resources::{Safeguards, SimClock, StepStats, WallGeometry};
 
 use super::{ColumnRef, ROW, Ranks, column_of, row_of};
 use crate::Simulation;
+use crate::open_boundaries::{self, OpenBoundaries};
 
 /// A column as gathered: its row as sent between ranks, where its lists were built (x,
 /// y, h) and the bed under it (b, grad b, grad grad b).
@@ -41,6 +42,20 @@ pub fn gather_whole(sim: &mut Simulation, whole: Option<&mut Simulation>, lists:
     let Some(whole) = whole else {
         return;
     };
+    // Columns that came and went at the open boundaries, and the buffers' particles: the
+    // whole run takes the tables' sizes and the buffers from the boundaries' keyframe
+    // section of this rank, which holds every wall particle.
+    if sim.world.contains_resource::<OpenBoundaries>() {
+        let mut section = open_boundaries::keyframe::save(&mut sim.world);
+        section.fluid_columns = rows.len();
+        open_boundaries::keyframe::restore(&mut whole.world, &section)
+            .expect("this rank's own section");
+        let local = &sim.world.resource::<OpenBoundaries>().buffers;
+        let mut boundaries = whole.world.resource_mut::<OpenBoundaries>();
+        for (b, from) in boundaries.buffers.iter_mut().zip(local) {
+            (b.inflow, b.outflow) = (from.inflow, from.outflow);
+        }
+    }
     set_columns(&mut whole.world, &rows);
     // The gates opened since, and where the moving walls are.
     if let Some(geometry) = sim.world.get_resource::<WallGeometry>().cloned() {

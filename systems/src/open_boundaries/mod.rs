@@ -38,6 +38,9 @@ use swesph_engine::scene::{
 
 pub mod keyframe;
 
+use crate::distributed::Ranks;
+use crate::distributed::rows::Renumbering;
+
 pub use keyframe::{BufferKeyframe, OpenKeyframe};
 
 /// How far behind the segment, in units of h0, a column must be to have left: lattice
@@ -340,24 +343,33 @@ impl OpenBoundaries {
     /// each segment (zero where none is), summed in particle order.
     fn interior_states(
         &self,
-        fluid: impl Iterator<Item = (DVec2, DVec2, f64, f64)>,
+        fluid: impl Iterator<Item = (u64, DVec2, DVec2, f64, f64)>,
         rho_w: f64,
+        ranks: Option<&Ranks>,
     ) -> Vec<WaterState> {
-        let mut sums = vec![(WaterState::default(), 0usize); self.buffers.len()];
-        for (x, v, rho, alpha) in fluid {
-            for (buffer, (sum, count)) in self.buffers.iter().zip(&mut sums) {
+        // Each column's depth, normal velocity and alpha, by row, for each buffer.
+        let mut shares = vec![Vec::new(); self.buffers.len()];
+        for (row, x, v, rho, alpha) in fluid {
+            for (buffer, shares) in self.buffers.iter().zip(&mut shares) {
                 let (inward, along) = buffer.frame.coordinates(x);
                 if inward >= 0.0 && inward <= self.band && buffer.frame.spans(along) {
-                    sum.depth += rho / rho_w;
-                    sum.normal_velocity += v.dot(buffer.frame.normal);
-                    sum.alpha += alpha;
-                    *count += 1;
+                    shares.push((row, [rho / rho_w, v.dot(buffer.frame.normal), alpha]));
                 }
             }
         }
-        (sums.into_iter())
-            .map(|(sum, count)| {
-                let n = count.max(1) as f64;
+        // On several ranks, every rank's own columns', in one process's order (E15).
+        if let Some(ranks) = ranks {
+            shares = shares.into_iter().map(|s| ranks.all_by_row(s)).collect();
+        }
+        (shares.into_iter())
+            .map(|shares| {
+                let mut sum = WaterState::default();
+                for (_, [depth, u, alpha]) in &shares {
+                    sum.depth += depth;
+                    sum.normal_velocity += u;
+                    sum.alpha += alpha;
+                }
+                let n = shares.len().max(1) as f64;
                 WaterState {
                     depth: sum.depth / n,
                     normal_velocity: sum.normal_velocity / n,
@@ -422,10 +434,17 @@ pub fn impose_buffer_state(
     mut boundaries: ResMut<OpenBoundaries>,
     fluid: InteriorQuery,
     mut particles: BufferStateQuery,
+    ranks: Option<Res<Ranks>>,
 ) {
+    let ranks = ranks.as_deref();
+    let own = (fluid.iter().enumerate()).filter(|&(i, _)| Ranks::counts(ranks, i));
     let interior = boundaries.interior_states(
-        fluid.iter().map(|(x, v, rho, a)| (x.0, v.0, rho.0, a.0)),
+        own.map(|(i, (x, v, rho, a))| {
+            let row = ranks.map_or(i as u64, |r| r.global_row(i));
+            (row, x.0, v.0, rho.0, a.0)
+        }),
         physics.water_density,
+        ranks,
     );
     for (buffer, interior) in boundaries.buffers.iter_mut().zip(interior) {
         buffer.impose(clock.time, interior, physics.gravity);
@@ -486,11 +505,11 @@ pub fn fill_buffers(world: &mut World) {
     let time = world.resource::<SimClock>().time;
     let mut fluid =
         world.query_filtered::<(&Position, &Velocity, &Density, &Alpha), With<FluidColumn>>();
-    let states: Vec<_> = (fluid.iter(world))
-        .map(|(x, v, rho, a)| (x.0, v.0, rho.0, a.0))
+    let states: Vec<_> = (fluid.iter(world).enumerate())
+        .map(|(i, (x, v, rho, a))| (i as u64, x.0, v.0, rho.0, a.0))
         .collect();
     world.resource_scope(|world, mut boundaries: Mut<OpenBoundaries>| {
-        let interior = boundaries.interior_states(states.into_iter(), physics.water_density);
+        let interior = boundaries.interior_states(states.into_iter(), physics.water_density, None);
         for (buffer, interior) in boundaries.buffers.iter_mut().zip(interior) {
             buffer.impose(time, interior, physics.gravity);
             buffer.moved_at = time;
@@ -523,6 +542,8 @@ pub fn exchange_particles(world: &mut World) {
     let mut budget = *world.resource::<MassBudget>();
     let mut changed = false;
     let mut columns = world.query_filtered::<(Entity, &Position), With<FluidColumn>>();
+    // On several ranks, the global rows as one process's change (E15).
+    let mut rows = Renumbering::of(world);
     world.resource_scope(|world, mut boundaries: Mut<OpenBoundaries>| {
         for buffer in &mut boundaries.buffers {
             buffer.advance(time);
@@ -568,9 +589,18 @@ pub fn exchange_particles(world: &mut World) {
                 })
                 .map(|(e, _)| e)
                 .collect();
+            let gone: Vec<_> = (leaving.into_iter())
+                .map(|e| {
+                    let (x, _, m, _, _) = take_state(world, e);
+                    (e, x, m)
+                })
+                .collect();
+            let gone = match &mut rows {
+                None => gone.into_iter().map(|(_, x, m)| (x, m)).collect(),
+                Some(rows) => rows.leave(world, &gone),
+            };
             let mut rests = Vec::new();
-            for e in leaving {
-                let (x, _, m, _, _) = take_state(world, e);
+            for (x, m) in gone {
                 budget.removed += m;
                 buffer.outflow += m;
                 budget.particles_removed += 1;
@@ -579,6 +609,9 @@ pub fn exchange_particles(world: &mut World) {
             }
             spawn_buffer_particles(world, buffer, rests, physics.water_density);
             let spawned = spawn_fluid_columns(world, columns_in);
+            if let Some(rows) = &mut rows {
+                rows.came(world, &spawned);
+            }
             for (e, a) in spawned.into_iter().zip(alphas) {
                 world.entity_mut(e).insert(Alpha(a));
             }
@@ -586,6 +619,9 @@ pub fn exchange_particles(world: &mut World) {
         }
     });
     *world.resource_mut::<MassBudget>() = budget;
+    if let Some(rows) = rows {
+        rows.finish(world);
+    }
     if changed {
         world.resource_mut::<NeighbourGrid>().invalidate();
     }
