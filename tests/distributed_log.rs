@@ -153,25 +153,45 @@ fn scene_text(file: &str) -> String {
 }
 
 #[test]
-fn flood_maps_on_ranks_are_refused_in_one_line() {
-    let scene = common::scene("dem_example.ron");
-    let dir = scratch("distributed_log_refused");
-    let text = std::fs::read_to_string("scenes/dem_example.ron").unwrap();
-    let opts = options(&dir.join("out"));
-    let errors: Vec<String> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (Threads::set(2).into_iter())
-            .map(|rank| {
-                let (scene, text, opts) = (scene.clone(), &text, &opts);
-                scope.spawn(move || {
-                    let e = run_scene_on_ranks(scene, text, opts, Arc::new(rank)).unwrap_err();
-                    format!("{e:#}")
-                })
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
-    });
-    println!("{}", errors[0]);
-    assert!(errors.iter().all(|e| e == &errors[0] && !e.contains('\n')));
-    assert!(errors[0].contains("flood maps do not run on several ranks yet"));
-    assert!(!dir.join("out").exists(), "nothing written");
+fn flood_maps_and_run_up_on_ranks_are_one_process_bytes() {
+    let dir = scratch("distributed_log_maps");
+    let cases = [
+        (
+            "dem_example.ron",
+            0.05,
+            0.3,
+            "the raster scene's six flood maps",
+        ),
+        (
+            "solitary_wave_beach.ron",
+            0.04,
+            4.0,
+            "the run-up on a beach",
+        ),
+    ];
+    for (file, dx, until, name) in cases {
+        let scene = common::with(common::scene(file), Some(dx), Some(until));
+        let text = scene_text(file);
+        let one = dir.join(format!("{file}-one"));
+        let summary = run_scene(scene.clone(), &text, &options(&one)).unwrap();
+        let three = dir.join(format!("{file}-three"));
+        let opts = options(&three);
+        let on = on_ranks(3, |t| run_scene_on_ranks(scene.clone(), &text, &opts, t));
+        common::same_logs(&one.join("run.mcap"), &three.join("run.mcap"));
+        assert_eq!(common::json(&on.runup), common::json(&summary.runup));
+        assert_eq!(common::json(&on.maps), common::json(&summary.maps));
+        let files: Vec<&String> = summary.maps.iter().flat_map(|m| &m.files).collect();
+        for f in &files {
+            let read = |d: &Path| std::fs::read(d.join(f)).unwrap();
+            assert!(read(&one) == read(&three), "{name}: {f} differs");
+        }
+        println!(
+            "{name} on 3 ranks: the same log, {} map files byte for byte, run-up {:?}",
+            files.len(),
+            on.runup
+                .iter()
+                .map(|r| r.reached.map(|p| p.elevation))
+                .collect::<Vec<_>>()
+        );
+    }
 }

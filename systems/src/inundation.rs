@@ -248,6 +248,11 @@ impl Inundation {
         }
     }
 
+    /// Whether the scene asks for any of them: run-up zones or lines, or flood maps.
+    pub fn watches(&self) -> bool {
+        !(self.runup.is_empty() && self.reach.is_empty() && self.maps.is_none())
+    }
+
     /// Every maximum so far, for a keyframe.
     pub fn state(&self) -> InundationState {
         let (maps, maps_last) = self

@@ -28,8 +28,7 @@
 //! columns that leave and come keep one process's rows ([`rows::Renumbering`]), and the
 //! lists are then rebuilt, the columns handed on.
 //!
-//! Not yet distributed: custom source terms, refinement, flood maps and run-up zones
-//! and lines ([`supported`]).
+//! Not yet distributed: custom source terms and refinement ([`supported`]).
 
 pub mod in_process;
 #[cfg(feature = "mpi")]
@@ -372,37 +371,15 @@ fn text_of(report: &[f64]) -> String {
     String::from_utf8(report[1..].iter().map(|&b| b as u8).collect()).expect("UTF-8 sent")
 }
 
-/// Whether the scene's steps can run on several ranks yet: a one-line reason where not.
-pub fn steps_supported(scene: &Scene) -> Result<(), String> {
-    refuse(
-        scene,
-        &[
-            (
-                (scene.source_terms.iter()).any(|t| matches!(t, SourceTerm::Custom { .. })),
-                "custom source terms",
-            ),
-            (scene.resolution.is_some(), "resolution"),
-        ],
-    )
-}
-
-/// Whether the scene can run on several ranks yet, with the outputs it asks for
-/// ([`crate::run::run_scene_on_ranks`]): a one-line reason where not.
+/// Whether the scene can run on several ranks yet: a one-line reason where not.
 pub fn supported(scene: &Scene) -> Result<(), String> {
-    steps_supported(scene)?;
-    let outputs = &scene.outputs;
-    refuse(
-        scene,
-        &[
-            (!outputs.maps.is_empty(), "flood maps"),
-            (!outputs.runup.is_empty(), "run-up zones"),
-            (!outputs.runup_lines.is_empty(), "run-up lines"),
-        ],
-    )
-}
-
-/// The first of `unsupported` the scene has, as a one-line reason.
-fn refuse(scene: &Scene, unsupported: &[(bool, &str)]) -> Result<(), String> {
+    let unsupported = [
+        (
+            (scene.source_terms.iter()).any(|t| matches!(t, SourceTerm::Custom { .. })),
+            "custom source terms",
+        ),
+        (scene.resolution.is_some(), "resolution"),
+    ];
     match unsupported.iter().find(|(has, _)| *has) {
         Some((_, what)) => Err(format!(
             "{}: {what} do not run on several ranks yet (method E15); run it on one",
@@ -715,7 +692,7 @@ pub fn split_among_ranks(
     sim: &mut Simulation,
     transport: Arc<dyn Transport>,
 ) -> Result<(), String> {
-    steps_supported(&sim.scene)?;
+    supported(&sim.scene)?;
     let world = &mut sim.world;
     let columns = world
         .query_filtered::<(), With<FluidColumn>>()

@@ -724,8 +724,11 @@ impl Recording<'_> {
             if due.frame && sim.world.contains_resource::<Refinements>() {
                 self.columns.push((sim.clock().time, columns));
             }
-            if due.gauges {
-                sim.observe_reach(&mut self.inundation.reach, true);
+            if due.gauges && !self.inundation.reach.is_empty() {
+                let reach = &mut self.inundation.reach;
+                if let Some(whole) = self.part.view(sim, Due::default()) {
+                    whole.observe_reach(reach, true);
+                }
             }
             if sim.finished() {
                 return Ok(Ending::Completed);
@@ -739,7 +742,7 @@ impl Recording<'_> {
                 self.write(sim, frame, |recorder, view, _| write_frame(recorder, view))?;
                 return Ok(Ending::Unstable(message));
             }
-            self.inundation.observe(sim);
+            self.observe(sim);
             let stop = (self.options.stop.as_ref()).is_some_and(|f| f.load(Ordering::SeqCst));
             if self.part.any(sim, stop) {
                 // A frame and a keyframe, so that the run can be resumed from here.
@@ -767,6 +770,17 @@ impl Recording<'_> {
                     particle_steps: self.particle_steps,
                 });
             }
+        }
+    }
+
+    /// Takes the state now into the run's maxima, where the scene asks for any: on
+    /// ranks, rank 0's of the whole run (every rank calls this at once).
+    fn observe(&mut self, sim: &mut Simulation) {
+        if !self.inundation.watches() {
+            return;
+        }
+        if let Some(whole) = self.part.view(sim, Due::default()) {
+            self.inundation.observe(whole);
         }
     }
 
@@ -870,9 +884,6 @@ fn run_in_pool(
         None => Ok(None),
     };
     let opened = agreed(transport.as_ref(), opened)?;
-    if !seen {
-        inundation.observe(&mut sim);
-    }
     let (recorder, opening) = match opened {
         Some((recorder, mass, columns, budget)) => (Some(recorder), Some((mass, columns, budget))),
         None => (None, None),
@@ -888,6 +899,9 @@ fn run_in_pool(
         columns: Vec::new(),
         recording_seconds: 0.0,
     };
+    if !seen {
+        recording.observe(&mut sim);
+    }
     let ending = recording.steps(&mut sim);
     let Recording {
         recorder,
