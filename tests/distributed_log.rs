@@ -152,6 +152,61 @@ fn scene_text(file: &str) -> String {
     std::fs::read_to_string(Path::new("scenes").join(file)).unwrap()
 }
 
+/// A program's plugin that counts the steps, as its keyframe section.
+struct StepCount;
+
+#[derive(swesph::bevy_ecs::prelude::Resource, Default)]
+struct Steps(u64);
+
+impl swesph::engine::schedule::Plugin for StepCount {
+    fn build(&self, world: &mut swesph::bevy_ecs::world::World) {
+        world.init_resource::<Steps>();
+    }
+    fn state(&self) -> Option<&dyn swesph::engine::schedule::PluginState> {
+        Some(self)
+    }
+}
+
+impl swesph::engine::schedule::PluginState for StepCount {
+    fn name(&self) -> &'static str {
+        "step_count"
+    }
+    fn save(&self, world: &mut swesph::bevy_ecs::world::World) -> serde_json::Value {
+        serde_json::json!(world.resource::<Steps>().0)
+    }
+    fn restore(
+        &self,
+        world: &mut swesph::bevy_ecs::world::World,
+        saved: &serde_json::Value,
+    ) -> Result<(), String> {
+        world.resource_mut::<Steps>().0 = saved.as_u64().ok_or("a count")?;
+        Ok(())
+    }
+}
+
+#[test]
+fn a_program_plugin_with_state_on_ranks_is_refused_in_one_line() {
+    let scene = common::with(common::scene("dam_break_dry_1d.ron"), Some(0.02), Some(0.5));
+    let dir = scratch("distributed_log_plugin");
+    let mut opts = options(&dir.join("out"));
+    opts.plugins = vec![Arc::new(StepCount)];
+    let errors: Vec<String> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (Threads::set(2).into_iter())
+            .map(|rank| {
+                let (scene, opts) = (scene.clone(), &opts);
+                scope.spawn(move || {
+                    let e = run_scene_on_ranks(scene, "", opts, Arc::new(rank)).unwrap_err();
+                    format!("{e:#}")
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    println!("{}", errors[0]);
+    assert!(errors[0].contains("keeps state of its own") && !errors[0].contains('\n'));
+    assert!(!dir.join("out").exists(), "nothing written");
+}
+
 #[test]
 fn flood_maps_and_run_up_on_ranks_are_one_process_bytes() {
     let dir = scratch("distributed_log_maps");

@@ -1,6 +1,7 @@
 //! `mpirun -np N swesph run` and `resume` (E15), with the feature `mpi`: the log of 3
-//! ranks is one process's byte for byte, it resumes on 2 ranks as on one process, and an
-//! unstable run stops every rank with one process's message and a readable log. Run by
+//! ranks is one process's byte for byte, it resumes on 2 ranks as on one process, an
+//! unstable run stops every rank with one process's message and a readable log, and a
+//! panic on one rank ends them all with the log readable to its last keyframe. Run by
 //! `.ci/run` (`cargo test --release --features mpi --test mpi_cli`), which installs Open
 //! MPI first.
 
@@ -128,4 +129,91 @@ fn an_unstable_run_stops_every_rank_with_one_process_message() {
             .is_none()
     );
     println!("the logs up to the fault: the same {} frames", counts[0]);
+}
+
+/// Set for the ranks that [`a_panic_on_one_rank_ends_every_rank`] starts: this test
+/// binary, run by mpirun, as the program that fails.
+const FAULT_CHILD: &str = "SWESPH_MPI_FAULT_CHILD";
+
+/// The radial dam break at dx 0.02 m, keyframes every 0.05 s, on the ranks of this
+/// process's MPI job, with a system of the program's own that panics on the last rank at
+/// step 100 (t = 0.17 s).
+#[test]
+#[ignore = "run by mpirun for a_panic_on_one_rank_ends_every_rank"]
+fn fault_child() {
+    use swesph::bevy_ecs::prelude::*;
+    use swesph::engine::resources::SimClock;
+    use swesph::engine::schedule::{Step, StepStage, add_systems};
+    let Ok(out) = std::env::var(FAULT_CHILD) else {
+        return;
+    };
+    let (_universe, transport) = swesph::distributed::mpi::join().unwrap();
+    let failing = transport.ranks() - 1;
+    let rank = transport.rank();
+    let mut scene = common::with(common::scene("radial_dam_break.ron"), Some(0.02), None);
+    scene.outputs.keyframe_interval = Some(0.05);
+    let fails = move |world: &mut World| {
+        let system = move |clock: Res<SimClock>| {
+            if rank == failing && clock.step == 100 {
+                panic!(
+                    "a program's own system failed on rank {rank} at step {}",
+                    clock.step
+                );
+            }
+        };
+        add_systems(world, Step, system.in_set(StepStage::Diagnostics));
+    };
+    let options = swesph::run::RunOptions {
+        out: out.into(),
+        plugins: vec![std::sync::Arc::new(fails)],
+        checkpoint_every: Some(1e9),
+        ..Default::default()
+    };
+    let text = std::fs::read_to_string("scenes/radial_dam_break.ron").unwrap();
+    let _ = swesph::run::run_scene_on_ranks(scene, &text, &options, transport);
+}
+
+#[test]
+fn a_panic_on_one_rank_ends_every_rank() {
+    let dir = scratch("mpi_cli_panic");
+    let out = dir.join("run");
+    let child = Command::new("timeout")
+        .args(["300", "mpirun", "--oversubscribe", "-np", "3"])
+        .arg(std::env::current_exe().unwrap())
+        .args([
+            "--ignored",
+            "--exact",
+            "fault_child",
+            "--nocapture",
+            "--test-threads",
+            "1",
+        ])
+        .env(FAULT_CHILD, &out)
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("mpirun runs");
+    let told = text(&child);
+    let code = child.status.code();
+    assert!(code != Some(124), "a rank was left waiting: {told}");
+    assert!(!child.status.success(), "{told}");
+    assert!(
+        told.contains("a program's own system failed on rank 2 at step 100"),
+        "{told}"
+    );
+    let log = RunLog::read(&out.join("run.mcap")).unwrap();
+    let last = log.keyframes.last().expect("a keyframe before the panic");
+    println!(
+        "a panic on rank 2 at step 100: mpirun ended with {code:?}; the log is readable to t = {} s ({} frames, the last keyframe at t = {} s, step {})",
+        log.time_range.unwrap().1,
+        log.frames.len(),
+        last.time,
+        last.step
+    );
+    assert!(
+        last.step >= 60 && last.step < 100,
+        "keyframe at step {}",
+        last.step
+    );
 }

@@ -589,6 +589,13 @@ fn checked(scene: Scene, options: &RunOptions, ranks: bool) -> Result<Scene> {
     }
     if ranks {
         supported(&scene).map_err(anyhow::Error::msg)?;
+        // Rank 0's whole run would keep such a plugin's state as it was built (E15).
+        if let Some(p) = options.plugins.iter().find(|p| p.state().is_some()) {
+            bail!(
+                "the program's plugin {} keeps state of its own, which does not run on several ranks yet; run it on one",
+                p.name()
+            );
+        }
     }
     Ok(scene)
 }
