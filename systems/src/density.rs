@@ -435,13 +435,13 @@ pub fn solve_density(
             None => outgrown,
             Some(ranks) => {
                 let h = h.bypass_change_detection();
-                let received = ranks.send_to_halos(|i, out| {
+                let received = ranks.send_to_halos(|i| {
                     let k = &kept[i];
-                    out.extend([h[i].0, f64::from(u8::from(k.outgrown)), k.h_reached]);
+                    [h[i].0, f64::from(u8::from(k.outgrown)), k.h_reached]
                 });
-                ranks.take_from_owners(received, 3, |i, v| {
-                    h[i].0 = v[0];
-                    (kept[i].outgrown, kept[i].h_reached) = (v[1] > 0.0, v[2]);
+                ranks.take_from_owners(received, |i, [hi, outgrown, reached]| {
+                    h[i].0 = hi;
+                    (kept[i].outgrown, kept[i].h_reached) = (outgrown > 0.0, reached);
                 });
                 ranks.any(kept.iter().any(|k| k.outgrown))
             }

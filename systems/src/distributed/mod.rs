@@ -74,6 +74,15 @@ pub trait Transport: Collective + Send + Sync {
     fn ranks(&self) -> usize;
     /// Sends `send[q]` to each rank q; returns what each rank sent this one, by rank.
     fn exchange(&self, send: Vec<Vec<f64>>) -> Vec<Vec<f64>>;
+
+    /// [`Transport::exchange`] where each rank knows how many values each other sends
+    /// it (`sizes`, by rank): only the ranks with something to send or to get need
+    /// meet, the neighbours of a halo exchange. The same as `exchange` by default.
+    fn exchange_known(&self, send: Vec<Vec<f64>>, sizes: &[usize]) -> Vec<Vec<f64>> {
+        let received = self.exchange(send);
+        debug_assert!(received.iter().map(Vec::len).eq(sizes.iter().copied()));
+        received
+    }
 }
 
 /// A column as sent: global row, x, v, m, rho, h, alpha, a, drho/dt, its law, x^n, v^n
@@ -236,33 +245,29 @@ impl Ranks {
         self.global[i]
     }
 
-    /// Sends each rank its halo copies' values from their owners here: `read(i, out)`
-    /// pushes those of local column i. Returns what every rank sent this one, for
-    /// [`Ranks::take_from_owners`].
-    pub fn send_to_halos(&self, read: impl Fn(usize, &mut Vec<f64>)) -> Vec<Vec<f64>> {
+    /// Sends each rank its halo copies' values from their owners here, `read(i)` those of
+    /// local column i, to the neighbouring ranks only (each knows what it gets). Returns
+    /// what every rank sent this one, for [`Ranks::take_from_owners`].
+    pub fn send_to_halos<const N: usize>(&self, read: impl Fn(usize) -> [f64; N]) -> Vec<Vec<f64>> {
         let send: Vec<Vec<f64>> = (self.send.iter())
-            .map(|rows| {
-                let mut buffer = Vec::new();
-                rows.iter().for_each(|&i| read(i as usize, &mut buffer));
-                buffer
-            })
+            .map(|rows| rows.iter().flat_map(|&i| read(i as usize)).collect())
             .collect();
         let bytes = send.iter().map(|b| 8 * b.len() as u64).sum();
         self.traffic.halo_bytes.fetch_add(bytes, Ordering::Relaxed);
-        self.transport.exchange(send)
+        let sizes: Vec<usize> = self.receive.iter().map(|rows| N * rows.len()).collect();
+        self.transport.exchange_known(send, &sizes)
     }
 
-    /// Gives each halo copy the `fields` values its owner sent: `write(i, values)` for
-    /// local column i.
-    pub fn take_from_owners(
+    /// Gives each halo copy the values its owner sent: `write(i, values)` for local
+    /// column i.
+    pub fn take_from_owners<const N: usize>(
         &self,
         received: Vec<Vec<f64>>,
-        fields: usize,
-        mut write: impl FnMut(usize, &[f64]),
+        mut write: impl FnMut(usize, [f64; N]),
     ) {
         for (rows, values) in self.receive.iter().zip(received) {
-            for (&i, v) in rows.iter().zip(values.chunks_exact(fields)) {
-                write(i as usize, v);
+            for (&i, v) in rows.iter().zip(values.chunks_exact(N)) {
+                write(i as usize, v.try_into().expect("N values"));
             }
         }
     }
@@ -637,14 +642,14 @@ pub fn share_density(
     else {
         return;
     };
-    let received = ranks.send_to_halos(|i, out| out.extend([rho[i].0, h[i].0, alpha[i].0]));
+    let received = ranks.send_to_halos(|i| [rho[i].0, h[i].0, alpha[i].0]);
     let (rho, h, alpha) = (
         rho.bypass_change_detection(),
         h.bypass_change_detection(),
         alpha.bypass_change_detection(),
     );
-    ranks.take_from_owners(received, 3, |i, v| {
-        (rho[i].0, h[i].0, alpha[i].0) = (v[0], v[1], v[2]);
+    ranks.take_from_owners(received, |i, [r, hi, a]| {
+        (rho[i].0, h[i].0, alpha[i].0) = (r, hi, a);
     });
 }
 
@@ -678,10 +683,10 @@ pub fn share_accelerations(
     else {
         return;
     };
-    let received = ranks.send_to_halos(|i, out| out.extend([a[i].0.x, a[i].0.y, rate[i].0]));
+    let received = ranks.send_to_halos(|i| [a[i].0.x, a[i].0.y, rate[i].0]);
     let (a, rate) = (a.bypass_change_detection(), rate.bypass_change_detection());
-    ranks.take_from_owners(received, 3, |i, v| {
-        (a[i].0, rate[i].0) = (DVec2::new(v[0], v[1]), v[2]);
+    ranks.take_from_owners(received, |i, [ax, ay, r]| {
+        (a[i].0, rate[i].0) = (DVec2::new(ax, ay), r);
     });
 }
 

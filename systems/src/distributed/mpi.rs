@@ -93,4 +93,30 @@ impl Transport for Mpi {
             .map(|(&at, &n)| received[at as usize..(at + n) as usize].to_vec())
             .collect()
     }
+
+    /// Point to point, with the ranks that have something to send or to get only.
+    fn exchange_known(&self, mut send: Vec<Vec<f64>>, sizes: &[usize]) -> Vec<Vec<f64>> {
+        let me = self.rank();
+        let mut received: Vec<Vec<f64>> = sizes.iter().map(|&n| vec![0.0; n]).collect();
+        received[me] = std::mem::take(&mut send[me]);
+        mpi::request::scope(|scope| {
+            let mut requests = Vec::new();
+            for (q, buffer) in received.iter_mut().enumerate() {
+                if q != me && !buffer.is_empty() {
+                    let from = self.0.process_at_rank(q as i32);
+                    requests.push(from.immediate_receive_into(scope, &mut buffer[..]));
+                }
+            }
+            for (q, buffer) in send.iter().enumerate() {
+                if q != me && !buffer.is_empty() {
+                    let to = self.0.process_at_rank(q as i32);
+                    requests.push(to.immediate_send(scope, &buffer[..]));
+                }
+            }
+            requests.into_iter().for_each(|r| {
+                r.wait();
+            });
+        });
+        received
+    }
 }

@@ -61,4 +61,7 @@ impl Transport for Timed {
     fn exchange(&self, send: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
         self.timed(|| self.inner.exchange(send))
     }
+    fn exchange_known(&self, send: Vec<Vec<f64>>, sizes: &[usize]) -> Vec<Vec<f64>> {
+        self.timed(|| self.inner.exchange_known(send, sizes))
+    }
 }
