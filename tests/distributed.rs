@@ -167,11 +167,29 @@ fn open_boundaries_end_in_the_same_bytes_on_any_number_of_ranks() {
 }
 
 #[test]
-fn scenes_with_refinement_are_refused_in_one_line() {
-    let scene = common::scene("lake_at_rest_refined.ron");
+fn columns_split_into_the_same_bytes_on_any_number_of_ranks() {
+    // Splits at the thinning front, and at the first step across a zone of half the
+    // spacing over a bump.
+    let front = common::with(
+        common::scene("dam_break_dry_1d_refined.ron"),
+        Some(0.02),
+        Some(3.0),
+    );
+    same_bytes_on_any_number_of_ranks("Ritter's front splitting, dx 0.02 m, to 3 s", front);
+    let zone = common::with(
+        common::scene("lake_at_rest_refined.ron"),
+        Some(0.1),
+        Some(1.0),
+    );
+    same_bytes_on_any_number_of_ranks("a zone of half the spacing, dx 0.1 m, to 1 s", zone);
+}
+
+#[test]
+fn scenes_whose_columns_merge_are_refused_in_one_line() {
+    let scene = common::scene("solitary_wave_slope_2d.ron");
     let error = supported(&scene).unwrap_err();
     println!("{error}");
-    assert!(error.contains("resolution") && !error.contains('\n'));
+    assert!(error.contains("merge_below") && !error.contains('\n'));
 }
 
 #[test]

@@ -82,6 +82,10 @@ fn same_log_on_any_number_of_ranks(name: &str, text: &str, scene: Scene, resume_
             common::json(&on.mass_budget),
             common::json(&summary.mass_budget)
         );
+        assert_eq!(
+            common::json(&on.refinement),
+            common::json(&summary.refinement)
+        );
     }
     let log = dir.join("ranks3").join("run.mcap");
     let mut later = options(&dir.join("resumed_one"));
@@ -146,6 +150,14 @@ fn open_boundaries_log_the_same_bytes_on_any_number_of_ranks() {
     let mut scene = common::with(common::scene(file), Some(0.2), Some(1.0));
     scene.outputs.keyframe_interval = Some(0.4);
     same_log_on_any_number_of_ranks("hydrograph", &scene_text(file), scene, 1.5);
+}
+
+#[test]
+fn split_columns_log_the_same_bytes_on_any_number_of_ranks() {
+    let file = "dam_break_dry_1d_refined.ron";
+    let mut scene = common::with(common::scene(file), Some(0.02), Some(2.0));
+    scene.outputs.keyframe_interval = Some(0.7);
+    same_log_on_any_number_of_ranks("splitting", &scene_text(file), scene, 3.0);
 }
 
 fn scene_text(file: &str) -> String {

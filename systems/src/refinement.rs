@@ -27,6 +27,8 @@ use swesph_engine::scene::{
 };
 use swesph_engine::tables::one_table;
 
+use crate::distributed::rows::Renumbering;
+
 /// The target spacing of a column by where it is, and when it splits or merges.
 #[derive(Resource, Clone, Debug)]
 pub struct TargetSpacing {
@@ -170,37 +172,74 @@ type Row<'w> = ROQueryItem<'w, 'w, ColumnRow>;
 /// parent's velocity, density, h, smoothing law, alpha and warm start, and a 2^-D share
 /// of its mass; [`grade_smoothing_laws`] then brings its h down to its own (E14).
 pub fn split_columns(world: &mut World) {
+    // On several ranks, the global rows as one process's change (E15).
+    let mut rows = Renumbering::of(world);
     world.resource_scope(|world, target: Mut<TargetSpacing>| {
         let dimension = target.dimension;
         let share = 0.5f64.powi(dimension as i32);
         let mut q = world.query_filtered::<ColumnRow, With<FluidColumn>>();
-        let (mut parents, mut daughters, mut inherited) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut parents, mut daughters) = (Vec::new(), Vec::new());
         for (e, (x, v, m, rho, h, alpha), law, rate) in q.iter(world) {
             let spacing = target.spacing(m.0, rho.0);
             if !target.splits(x.0, spacing, rho.0) {
                 continue;
             }
-            parents.push(e);
-            for offset in daughter_offsets(dimension, spacing) {
-                let column = fluid_column(x.0 + offset, v.0, share * m.0, rho.0, h.0, *law);
-                daughters.push(column);
-                inherited.push((*alpha, *rate));
-            }
+            parents.push((e, x.0, m.0));
+            let made = daughter_offsets(dimension, spacing).into_iter();
+            let made: Vec<_> = made
+                .map(|offset| {
+                    let column = fluid_column(x.0 + offset, v.0, share * m.0, rho.0, h.0, *law);
+                    (column, (*alpha, *rate))
+                })
+                .collect();
+            daughters.push(made);
         }
+        // Each daughter's global row on ranks: the parents of all ranks in global order,
+        // each one's daughters in turn after the columns left; a halo copy's daughters are
+        // its owner's to make.
+        let placed: Vec<Option<(u64, bool)>> = match &mut rows {
+            None => vec![Some((0, true)); parents.len()],
+            Some(rows) => {
+                let before: Vec<_> = parents.iter().map(|&(e, ..)| rows.row_of(e)).collect();
+                let all = rows.leave(world, &parents);
+                let base = rows.columns();
+                rows.grow((all.len() << dimension) as u64);
+                (before.into_iter())
+                    .map(|(row, owned)| {
+                        let k = all.binary_search_by_key(&row, |&(r, ..)| r).ok();
+                        owned.then(|| (base + (k.expect("a parent") << dimension) as u64, true))
+                    })
+                    .collect()
+            }
+        };
         if parents.is_empty() {
             return;
         }
-        for &e in &parents {
+        for &(e, ..) in &parents {
             world.despawn(e);
         }
-        let made = daughters.len() as u64;
-        let spawned = spawn_fluid_columns(world, daughters);
-        world.insert_batch(spawned.into_iter().zip(inherited));
-        let mut counts = world.resource_mut::<Refinements>();
-        counts.splits += parents.len() as u64;
-        counts.daughters += made;
+        let mut counts = world.resource::<Refinements>().to_owned();
+        for (made, place) in daughters.into_iter().zip(placed) {
+            let Some((first, _)) = place else {
+                continue;
+            };
+            let (columns, inherited): (Vec<_>, Vec<_>) = made.into_iter().unzip();
+            counts.splits += 1;
+            counts.daughters += columns.len() as u64;
+            let spawned = spawn_fluid_columns(world, columns);
+            if let Some(rows) = &mut rows {
+                for (d, &e) in spawned.iter().enumerate() {
+                    rows.came_as(e, first + d as u64, true);
+                }
+            }
+            world.insert_batch(spawned.into_iter().zip(inherited));
+        }
+        *world.resource_mut::<Refinements>() = counts;
         world.resource_mut::<NeighbourGrid>().invalidate();
     });
+    if let Some(rows) = rows {
+        rows.finish(world);
+    }
 }
 
 /// Step stage `Refine`, before the splits: merges columns finer than their target

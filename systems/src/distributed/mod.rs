@@ -28,7 +28,10 @@
 //! columns that leave and come keep one process's rows ([`rows::Renumbering`]), and the
 //! lists are then rebuilt, the columns handed on.
 //!
-//! Not yet distributed: custom source terms and refinement ([`supported`]).
+//! Columns split (E14) by their owner, the daughters numbered as one process numbers
+//! them ([`rows::Renumbering`]).
+//!
+//! Not yet distributed: custom source terms and merging columns ([`supported`]).
 
 pub mod in_process;
 #[cfg(feature = "mpi")]
@@ -383,7 +386,10 @@ pub fn supported(scene: &Scene) -> Result<(), String> {
             (scene.source_terms.iter()).any(|t| matches!(t, SourceTerm::Custom { .. })),
             "custom source terms",
         ),
-        (scene.resolution.is_some(), "resolution"),
+        (
+            (scene.resolution.as_ref()).is_some_and(|r| r.merge_below.is_some()),
+            "merging columns (resolution.merge_below)",
+        ),
     ];
     match unsupported.iter().find(|(has, _)| *has) {
         Some((_, what)) => Err(format!(
@@ -758,6 +764,9 @@ pub fn split_among_ranks(
             ..Default::default()
         });
         world.resource_mut::<StepStats>().newton_iterations_total = 0;
+        if world.contains_resource::<crate::refinement::Refinements>() {
+            world.insert_resource(crate::refinement::Refinements::default());
+        }
     }
     world.insert_resource(ranks);
     // The columns spawned anew have no bed under them yet.

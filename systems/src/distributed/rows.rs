@@ -31,9 +31,13 @@ impl Renumbering {
     }
 
     /// Of the columns that left here (`gone`: entity, place and mass, in table order),
-    /// every rank's own, in one process's order, their rows taken as one process's
-    /// removals take them. Every rank calls it at once.
-    pub fn leave(&mut self, world: &World, gone: &[(Entity, DVec2, f64)]) -> Vec<(DVec2, f64)> {
+    /// every rank's own, in one process's order, with their rows as they were; their rows
+    /// are then taken as one process's removals take them. Every rank calls it at once.
+    pub fn leave(
+        &mut self,
+        world: &World,
+        gone: &[(Entity, DVec2, f64)],
+    ) -> Vec<(u64, DVec2, f64)> {
         let ranks = world.resource::<Ranks>();
         let mut mine = Vec::new();
         for (e, x, m) in gone {
@@ -60,8 +64,29 @@ impl Renumbering {
             *row = now_of.get(row).copied().unwrap_or(*row);
         }
         all.iter()
-            .map(|(_, v)| (DVec2::new(v[0], v[1]), v[2]))
+            .map(|(row, v)| (*row, DVec2::new(v[0], v[1]), v[2]))
             .collect()
+    }
+
+    /// The row and ownership a column held here had before it left (in [`Self::leave`]).
+    pub fn row_of(&self, e: Entity) -> (u64, bool) {
+        self.rows[&e]
+    }
+
+    /// The columns now.
+    pub fn columns(&self) -> u64 {
+        self.columns
+    }
+
+    /// Makes room for `n` columns at the table's end, as one process spawns them; this
+    /// rank spawns those of them it holds with [`Self::came_as`].
+    pub fn grow(&mut self, n: u64) {
+        self.columns += n;
+    }
+
+    /// A column spawned here at global row `row`, owned here or not.
+    pub fn came_as(&mut self, e: Entity, row: u64, owned: bool) {
+        self.rows.insert(e, (row, owned));
     }
 
     /// Columns spawned at the table's end, in order: each owned by the rank whose region

@@ -15,10 +15,12 @@ use swesph_engine::components::{
 };
 use swesph_engine::grid::{ListsBuiltFrom, NeighbourGrid};
 use swesph_engine::resources::{Safeguards, SimClock, StepStats, WallGeometry};
+use swesph_engine::scene::reset_fluid_columns;
 
 use super::{ColumnRef, ROW, Ranks, column_of, row_of};
 use crate::Simulation;
 use crate::open_boundaries::{self, OpenBoundaries};
+use crate::refinement::Refinements;
 
 /// A column as gathered: its row as sent between ranks, where its lists were built (x,
 /// y, h) and the bed under it (b, grad b, grad grad b).
@@ -38,6 +40,7 @@ type WallState = (
 /// lists' build too where `lists` (a keyframe holds it). Every rank calls it at once.
 pub fn gather_whole(sim: &mut Simulation, whole: Option<&mut Simulation>, lists: bool) {
     let (safeguards, stats) = totals_over_ranks(&sim.world);
+    let refined = refinements_over_ranks(&sim.world);
     let rows = gathered_rows(&mut sim.world);
     let Some(whole) = whole else {
         return;
@@ -56,7 +59,14 @@ pub fn gather_whole(sim: &mut Simulation, whole: Option<&mut Simulation>, lists:
             (b.inflow, b.outflow) = (from.inflow, from.outflow);
         }
     }
+    let mut q = whole.world.query_filtered::<(), With<FluidColumn>>();
+    if q.iter(&whole.world).len() != rows.len() {
+        reset_fluid_columns(&mut whole.world, rows.len());
+    }
     set_columns(&mut whole.world, &rows);
+    if let Some(refined) = refined {
+        whole.world.insert_resource(refined);
+    }
     // The gates opened since, and where the moving walls are.
     if let Some(geometry) = sim.world.get_resource::<WallGeometry>().cloned() {
         let done = whole.world.resource::<WallGeometry>().removals().len();
@@ -121,6 +131,20 @@ pub(super) fn totals_over_ranks(world: &World) -> (Safeguards, StepStats) {
     stats.capped_particles = capped as usize;
     stats.newton_iterations_max = most as u32;
     (safeguards, stats)
+}
+
+/// The splits and merges over all ranks, each rank's own summed, where the scene
+/// refines.
+fn refinements_over_ranks(world: &World) -> Option<Refinements> {
+    let mine = *world.get_resource::<Refinements>()?;
+    let mut counts = [mine.splits, mine.daughters, mine.merges];
+    world.resource::<Ranks>().transport.sum(&mut counts);
+    let [splits, daughters, merges] = counts;
+    Some(Refinements {
+        splits,
+        daughters,
+        merges,
+    })
 }
 
 /// Every rank's own columns as gathered, on rank 0 in global order; none elsewhere.

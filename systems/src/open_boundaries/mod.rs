@@ -595,9 +595,11 @@ pub fn exchange_particles(world: &mut World) {
                     (e, x, m)
                 })
                 .collect();
-            let gone = match &mut rows {
+            let gone: Vec<(DVec2, f64)> = match &mut rows {
                 None => gone.into_iter().map(|(_, x, m)| (x, m)).collect(),
-                Some(rows) => rows.leave(world, &gone),
+                Some(rows) => (rows.leave(world, &gone).into_iter())
+                    .map(|(_, x, m)| (x, m))
+                    .collect(),
             };
             let mut rests = Vec::new();
             for (x, m) in gone {
