@@ -5,13 +5,10 @@
 
 mod common;
 
-use std::sync::Arc;
-
 use std::sync::atomic::{AtomicU64, Ordering};
-use swesph::distributed::in_process::Threads;
 
 use glam::DVec2;
-use swesph::distributed::{RankRun, Transport, run_on_ranks, supported};
+use swesph::distributed::{RankRun, run_on_ranks, supported};
 use swesph_engine::decomposition::imbalance;
 use swesph_engine::geometry::Shape;
 use swesph_engine::resources::{Safeguards, StepStats};
@@ -34,17 +31,8 @@ fn same_bytes_on_any_number_of_ranks(name: &str, scene: Scene) {
         removed.0, removed.1
     );
     for ranks in 2..=4 {
-        let runs: Vec<RankRun> = std::thread::scope(|scope| {
-            let handles: Vec<_> = (Threads::set(ranks).into_iter())
-                .map(|rank| {
-                    let scene = scene.clone();
-                    scope.spawn(move || {
-                        let transport: Arc<dyn Transport> = Arc::new(rank);
-                        run_on_ranks(scene, transport).unwrap_or_else(|e| panic!("{e}"))
-                    })
-                })
-                .collect();
-            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        let runs: Vec<RankRun> = common::on_thread_ranks(ranks, |transport| {
+            run_on_ranks(scene.clone(), transport).unwrap_or_else(|e| panic!("{e}"))
         });
         let frame = &runs[0].frame;
         let per_step = |bytes: &AtomicU64| bytes.load(Ordering::Relaxed) as f64 / steps as f64;
@@ -252,14 +240,8 @@ fn every_rank_stops_with_the_message_one_process_gives() {
     println!("one process: {one}");
     assert!(!one.contains("fluid particle 0 "), "{one}");
     for ranks in 2..=4 {
-        let messages: Vec<String> = std::thread::scope(|scope| {
-            let handles: Vec<_> = (Threads::set(ranks).into_iter())
-                .map(|rank| {
-                    let scene = scene.clone();
-                    scope.spawn(move || run_on_ranks(scene, Arc::new(rank)).unwrap_err())
-                })
-                .collect();
-            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        let messages: Vec<String> = common::on_thread_ranks(ranks, |transport| {
+            run_on_ranks(scene.clone(), transport).unwrap_err()
         });
         assert!(
             messages.iter().all(|m| *m == one),

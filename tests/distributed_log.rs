@@ -8,7 +8,6 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use swesph::distributed::Transport;
-use swesph::distributed::in_process::Threads;
 use swesph::run::{RunOptions, Summary, resume, resume_on_ranks, run_scene, run_scene_on_ranks};
 use swesph_engine::scene::Scene;
 
@@ -30,15 +29,8 @@ fn on_ranks(
     ranks: usize,
     go: impl Fn(Arc<dyn Transport>) -> anyhow::Result<Option<Summary>> + Sync,
 ) -> Summary {
-    let mut summaries: Vec<Option<Summary>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (Threads::set(ranks).into_iter())
-            .map(|rank| {
-                let go = &go;
-                scope.spawn(move || go(Arc::new(rank)).unwrap_or_else(|e| panic!("{e:#}")))
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
-    });
+    let mut summaries: Vec<Option<Summary>> =
+        common::on_thread_ranks(ranks, |t| go(t).unwrap_or_else(|e| panic!("{e:#}")));
     assert!(summaries[1..].iter().all(Option::is_none));
     summaries.swap_remove(0).expect("rank 0's summary")
 }
@@ -202,17 +194,11 @@ fn a_program_plugin_with_state_on_ranks_is_refused_in_one_line() {
     let dir = scratch("distributed_log_plugin");
     let mut opts = options(&dir.join("out"));
     opts.plugins = vec![Arc::new(StepCount)];
-    let errors: Vec<String> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (Threads::set(2).into_iter())
-            .map(|rank| {
-                let (scene, opts) = (scene.clone(), &opts);
-                scope.spawn(move || {
-                    let e = run_scene_on_ranks(scene, "", opts, Arc::new(rank)).unwrap_err();
-                    format!("{e:#}")
-                })
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    let errors: Vec<String> = common::on_thread_ranks(2, |t| {
+        format!(
+            "{:#}",
+            run_scene_on_ranks(scene.clone(), "", &opts, t).unwrap_err()
+        )
     });
     println!("{}", errors[0]);
     assert!(errors[0].contains("keeps state of its own") && !errors[0].contains('\n'));

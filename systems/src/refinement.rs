@@ -27,6 +27,7 @@ use swesph_engine::scene::{
 };
 use swesph_engine::tables::one_table;
 
+use crate::distributed::Ranks;
 use crate::distributed::rows::Renumbering;
 
 /// The target spacing of a column by where it is, and when it splits or merges.
@@ -172,9 +173,7 @@ type Row<'w> = ROQueryItem<'w, 'w, ColumnRow>;
 /// parent's velocity, density, h, smoothing law, alpha and warm start, and a 2^-D share
 /// of its mass; [`grade_smoothing_laws`] then brings its h down to its own (E14).
 pub fn split_columns(world: &mut World) {
-    // On several ranks, the global rows as one process's change (E15).
-    let mut rows = Renumbering::of(world);
-    world.resource_scope(|world, target: Mut<TargetSpacing>| {
+    let rows = world.resource_scope(|world, target: Mut<TargetSpacing>| {
         let dimension = target.dimension;
         let share = 0.5f64.powi(dimension as i32);
         let mut q = world.query_filtered::<ColumnRow, With<FluidColumn>>();
@@ -194,6 +193,12 @@ pub fn split_columns(world: &mut World) {
                 .collect();
             daughters.push(made);
         }
+        // On several ranks, the global rows as one process's change (E15), where any rank
+        // splits a column: most steps none does.
+        let mut rows = match world.get_resource::<Ranks>() {
+            Some(ranks) if ranks.any(!parents.is_empty()) => Renumbering::of(world),
+            _ => None,
+        };
         // Each daughter's global row on ranks: the parents of all ranks in global order,
         // each one's daughters in turn after the columns left; a halo copy's daughters are
         // its owner's to make.
@@ -213,7 +218,7 @@ pub fn split_columns(world: &mut World) {
             }
         };
         if parents.is_empty() {
-            return;
+            return rows;
         }
         for &(e, ..) in &parents {
             world.despawn(e);
@@ -236,6 +241,7 @@ pub fn split_columns(world: &mut World) {
         }
         *world.resource_mut::<Refinements>() = counts;
         world.resource_mut::<NeighbourGrid>().invalidate();
+        rows
     });
     if let Some(rows) = rows {
         rows.finish(world);

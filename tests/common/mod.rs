@@ -93,3 +93,20 @@ pub fn same_logs(a: &Path, b: &Path) -> [usize; 4] {
 pub fn json(records: &impl serde::Serialize) -> String {
     serde_json::to_string(records).unwrap()
 }
+
+/// `go(transport)` on each of `ranks` ranks as threads of this process (E15), what each
+/// returned, by rank.
+pub fn on_thread_ranks<T: Send>(
+    ranks: usize,
+    go: impl Fn(std::sync::Arc<dyn swesph::distributed::Transport>) -> T + Sync,
+) -> Vec<T> {
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = (swesph::distributed::in_process::Threads::set(ranks).into_iter())
+            .map(|rank| {
+                let go = &go;
+                scope.spawn(move || go(std::sync::Arc::new(rank)))
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    })
+}

@@ -21,20 +21,11 @@ use super::{ColumnRef, ROW, Ranks, column_of, row_of};
 use crate::Simulation;
 use crate::open_boundaries::{self, OpenBoundaries};
 use crate::refinement::Refinements;
+use crate::simulation::keyframe::StateRowMut;
 
 /// A column as gathered: its row as sent between ranks, where its lists were built (x,
 /// y, h) and the bed under it (b, grad b, grad grad b).
 const GATHERED: usize = ROW + 3 + 7;
-
-/// What the whole run's wall particles are set from.
-type WallState = (
-    &'static mut Position,
-    &'static mut Velocity,
-    &'static mut Mass,
-    &'static mut Density,
-    &'static mut SmoothingLength,
-    &'static mut Alpha,
-);
 
 /// Sets `whole` (rank 0's; none on the other ranks) to the run's state on all ranks, its
 /// lists' build too where `lists` (a keyframe holds it). Every rank calls it at once.
@@ -79,7 +70,7 @@ pub fn gather_whole(sim: &mut Simulation, whole: Option<&mut Simulation>, lists:
         (sim.world).query_filtered::<SphState, (With<WallParticle>, Without<FluidColumn>)>();
     let walls: Vec<_> = q.iter(&sim.world).collect();
     let mut w =
-        (whole.world).query_filtered::<WallState, (With<WallParticle>, Without<FluidColumn>)>();
+        (whole.world).query_filtered::<StateRowMut, (With<WallParticle>, Without<FluidColumn>)>();
     for ((mut x, mut v, mut m, mut rho, mut h, mut alpha), from) in
         w.iter_mut(&mut whole.world).zip(walls)
     {

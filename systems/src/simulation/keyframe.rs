@@ -18,7 +18,8 @@ use swesph_engine::schedule::PluginState;
 
 use super::Simulation;
 
-type StateRowMut = (
+/// x, v, m, rho, h and alpha, to set (the mutable [`SphState`]).
+pub(crate) type StateRowMut = (
     &'static mut Position,
     &'static mut Velocity,
     &'static mut Mass,

@@ -15,7 +15,7 @@ use swesph_engine::schedule::{Plugin, Step};
 use crate::source_terms::CustomTerms;
 
 mod foxglove;
-mod keyframe;
+pub(crate) mod keyframe;
 mod samples;
 
 /// A scene's world, ready to step.
