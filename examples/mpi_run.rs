@@ -50,6 +50,7 @@ fn run() -> Result<(), String> {
         run.halo_copies as f64,
         traffic.redistributions as f64,
         traffic.rebalances as f64,
+        traffic.widenings as f64,
         traffic.halo_bytes.load(Ordering::Relaxed) as f64 / run.steps as f64,
         traffic.redistribution_bytes.load(Ordering::Relaxed) as f64 / run.steps as f64,
         timed.seconds(),
@@ -71,7 +72,7 @@ fn run() -> Result<(), String> {
     );
     for (p, f) in all.iter().enumerate() {
         println!(
-            "  rank {p}: owns {} columns, holds {} halo copies; {} redistributions, {} rebalances; sent {:.0} bytes a step keeping the halo, {:.0} handing on and sending halos; {:.3} s of its {:.3} s of steps in exchanges and reductions ({:.1} %, the split's included)",
+            "  rank {p}: owns {} columns, holds {} halo copies; {} redistributions, {} rebalances, {} widenings; sent {:.0} bytes a step keeping the halo, {:.0} handing on and sending halos; {:.3} s of its {:.3} s of steps in exchanges and reductions ({:.1} %, the split's included)",
             f[0],
             f[1],
             f[2],
@@ -80,7 +81,8 @@ fn run() -> Result<(), String> {
             f[5],
             f[6],
             f[7],
-            100.0 * f[6] / f[7]
+            f[8],
+            100.0 * f[7] / f[8]
         );
     }
     let mut one = Simulation::new(scene);

@@ -15,8 +15,9 @@ use swesph_engine::resources::{Safeguards, StepStats};
 use swesph_engine::scene::Scene;
 
 /// Runs `scene` on 2, 3 and 4 ranks as threads and checks each final state against one
-/// process's, byte for byte, printing what each rank owned, held and sent.
-fn same_bytes_on_any_number_of_ranks(name: &str, scene: Scene) {
+/// process's, byte for byte, printing what each rank owned, held and sent; returns how
+/// often the halo was widened mid-solve, over all the runs and ranks.
+fn same_bytes_on_any_number_of_ranks(name: &str, scene: Scene) -> u64 {
     let (sim, one) = common::run_to_end(scene.clone());
     let steps = sim.clock().step;
     let safeguards = sim.world.resource::<Safeguards>().counts();
@@ -30,6 +31,7 @@ fn same_bytes_on_any_number_of_ranks(name: &str, scene: Scene) {
         "{name}: {iterations} Newton iterations; safeguards: {acted:?}; contact removed {:.6e} kg m/s, {:.6e} J",
         removed.0, removed.1
     );
+    let mut widenings = 0;
     for ranks in 2..=4 {
         let runs: Vec<RankRun> = common::on_thread_ranks(ranks, |transport| {
             run_on_ranks(scene.clone(), transport).unwrap_or_else(|e| panic!("{e}"))
@@ -42,15 +44,17 @@ fn same_bytes_on_any_number_of_ranks(name: &str, scene: Scene) {
         );
         for (r, run) in runs.iter().enumerate() {
             println!(
-                "  rank {r}: owns {} columns, holds {} halo copies; {} redistributions, {} rebalances; sent {:.0} bytes a step keeping the halo and walls, {:.0} handing on and sending halos",
+                "  rank {r}: owns {} columns, holds {} halo copies; {} redistributions, {} rebalances, {} widenings; sent {:.0} bytes a step keeping the halo and walls, {:.0} handing on and sending halos",
                 run.own_columns,
                 run.halo_copies,
                 run.traffic.redistributions,
                 run.traffic.rebalances,
+                run.traffic.widenings,
                 per_step(&run.traffic.halo_bytes),
                 per_step(&run.traffic.redistribution_bytes),
             );
             assert_eq!(run.steps, steps);
+            widenings += run.traffic.widenings;
         }
         assert_eq!(frame.x.len(), one.x.len());
         assert!(
@@ -76,12 +80,17 @@ fn same_bytes_on_any_number_of_ranks(name: &str, scene: Scene) {
             "{name}, {ranks} ranks: {counts:?}"
         );
     }
+    widenings
 }
 
 #[test]
 fn the_radial_dam_break_ends_in_the_same_bytes_on_any_number_of_ranks() {
     let scene = common::with(common::scene("radial_dam_break.ron"), Some(0.02), None);
-    same_bytes_on_any_number_of_ranks("radial dam break, dx 0.02 m, to 0.3 s", scene);
+    let widenings =
+        same_bytes_on_any_number_of_ranks("radial dam break, dx 0.02 m, to 0.3 s", scene);
+    // The front's h grows past the lists' skin, and the solve's rebuilds reach beyond the
+    // halo sent at the last redistribution.
+    assert!(widenings > 0, "no widening tested");
 }
 
 #[test]

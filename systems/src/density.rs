@@ -275,11 +275,55 @@ pub struct Kept {
 }
 
 /// What the density solve keeps between its calls: each column's last solve, and the h
-/// its lists are rebuilt for.
-#[derive(Default)]
-pub struct Scratch {
+/// its lists are rebuilt for. On several ranks a rebuild the solve forces may need
+/// columns beyond the halo: the solve then stops short, and resumes once the halo is
+/// widened and the lists rebuilt ([`crate::distributed::widen_halo_for_density`]).
+#[derive(Resource, Default)]
+pub struct DensitySolve {
     kept: Vec<Kept>,
     reach: Vec<SmoothingLength>,
+    /// The solve stopped short: its rebuild needs columns beyond the halo (E15).
+    pub(crate) halo_short: bool,
+    /// The lists were rebuilt for `reach`: the next call repeats the outgrown solves.
+    resumes: bool,
+}
+
+impl DensitySolve {
+    /// The h local column i's lists are to be rebuilt for, its warm start, whether its
+    /// solve outgrew its lists and the h it reached: what a halo copy sent anew takes
+    /// from its owner, so that its repeat is its owner's.
+    pub(crate) fn copy_of(&self, i: usize) -> [f64; 4] {
+        let k = &self.kept[i];
+        let outgrown = f64::from(u8::from(k.outgrown));
+        [self.reach[i].0, k.start, outgrown, k.h_reached]
+    }
+
+    /// The h every local column's lists are to be rebuilt for.
+    pub(crate) fn reach(&self) -> &[SmoothingLength] {
+        &self.reach
+    }
+
+    /// The columns held anew, each an earlier local column (`Ok(i)`) or a copy sent
+    /// anew ([`DensitySolve::copy_of`] its owner's), in the new local order; the lists
+    /// rebuilt for the reach, so the next call repeats the outgrown solves.
+    pub(crate) fn resume_with(&mut self, held: impl Iterator<Item = Result<usize, [f64; 4]>>) {
+        let (kept, reach) = held
+            .map(|h| match h {
+                Ok(i) => (self.kept[i], self.reach[i]),
+                Err([reach, start, outgrown, h_reached]) => (
+                    Kept {
+                        start,
+                        outgrown: outgrown > 0.0,
+                        h_reached,
+                        ..Kept::default()
+                    },
+                    SmoothingLength(reach),
+                ),
+            })
+            .unzip();
+        (self.kept, self.reach) = (kept, reach);
+        (self.halo_short, self.resumes) = (false, true);
+    }
 }
 
 /// What the solve counts: its iterations and rebuilds, and the safeguards that act.
@@ -329,14 +373,15 @@ fn count_safeguards(
 /// their results stand. Lists rebuilt for the solved h alone did not hold a column whose
 /// first trial h (from its warm start) lay further above it than the lists' skin: the
 /// repeat outgrew them again, without end (a random scene of a 7 m column beside a 1 mm
-/// film hung in its first 0.05 s).
+/// film hung in its first 0.05 s). On several ranks the solve stops short where the
+/// rebuild needs columns beyond the halo ([`DensitySolve`]).
 pub fn solve_density(
     settings: Settings,
     mut grid: ResMut<NeighbourGrid>,
     mut tallies: Tallies,
     mut fluid: FluidDensityQuery,
     walls: WallMassQuery,
-    mut scratch: Local<Scratch>,
+    mut solve: ResMut<DensitySolve>,
     ranks: Option<Res<Ranks>>,
 ) {
     let Some((x, m, law, mut rho, mut h, mut alpha, mut marks)) =
@@ -351,9 +396,14 @@ pub fn solve_density(
         lattice,
     } = settings;
     let (kernel, wall_nearest) = (physics.kernel, wall_nearest(&lattice));
-    let Scratch { kept, reach } = &mut *scratch;
+    let mut repeat = std::mem::take(&mut solve.resumes);
+    let DensitySolve {
+        kept,
+        reach,
+        halo_short,
+        ..
+    } = &mut *solve;
     kept.resize(x.len(), Kept::default());
-    let mut repeat = false;
     let ranks_ref = ranks.as_deref();
     loop {
         let grid_ref = &*grid;
@@ -468,10 +518,10 @@ pub fn solve_density(
                 let (skin, points) = (grid.skin(), x.iter().map(|p| p.0).collect::<Vec<_>>());
                 let radius = |i: usize| list_radius(skin, h_ref, reach[i].0);
                 let walls: Vec<_> = wx.iter().zip(wh).map(|(x, h)| (x.0, h.0)).collect();
-                assert!(
-                    ranks.halo_holds(&points, radius, &walls, h_ref),
-                    "a rebuild of the neighbour lists that the density solve forced at larger h needs columns beyond the halo sent (method E15)"
-                );
+                if !ranks.halo_holds(&points, radius, &walls, h_ref) {
+                    *halo_short = true;
+                    return;
+                }
                 grid.rebuild_about(h_ref, x, reach, wx, wh);
             }
         }

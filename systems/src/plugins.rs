@@ -80,6 +80,7 @@ impl Plugin for DensityPlugin {
     }
 
     fn build(&self, world: &mut World) {
+        world.init_resource::<density::DensitySolve>();
         add_systems(
             world,
             EvaluateForces,

@@ -39,10 +39,12 @@ pub mod mpi;
 pub(crate) mod rows;
 mod timed;
 mod whole;
+mod widen;
 
 pub use timed::Timed;
 
 pub use whole::gather_whole;
+pub use widen::widen_halo_for_density;
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -92,13 +94,6 @@ pub trait Transport: Collective + Send + Sync {
 /// and its safeguard marks.
 const ROW: usize = 20;
 
-/// The halo is sent for list radii this many times the build's, so that the rebuilds the
-/// density solve forces at larger h (E2-E4), after the columns have moved, still find
-/// their pairs on the rank: at 1.5 the radial dam break's first forced rebuild on 2 ranks
-/// needed columns beyond it ([`Ranks::halo_holds`] stopped the run), at 2 none did on 2-4
-/// ranks. Sending the halo anew at such a rebuild would need no margin.
-const HALO_MARGIN: f64 = 2.0;
-
 /// The regions are cut anew at a redistribution where the most loaded rank holds more
 /// than this times the mean count: the radial dam break on 3 ranks drifted to 1.30
 /// (851, 558 and 562 of 1,971 columns) with the regions of the start.
@@ -146,6 +141,8 @@ pub struct Traffic {
     pub redistributions: u64,
     /// Times the regions were cut anew first, the load having drifted.
     pub rebalances: u64,
+    /// Times the halo was widened for a rebuild the density solve forced.
+    pub widenings: u64,
     /// Bytes sent in those.
     pub redistribution_bytes: AtomicU64,
     /// Bytes sent to keep the halo copies equal to their owners between them.
@@ -340,21 +337,36 @@ impl Ranks {
         walls: &[(DVec2, f64)],
         h_ref: f64,
     ) -> bool {
+        let missing = self.missing_from_halos(x, radius, walls, h_ref);
+        !self.any(missing.iter().any(|rows| !rows.is_empty()))
+    }
+
+    /// For each rank, the local rows of this rank's own columns that lists of radii
+    /// `radius(i)` at positions `x` pair with its columns or wall particles but its halo
+    /// lacks, ascending.
+    fn missing_from_halos(
+        &self,
+        x: &[DVec2],
+        radius: impl Fn(usize) -> f64,
+        walls: &[(DVec2, f64)],
+        h_ref: f64,
+    ) -> Vec<Vec<u32>> {
         let me = self.transport.rank();
         let skin = self.skin;
         let wall_radius = |h| list_radius(skin, h_ref, h);
         let width = list_radius(skin, h_ref, h_ref);
         let reaches = self.reaches(x, &radius, (walls, wall_radius), width);
-        let mut sent = vec![Vec::new(); self.send.len()];
-        for (q, rows) in self.send.iter().enumerate() {
-            sent[q] = rows.clone();
-            sent[q].sort_unstable();
+        let mut sent = self.send.clone();
+        sent.iter_mut().for_each(|rows| rows.sort_unstable());
+        let mut missing = vec![Vec::new(); self.send.len()];
+        for i in (0..x.len()).filter(|&i| self.owned[i]) {
+            for q in halo_ranks(x[i], radius(i), me, &reaches) {
+                if sent[q].binary_search(&(i as u32)).is_err() {
+                    missing[q].push(i as u32);
+                }
+            }
         }
-        let missing = (0..x.len()).filter(|&i| self.owned[i]).any(|i| {
-            halo_ranks(x[i], radius(i), me, &reaches)
-                .any(|q| sent[q].binary_search(&(i as u32)).is_err())
-        });
-        !self.any(missing)
+        missing
     }
 }
 
@@ -534,8 +546,8 @@ fn distribute(
     };
     let (x, h): (Vec<DVec2>, Vec<f64>) = own.iter().map(|r| place(r)).unzip();
     let skin = ranks.skin;
-    let radius = |i: usize| HALO_MARGIN * list_radius(skin, h_ref, h[i]);
-    let wall_radius = |h| HALO_MARGIN * list_radius(skin, h_ref, h);
+    let radius = |i: usize| list_radius(skin, h_ref, h[i]);
+    let wall_radius = |h| list_radius(skin, h_ref, h);
     ranks.walls_mine = (walls.iter())
         .map(|&(w, _)| ranks.regions.owner(w) == me)
         .collect();
@@ -779,7 +791,8 @@ pub fn split_among_ranks(
     );
     sim.add_systems(
         EvaluateForces,
-        share_density
+        (widen_halo_for_density, share_density)
+            .chain()
             .in_set(ForceStage::Density)
             .after(crate::density::solve_density),
     );
