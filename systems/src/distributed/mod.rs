@@ -488,13 +488,58 @@ fn local_rows(world: &mut World, global: &[u64]) -> Vec<[f64; ROW]> {
         .collect()
 }
 
-/// The rows as the local columns, in their order: every column there was is replaced.
+/// What a row writes of a column.
+type ColumnMut<'a> = (
+    &'a mut Position,
+    &'a mut Velocity,
+    &'a mut Mass,
+    &'a mut Density,
+    &'a mut SmoothingLength,
+    &'a mut Alpha,
+    &'a mut Acceleration,
+    &'a mut DensityRate,
+    &'a mut SmoothingLaw,
+    &'a mut StepStart,
+    &'a mut Safeguarded,
+);
+
+/// The rows as the local columns, in their order: the columns there were take the first
+/// rows' state in table order, and the table is cut or grown at its end (despawning and
+/// spawning them all took 22-55 ms at 82k columns, this 2-3 ms). The bed under a column
+/// is sampled anew before it is read (E6).
 fn respawn(world: &mut World, rows: &[[f64; ROW]]) {
-    let mut q = world.query_filtered::<Entity, With<FluidColumn>>();
-    for e in q.iter(world).collect::<Vec<_>>() {
+    let mut q = world.query_filtered::<(Entity, ColumnMut<'static>), With<FluidColumn>>();
+    let mut beyond = Vec::new();
+    let mut held = 0;
+    for (k, (e, c)) in q.iter_mut(world).enumerate() {
+        held += 1;
+        let Some(r) = rows.get(k) else {
+            beyond.push(e);
+            continue;
+        };
+        let (_, x, v, m, rho, h, alpha, a, rate, law, start, marks) = column_of(r);
+        let (
+            mut cx,
+            mut cv,
+            mut cm,
+            mut crho,
+            mut ch,
+            mut calpha,
+            mut ca,
+            mut crate_,
+            mut claw,
+            mut cstart,
+            mut cmarks,
+        ) = c;
+        (*cx, *cv, *cm, *crho, *ch, *calpha) = (x, v, m, rho, h, alpha);
+        (*ca, *crate_, *claw, *cstart, *cmarks) = (a, rate, law, start, marks);
+    }
+    // The table's last first, so that each leaves from its end.
+    for e in beyond.into_iter().rev() {
         world.despawn(e);
     }
-    spawn_fluid_columns(world, rows.iter().map(|r| column_of(r)));
+    let more = &rows[held.min(rows.len())..];
+    spawn_fluid_columns(world, more.iter().map(|r| column_of(r)));
 }
 
 /// Hands this rank's columns to their owners, sends every rank its halo, and rebuilds
