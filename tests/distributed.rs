@@ -182,11 +182,32 @@ fn columns_split_into_the_same_bytes_on_any_number_of_ranks() {
 }
 
 #[test]
-fn scenes_whose_columns_merge_are_refused_in_one_line() {
-    let scene = common::scene("solitary_wave_slope_2d.ron");
+fn columns_merge_into_the_same_bytes_on_any_number_of_ranks() {
+    // A bore squeezes a film's light columns, which merge; their h jumps past the halo
+    // sent, which is widened mid-solve (E15).
+    let text = common::film("resolution: (split_above: 100, merge_below: 0.5),");
+    let widenings = same_bytes_on_any_number_of_ranks(
+        "a bore over a 0.5 mm film, merging, to 1 s",
+        common::parse(&text),
+    );
+    assert!(widenings > 0, "no widening tested");
+    // The shore's light columns merge into their neighbours in 2-D (3 merges by 1 s).
+    let slope = common::with(common::scene("solitary_wave_slope_2d.ron"), None, Some(2.0));
+    same_bytes_on_any_number_of_ranks("the solitary wave up a slope, merging, to 2 s", slope);
+}
+
+#[test]
+fn custom_source_terms_are_refused_in_one_line() {
+    let mut scene = common::scene("dam_break_dry_1d.ron");
+    scene
+        .source_terms
+        .push(swesph_engine::scene::SourceTerm::Custom {
+            name: "vegetation".into(),
+            params: ron::Value::Unit,
+        });
     let error = supported(&scene).unwrap_err();
     println!("{error}");
-    assert!(error.contains("merge_below") && !error.contains('\n'));
+    assert!(error.contains("custom source terms") && !error.contains('\n'));
 }
 
 #[test]

@@ -41,7 +41,12 @@ fn scratch(name: &str) -> PathBuf {
 
 /// One process, then 2 and 3 ranks: the same log; the 3 ranks' resumed on 2 ranks and
 /// on one process: the same log again.
-fn same_log_on_any_number_of_ranks(name: &str, text: &str, scene: Scene, resume_to: f64) {
+fn same_log_on_any_number_of_ranks(
+    name: &str,
+    text: &str,
+    scene: Scene,
+    resume_to: f64,
+) -> Summary {
     let dir = scratch(&format!("distributed_log_{name}"));
     let one = dir.join("one");
     let summary = run_scene(scene.clone(), text, &options(&one)).unwrap();
@@ -95,6 +100,7 @@ fn same_log_on_any_number_of_ranks(name: &str, text: &str, scene: Scene, resume_
         counts[0]
     );
     assert_eq!(on.steps, resumed.steps);
+    summary
 }
 
 #[test]
@@ -145,11 +151,27 @@ fn open_boundaries_log_the_same_bytes_on_any_number_of_ranks() {
 }
 
 #[test]
-fn split_columns_log_the_same_bytes_on_any_number_of_ranks() {
+fn split_and_merged_columns_log_the_same_bytes_on_any_number_of_ranks() {
     let file = "dam_break_dry_1d_refined.ron";
     let mut scene = common::with(common::scene(file), Some(0.02), Some(2.0));
     scene.outputs.keyframe_interval = Some(0.7);
-    same_log_on_any_number_of_ranks("splitting", &scene_text(file), scene, 3.0);
+    let summary = same_log_on_any_number_of_ranks("splitting", &scene_text(file), scene, 3.0);
+    let refined = summary.refinement.expect("a refinement report");
+    println!(
+        "splitting: {} splits, {} merges",
+        refined.splits, refined.merges
+    );
+    assert!(refined.splits > 0);
+    let text = common::film("resolution: (split_above: 100, merge_below: 0.5),");
+    let mut scene = common::with(common::parse(&text), None, Some(0.5));
+    scene.outputs.keyframe_interval = Some(0.2);
+    let summary = same_log_on_any_number_of_ranks("merging", &text, scene, 0.8);
+    let refined = summary.refinement.expect("a refinement report");
+    println!(
+        "merging: {} splits, {} merges",
+        refined.splits, refined.merges
+    );
+    assert!(refined.merges > 0);
 }
 
 fn scene_text(file: &str) -> String {

@@ -188,26 +188,10 @@ fn no_light_columns_in_deep_water_after_a_run_up() {
     assert!(graded.2 <= 0.01, "{graded:?}");
 }
 
-/// Stoker's dam break at a depth ratio of 1e-3 (0.5 m against 0.5 mm) at equal spacing,
-/// with `resolution` (a scene field, or nothing).
-fn film(resolution: &str) -> String {
-    format!(
-        r#"Scene(version: 1, name: "film", dimension: 1,
-        numerics: (particle_spacing: 0.02),
-        fluid: [
-            (shape: Box(min: (0.0, 0.0), max: (5.0, 0.0)), depth: 0.5),
-            (shape: Box(min: (5.0, 0.0), max: (10.0, 0.0)), depth: 0.0005),
-        ],
-        walls: [Box(min: (-0.1, 0.0), max: (0.0, 0.0)), Box(min: (10.0, 0.0), max: (10.1, 0.0))],
-        {resolution}
-        end_time: 1.0)"#
-    )
-}
-
-/// The bore of [`film`] squeezes the film's light columns, which merge as it does.
+/// The bore of [`common::film`] squeezes the film's light columns, which merge as it does.
 #[test]
 fn merging_lets_a_bore_run_over_a_thin_film_at_equal_spacing() {
-    let text = film;
+    let text = common::film;
     let scene = parse_scene(
         &text("resolution: (split_above: 100, merge_below: 0.5),"),
         "film",
@@ -313,7 +297,7 @@ fn no_merge_joins_columns_across_a_wall() {
 fn runs_that_split_and_merge_repeat_on_any_thread_count_and_across_a_resume() {
     let dir = scratch("refinement");
     let film_scene = dir.join("film.ron");
-    std::fs::write(&film_scene, film("")).unwrap();
+    std::fs::write(&film_scene, common::film("")).unwrap();
     let cases = [
         (
             "scenes/radial_dam_break.ron",

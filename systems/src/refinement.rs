@@ -260,50 +260,177 @@ pub fn split_columns(world: &mut World) {
 /// Only columns inside the first one's support and with no wall or gate on the segment
 /// between them merge. The merged column sits at the group's centre of mass with its
 /// total mass and momentum, the mass-weighted density, alpha and warm start, and the
-/// nominal smoothing law of its mass (E3).
+/// nominal smoothing law of its mass (E3). On several ranks each column's owner finds
+/// its choices from its lists, every rank takes all ranks' in global order and forms
+/// the same groups, and the rows follow one process's (E15).
 pub fn merge_columns(world: &mut World) {
-    if lists_kept(world) || world.resource::<NeighbourGrid>().is_stale() {
+    let skip = lists_kept(world) || world.resource::<NeighbourGrid>().is_stale();
+    // On several ranks all merge or none (E15).
+    if world.get_resource::<Ranks>().map_or(skip, |r| r.any(skip)) {
         return;
     }
     world.resource_scope(|world, target: Mut<TargetSpacing>| {
         let mut q = world.query_filtered::<ColumnRow, With<FluidColumn>>();
         let rows: Vec<_> = q.iter(world).collect();
-        let groups = merge_groups(world, &target, &rows);
+        let ranks = world.get_resource::<Ranks>();
+        let row_of = |i: usize| ranks.map_or(i as u64, |r| r.global_row(i));
+        let mut candidates = candidates(world, &target, &rows, row_of);
+        if let Some(ranks) = ranks {
+            let mine = candidates.iter().map(|c| (c.row, c.encode())).collect();
+            candidates = (ranks.all_by_row(mine).into_iter())
+                .map(|(row, values)| Candidate::decode(row, &values))
+                .collect();
+        }
+        let groups = groups_of(&target, &candidates);
         if groups.is_empty() {
             return;
         }
-        let (merged, inherited): (Vec<_>, Vec<_>) = (groups.iter())
-            .map(|g| merged_column(&target, &rows, g))
-            .unzip();
-        let gone: Vec<Entity> = groups.iter().flatten().map(|&i| rows[i].0).collect();
-        let removed = (gone.len() - groups.len()) as u64;
-        for e in gone {
+        let gone: Vec<u64> = groups.iter().flatten().map(|&(row, _)| row).collect();
+        let local: Vec<Entity> = match ranks {
+            None => gone.iter().map(|&row| rows[row as usize].0).collect(),
+            Some(ranks) => (gone.iter())
+                .filter_map(|&row| ranks.local_of(row).map(|i| rows[i].0))
+                .collect(),
+        };
+        let mut renumbering = Renumbering::of(world);
+        if let Some(r) = &mut renumbering {
+            r.forget(&local);
+            r.remove_rows(&gone);
+        }
+        for e in local {
             world.despawn(e);
         }
+        let (merged, inherited): (Vec<_>, Vec<_>) =
+            groups.iter().map(|g| merged_column(&target, g)).unzip();
         let spawned = spawn_fluid_columns(world, merged);
-        world.insert_batch(spawned.into_iter().zip(inherited));
-        world.resource_mut::<Refinements>().merges += removed;
+        world.insert_batch(spawned.iter().copied().zip(inherited));
+        // Each group's merge is counted by the rank that owns what it makes.
+        let counted = match &mut renumbering {
+            None => vec![true; spawned.len()],
+            Some(r) => r.came(world, &spawned),
+        };
+        let removed: usize = (groups.iter().zip(counted))
+            .filter(|(_, counted)| *counted)
+            .map(|(g, _)| g.len() - 1)
+            .sum();
+        world.resource_mut::<Refinements>().merges += removed as u64;
         world.resource_mut::<NeighbourGrid>().invalidate();
+        if let Some(r) = renumbering {
+            r.finish(world);
+        }
     });
 }
 
 /// Whether the next step keeps the lists, as it does for most steps: [`merge_columns`]
 /// then waits for one that rebuilds them anyway, since a merge makes the next step
 /// rebuild them. (Wall particles a moving wall carries in between move from where this
-/// reads them.)
+/// reads them.) On several ranks, whether every rank's do (E15).
 fn lists_kept(world: &mut World) -> bool {
     let mut fluid = world.query_filtered::<(&Position, &SmoothingLength), With<FluidColumn>>();
     let mut walls = world.query_filtered::<&Position, (With<WallParticle>, Without<FluidColumn>)>();
     let (x, h) = one_table(fluid.contiguous_iter(world).expect("dense query")).unwrap_or_default();
     let wall_x = one_table(walls.contiguous_iter(world).expect("dense query")).unwrap_or_default();
-    world.resource::<NeighbourGrid>().holds(x, h, wall_x)
+    let grid = world.resource::<NeighbourGrid>();
+    match world.get_resource::<Ranks>() {
+        None => grid.holds(x, h, wall_x),
+        Some(ranks) => grid.holds_over(x, h, wall_x, |m| ranks.largest(m)),
+    }
 }
 
-/// The groups of rows [`merge_columns`] merges, each the merging column first: the
-/// pairs in row order of their first, then each host with the columns it takes in.
-fn merge_groups(world: &World, target: &TargetSpacing, rows: &[Row]) -> Vec<Vec<usize>> {
+/// What a merge takes of a column.
+#[derive(Clone, Copy, Debug)]
+struct Member {
+    x: DVec2,
+    v: DVec2,
+    m: f64,
+    rho: f64,
+    alpha: f64,
+    rate: f64,
+    law_max: f64,
+}
+
+impl Member {
+    fn of(r: &Row) -> Self {
+        let (_, (x, v, m, rho, _, alpha), law, rate) = r;
+        Self {
+            x: x.0,
+            v: v.0,
+            m: m.0,
+            rho: rho.0,
+            alpha: alpha.0,
+            rate: rate.0,
+            law_max: law.max,
+        }
+    }
+
+    fn values(&self) -> [f64; 9] {
+        let s = self;
+        [
+            s.x.x, s.x.y, s.v.x, s.v.y, s.m, s.rho, s.alpha, s.rate, s.law_max,
+        ]
+    }
+
+    fn from_values(v: &[f64]) -> Self {
+        Self {
+            x: DVec2::new(v[0], v[1]),
+            v: DVec2::new(v[2], v[3]),
+            m: v[4],
+            rho: v[5],
+            alpha: v[6],
+            rate: v[7],
+            law_max: v[8],
+        }
+    }
+}
+
+/// A column finer than its target, by global row: the nearest such neighbour it may
+/// merge with, the nearest coarser one with its state (where it finds no pair, its host),
+/// and its own state.
+#[derive(Clone, Copy, Debug)]
+struct Candidate {
+    row: u64,
+    partner: Option<u64>,
+    host: Option<(u64, Member)>,
+    me: Member,
+}
+
+impl Candidate {
+    /// As sent between ranks: partner and host rows (-1 for none), its state, the host's.
+    fn encode(&self) -> [f64; 20] {
+        let row = |r: Option<u64>| r.map_or(-1.0, |r| r as f64);
+        let mut v = [0.0; 20];
+        v[0] = row(self.partner);
+        v[1] = row(self.host.map(|(r, _)| r));
+        v[2..11].copy_from_slice(&self.me.values());
+        if let Some((_, host)) = self.host {
+            v[11..20].copy_from_slice(&host.values());
+        }
+        v
+    }
+
+    fn decode(row: u64, v: &[f64; 20]) -> Self {
+        let at = |x: f64| (x >= 0.0).then_some(x as u64);
+        Self {
+            row,
+            partner: at(v[0]),
+            host: at(v[1]).map(|r| (r, Member::from_values(&v[11..20]))),
+            me: Member::from_values(&v[2..11]),
+        }
+    }
+}
+
+/// The candidates among the columns this rank owns (all of them in one process), in row
+/// order, `row_of(i)` the global row of local column i; a column's choices come from
+/// its lists, complete for the columns a rank owns.
+fn candidates(
+    world: &World,
+    target: &TargetSpacing,
+    rows: &[Row],
+    row_of: impl Fn(usize) -> u64 + Sync,
+) -> Vec<Candidate> {
     let lists = &world.resource::<NeighbourGrid>().fluid_fluid;
     let walls = world.get_resource::<WallGeometry>();
+    let ranks = world.get_resource::<Ranks>();
     let at = |i: usize| rows[i].1.0.0;
     let fine: Vec<bool> = (rows.par_iter())
         .map(|(_, (x, _, m, rho, ..), ..)| target.merges(x.0, target.spacing(m.0, rho.0)))
@@ -321,65 +448,73 @@ fn merge_groups(world: &World, target: &TargetSpacing, rows: &[Row]) -> Vec<Vec<
             .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
             .map(|(_, j)| j)
     };
-    let partner: Vec<Option<usize>> = (0..rows.len())
+    (0..rows.len())
         .into_par_iter()
-        .map(|i| fine[i].then(|| nearest(i, true)).flatten())
-        .collect();
-    let paired = |i: usize| partner[i].is_some_and(|j| partner[j] == Some(i));
-    let host: Vec<Option<usize>> = (0..rows.len())
-        .into_par_iter()
-        .map(|i| (fine[i] && !paired(i)).then(|| nearest(i, false)).flatten())
-        .collect();
-    let mut groups: Vec<Vec<usize>> = (0..rows.len())
-        .filter_map(|i| {
-            partner[i]
-                .filter(|&j| i < j && paired(i))
-                .map(|j| vec![i, j])
+        .filter(|&i| fine[i] && Ranks::counts(ranks, i))
+        .map(|i| Candidate {
+            row: row_of(i),
+            partner: nearest(i, true).map(&row_of),
+            host: nearest(i, false).map(|j| (row_of(j), Member::of(&rows[j]))),
+            me: Member::of(&rows[i]),
+        })
+        .collect()
+}
+
+/// The groups [`merge_columns`] merges, each the merging column first, as rows and
+/// states: the pairs in row order of their first, then each host with the columns it
+/// takes in. `candidates` are every candidate, in row order.
+fn groups_of(target: &TargetSpacing, candidates: &[Candidate]) -> Vec<Vec<(u64, Member)>> {
+    let find =
+        |row: u64| (candidates.binary_search_by_key(&row, |c| c.row).ok()).map(|k| &candidates[k]);
+    let paired = |c: &Candidate| {
+        c.partner
+            .and_then(find)
+            .is_some_and(|p| p.partner == Some(c.row))
+    };
+    let mut groups: Vec<Vec<(u64, Member)>> = (candidates.iter())
+        .filter(|c| paired(c))
+        .filter_map(|c| {
+            let p = find(c.partner?)?;
+            (c.row < p.row).then(|| vec![(c.row, c.me), (p.row, p.me)])
         })
         .collect();
-    let mut group_of = vec![None; rows.len()];
-    let mut mass = vec![0.0; rows.len()];
-    let mass_of = |i: usize| rows[i].1.2.0;
-    for (i, j) in (0..rows.len()).filter_map(|i| host[i].map(|j| (i, j))) {
-        let (_, (xj, _, mj, rhoj, ..), ..) = rows[j];
-        let taken = mass[j] + mass_of(i);
-        if !target.hosts(xj.0, target.spacing(mj.0 + taken, rhoj.0)) {
+    let mut group_of = std::collections::HashMap::new();
+    let mut mass = std::collections::HashMap::new();
+    for c in candidates.iter().filter(|c| !paired(c)) {
+        let Some((j, host)) = c.host else {
+            continue;
+        };
+        let taken = mass.get(&j).copied().unwrap_or(0.0) + c.me.m;
+        if !target.hosts(host.x, target.spacing(host.m + taken, host.rho)) {
             continue;
         }
-        mass[j] = taken;
-        let g = *group_of[j].get_or_insert_with(|| {
-            groups.push(vec![j]);
+        mass.insert(j, taken);
+        let g = *group_of.entry(j).or_insert_with(|| {
+            groups.push(vec![(j, host)]);
             groups.len() - 1
         });
-        groups[g].push(i);
+        groups[g].push((c.row, c.me));
     }
     groups
 }
 
-/// The column a group of rows merges into, with its alpha and warm start.
+/// The column a group merges into, with its alpha and warm start.
 fn merged_column(
     target: &TargetSpacing,
-    rows: &[Row],
-    group: &[usize],
+    group: &[(u64, Member)],
 ) -> (FluidBundle, (Alpha, DensityRate)) {
-    let members = || group.iter().map(|&i| rows[i]);
-    let m: f64 = members().map(|(_, (_, _, m, ..), ..)| m.0).sum();
-    let mean = |f: &dyn Fn(&Row) -> f64| members().map(|r| r.1.2.0 * f(&r)).sum::<f64>() / m;
-    let x = members()
-        .map(|(_, (x, _, m, ..), ..)| m.0 * x.0)
-        .sum::<DVec2>()
-        / m;
-    let v = members()
-        .map(|(_, (_, v, m, ..), ..)| m.0 * v.0)
-        .sum::<DVec2>()
-        / m;
-    let rho = mean(&|r| r.1.3.0);
+    let members = || group.iter().map(|(_, member)| member);
+    let m: f64 = members().map(|r| r.m).sum();
+    let mean = |f: &dyn Fn(&Member) -> f64| members().map(|r| r.m * f(r)).sum::<f64>() / m;
+    let x = members().map(|r| r.m * r.x).sum::<DVec2>() / m;
+    let v = members().map(|r| r.m * r.v).sum::<DVec2>() / m;
+    let rho = mean(&|r| r.rho);
     let law = SmoothingLaw::new(
         target.h_over_dx * (m * target.lattice_sum).powf(1.0 / target.dimension as f64),
-        members().map(|r| r.2.max).fold(0.0, f64::max),
+        members().map(|r| r.law_max).fold(0.0, f64::max),
     );
     let h = (law.scale * rho.powf(-1.0 / target.dimension as f64)).min(law.max);
-    let inherited = (Alpha(mean(&|r| r.1.5.0)), DensityRate(mean(&|r| r.3.0)));
+    let inherited = (Alpha(mean(&|r| r.alpha)), DensityRate(mean(&|r| r.rate)));
     (fluid_column(x, v, m, rho, h, law), inherited)
 }
 

@@ -24,6 +24,22 @@ pub fn parse(text: &str) -> Scene {
     swesph_engine::scene::parse_scene(text, "test.ron").unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// Stoker's dam break at a depth ratio of 1e-3 (0.5 m against 0.5 mm) at equal spacing,
+/// with `resolution` (a scene field, or nothing).
+pub fn film(resolution: &str) -> String {
+    format!(
+        r#"Scene(version: 1, name: "film", dimension: 1,
+        numerics: (particle_spacing: 0.02),
+        fluid: [
+            (shape: Box(min: (0.0, 0.0), max: (5.0, 0.0)), depth: 0.5),
+            (shape: Box(min: (5.0, 0.0), max: (10.0, 0.0)), depth: 0.0005),
+        ],
+        walls: [Box(min: (-0.1, 0.0), max: (0.0, 0.0)), Box(min: (10.0, 0.0), max: (10.1, 0.0))],
+        {resolution}
+        end_time: 1.0)"#
+    )
+}
+
 /// Runs `scene` to its end time (outputs skipped) and returns the final frame.
 pub fn run_to_end(scene: Scene) -> (Simulation, ParticleFrame) {
     let mut sim = Simulation::new(scene);

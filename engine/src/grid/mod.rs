@@ -204,17 +204,29 @@ impl NeighbourGrid {
         wall_x: &[Position],
         combine: impl FnOnce([f64; 2]) -> [f64; 2],
     ) -> bool {
-        let local = if self.same_particles(fluid_x, wall_x) {
-            let mut moved = std::mem::take(&mut self.fluid_moved);
-            let (moved_max, worst) = self.worst(fluid_x, fluid_h, wall_x, Some(&mut moved));
-            self.fluid_moved = moved;
-            [moved_max, worst]
-        } else {
-            [0.0, f64::INFINITY]
-        };
+        let mut moved = std::mem::take(&mut self.fluid_moved);
+        let local = self.local_worst(fluid_x, fluid_h, wall_x, Some(&mut moved));
+        self.fluid_moved = moved;
         let [moved_max, worst] = combine(local);
         self.moved_max = moved_max;
         worst + moved_max <= 2.0
+    }
+
+    /// This process's largest u and slack (`worst`), or none to keep where the lists
+    /// were built for other particles.
+    fn local_worst(
+        &self,
+        fluid_x: &[Position],
+        fluid_h: &[SmoothingLength],
+        wall_x: &[Position],
+        moved: Option<&mut Vec<f64>>,
+    ) -> [f64; 2] {
+        if self.same_particles(fluid_x, wall_x) {
+            let (moved_max, worst) = self.worst(fluid_x, fluid_h, wall_x, moved);
+            [moved_max, worst]
+        } else {
+            [0.0, f64::INFINITY]
+        }
     }
 
     /// The median h of the last build.
@@ -230,10 +242,20 @@ impl NeighbourGrid {
         fluid_h: &[SmoothingLength],
         wall_x: &[Position],
     ) -> bool {
-        self.same_particles(fluid_x, wall_x) && {
-            let (moved_max, worst) = self.worst(fluid_x, fluid_h, wall_x, None);
-            worst + moved_max <= 2.0
-        }
+        self.holds_over(fluid_x, fluid_h, wall_x, |local| local)
+    }
+
+    /// [`NeighbourGrid::holds`] on several ranks, the largest u and slack combined over
+    /// them (`combine`, as [`NeighbourGrid::keeps`] takes them).
+    pub fn holds_over(
+        &self,
+        fluid_x: &[Position],
+        fluid_h: &[SmoothingLength],
+        wall_x: &[Position],
+        combine: impl FnOnce([f64; 2]) -> [f64; 2],
+    ) -> bool {
+        let [moved_max, worst] = combine(self.local_worst(fluid_x, fluid_h, wall_x, None));
+        worst + moved_max <= 2.0
     }
 
     /// Whether the lists were built for these particles.

@@ -29,9 +29,10 @@
 //! lists are then rebuilt, the columns handed on.
 //!
 //! Columns split (E14) by their owner, the daughters numbered as one process numbers
-//! them ([`rows::Renumbering`]).
+//! them ([`rows::Renumbering`]); columns merge as every rank finds from all ranks' own
+//! choices in global order.
 //!
-//! Not yet distributed: custom source terms and merging columns ([`supported`]).
+//! Not yet distributed: custom source terms ([`supported`]).
 
 pub mod in_process;
 #[cfg(feature = "mpi")]
@@ -240,6 +241,12 @@ impl Ranks {
         self.owned[i]
     }
 
+    /// The local column of global row `row`, where this rank holds it and its rows stand
+    /// in global order (as they do from one build of the lists to the next).
+    pub fn local_of(&self, row: u64) -> Option<usize> {
+        self.global.binary_search(&row).ok()
+    }
+
     /// The global row of local column `i`.
     pub fn global_row(&self, i: usize) -> u64 {
         self.global[i]
@@ -393,22 +400,12 @@ fn text_of(report: &[f64]) -> String {
 
 /// Whether the scene can run on several ranks yet: a one-line reason where not.
 pub fn supported(scene: &Scene) -> Result<(), String> {
-    let unsupported = [
-        (
-            (scene.source_terms.iter()).any(|t| matches!(t, SourceTerm::Custom { .. })),
-            "custom source terms",
-        ),
-        (
-            (scene.resolution.as_ref()).is_some_and(|r| r.merge_below.is_some()),
-            "merging columns (resolution.merge_below)",
-        ),
-    ];
-    match unsupported.iter().find(|(has, _)| *has) {
-        Some((_, what)) => Err(format!(
-            "{}: {what} do not run on several ranks yet (method E15); run it on one",
+    match (scene.source_terms.iter()).any(|t| matches!(t, SourceTerm::Custom { .. })) {
+        true => Err(format!(
+            "{}: custom source terms do not run on several ranks yet (method E15); run it on one",
             scene.name
         )),
-        None => Ok(()),
+        false => Ok(()),
     }
 }
 

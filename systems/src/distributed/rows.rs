@@ -38,19 +38,34 @@ impl Renumbering {
         world: &World,
         gone: &[(Entity, DVec2, f64)],
     ) -> Vec<(u64, DVec2, f64)> {
-        let ranks = world.resource::<Ranks>();
-        let mut mine = Vec::new();
-        for (e, x, m) in gone {
-            let (row, owned) = self.rows.remove(e).expect("a column held here");
-            if owned {
-                mine.push((row, [x.x, x.y, *m]));
-            }
+        let mine = (gone.iter())
+            .filter(|(e, ..)| self.rows[e].1)
+            .map(|&(e, x, m)| (self.rows[&e].0, [x.x, x.y, m]))
+            .collect();
+        let entities: Vec<Entity> = gone.iter().map(|&(e, ..)| e).collect();
+        self.forget(&entities);
+        let all = world.resource::<Ranks>().all_by_row(mine);
+        let rows: Vec<u64> = all.iter().map(|&(row, _)| row).collect();
+        self.remove_rows(&rows);
+        all.iter()
+            .map(|(row, v)| (*row, DVec2::new(v[0], v[1]), v[2]))
+            .collect()
+    }
+
+    /// Drops the columns despawned here from the record.
+    pub fn forget(&mut self, gone: &[Entity]) {
+        for e in gone {
+            self.rows.remove(e).expect("a column held here");
         }
-        let all = ranks.all_by_row(mine);
-        // Where each row of the exchange's start is now, where it moved.
+    }
+
+    /// Takes the rows of the columns one process removes, `rows` in the order it removes
+    /// them, each row then taken by the table's last.
+    pub fn remove_rows(&mut self, rows: &[u64]) {
+        // Where each row of the removals' start is now, where it moved.
         let mut now_of: HashMap<u64, u64> = HashMap::new();
         let mut from_at: HashMap<u64, u64> = HashMap::new();
-        for &(from, _) in &all {
+        for &from in rows {
             let row = now_of.remove(&from).unwrap_or(from);
             let last = self.columns - 1;
             let last_from = from_at.remove(&last).unwrap_or(last);
@@ -63,9 +78,6 @@ impl Renumbering {
         for (row, _) in self.rows.values_mut() {
             *row = now_of.get(row).copied().unwrap_or(*row);
         }
-        all.iter()
-            .map(|(row, v)| (*row, DVec2::new(v[0], v[1]), v[2]))
-            .collect()
     }
 
     /// The row and ownership a column held here had before it left (in [`Self::leave`]).
@@ -89,17 +101,20 @@ impl Renumbering {
         self.rows.insert(e, (row, owned));
     }
 
-    /// Columns spawned at the table's end, in order: each owned by the rank whose region
-    /// holds it.
-    pub fn came(&mut self, world: &World, spawned: &[Entity]) {
+    /// Columns every rank spawned at the table's end, in order: each owned by the rank
+    /// whose region holds it; whether this rank owns each.
+    pub fn came(&mut self, world: &World, spawned: &[Entity]) -> Vec<bool> {
         let ranks = world.resource::<Ranks>();
         let me = ranks.transport.rank();
-        for &e in spawned {
-            let x = world.get::<Position>(e).expect("a column").0;
-            let owned = ranks.regions.owner(x) == me;
-            self.rows.insert(e, (self.columns, owned));
-            self.columns += 1;
-        }
+        (spawned.iter())
+            .map(|&e| {
+                let x = world.get::<Position>(e).expect("a column").0;
+                let owned = ranks.regions.owner(x) == me;
+                self.rows.insert(e, (self.columns, owned));
+                self.columns += 1;
+                owned
+            })
+            .collect()
     }
 
     /// The ranks' record of the local columns, in table order, after the exchange.
