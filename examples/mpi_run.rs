@@ -14,7 +14,7 @@ use std::sync::Arc;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
-use swesph::distributed::{Timed, run_on_ranks, supported};
+use swesph::distributed::{Timed, run_on_ranks};
 use swesph::run::apply_overrides;
 use swesph::simulation::Simulation;
 use swesph_engine::scene::load_scene;
@@ -39,7 +39,6 @@ fn run() -> Result<(), String> {
     let (dx, until) = (number(dx)?, until.map(|t| number(t)).transpose()?);
     let (scene, _) = load_scene(Path::new(path)).map_err(|e| e.to_string())?;
     let scene = apply_overrides(scene, Some(dx), until).map_err(|e| e.to_string())?;
-    supported(&scene)?;
     let started = Instant::now();
     let timed = Arc::new(Timed::new(transport.clone()));
     let run = run_on_ranks(scene.clone(), timed.clone())?;

@@ -8,7 +8,7 @@ mod common;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use glam::DVec2;
-use swesph::distributed::{RankRun, run_on_ranks, supported};
+use swesph::distributed::{RankRun, run_on_ranks};
 use swesph_engine::decomposition::imbalance;
 use swesph_engine::geometry::Shape;
 use swesph_engine::resources::{Safeguards, StepStats};
@@ -194,20 +194,6 @@ fn columns_merge_into_the_same_bytes_on_any_number_of_ranks() {
     // The shore's light columns merge into their neighbours in 2-D (3 merges by 1 s).
     let slope = common::with(common::scene("solitary_wave_slope_2d.ron"), None, Some(2.0));
     same_bytes_on_any_number_of_ranks("the solitary wave up a slope, merging, to 2 s", slope);
-}
-
-#[test]
-fn custom_source_terms_are_refused_in_one_line() {
-    let mut scene = common::scene("dam_break_dry_1d.ron");
-    scene
-        .source_terms
-        .push(swesph_engine::scene::SourceTerm::Custom {
-            name: "vegetation".into(),
-            params: ron::Value::Unit,
-        });
-    let error = supported(&scene).unwrap_err();
-    println!("{error}");
-    assert!(error.contains("custom source terms") && !error.contains('\n'));
 }
 
 #[test]

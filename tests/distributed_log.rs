@@ -7,9 +7,14 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use glam::DVec2;
+use swesph::bevy_ecs::prelude::*;
 use swesph::distributed::Transport;
 use swesph::run::{RunOptions, Summary, resume, resume_on_ranks, run_scene, run_scene_on_ranks};
+use swesph::source_terms::{CustomTerms, SceneSourceTerm};
+use swesph_engine::components::{Acceleration, FluidColumn};
 use swesph_engine::scene::Scene;
+use swesph_engine::schedule::EvaluateForces;
 
 fn options(out: &Path) -> RunOptions {
     RunOptions {
@@ -47,6 +52,21 @@ fn same_log_on_any_number_of_ranks(
     scene: Scene,
     resume_to: f64,
 ) -> Summary {
+    same_log_with_terms(name, text, scene, resume_to, &CustomTerms::default())
+}
+
+/// [`same_log_on_any_number_of_ranks`] with the program's own source terms.
+fn same_log_with_terms(
+    name: &str,
+    text: &str,
+    scene: Scene,
+    resume_to: f64,
+    terms: &CustomTerms,
+) -> Summary {
+    let options = |out: &Path| RunOptions {
+        source_terms: terms.clone(),
+        ..options(out)
+    };
     let dir = scratch(&format!("distributed_log_{name}"));
     let one = dir.join("one");
     let summary = run_scene(scene.clone(), text, &options(&one)).unwrap();
@@ -172,6 +192,45 @@ fn split_and_merged_columns_log_the_same_bytes_on_any_number_of_ranks() {
         refined.splits, refined.merges
     );
     assert!(refined.merges > 0);
+}
+
+/// A push of the test's own, which a scene names: a uniform acceleration.
+#[derive(Resource, Clone, Copy, serde::Deserialize)]
+struct Push {
+    x: f64,
+    y: f64,
+}
+
+fn add_push(push: Res<Push>, mut fluid: Query<&mut Acceleration, With<FluidColumn>>) {
+    let a = DVec2::new(push.x, push.y);
+    fluid.par_iter_mut().for_each(|mut acc| acc.0 += a);
+}
+
+fn push_term() -> CustomTerms {
+    let mut terms = CustomTerms::default();
+    terms.register("push", |p: Push, set: SceneSourceTerm| {
+        Ok(move |world: &mut World| {
+            world.insert_resource(p);
+            swesph_engine::schedule::add_systems(world, EvaluateForces, add_push.in_set(set));
+        })
+    });
+    terms
+}
+
+#[test]
+fn a_custom_source_term_logs_the_same_bytes_on_any_number_of_ranks() {
+    // A dam break in a closed box, pushed sideways by the program's own term.
+    let text = r#"Scene(version: 1, name: "push", dimension: 2,
+        numerics: (particle_spacing: 0.02),
+        fluid: [(shape: Box(min: (0.0, 0.0), max: (0.5, 0.5)), depth: 0.1)],
+        walls: [
+            Box(min: (-0.1, -0.1), max: (1.1, 0.0)), Box(min: (-0.1, 0.5), max: (1.1, 0.6)),
+            Box(min: (-0.1, 0.0), max: (0.0, 0.5)), Box(min: (1.0, 0.0), max: (1.1, 0.5)),
+        ],
+        source_terms: [LinearFriction(k: 0.1), Custom(name: "push", params: (x: 0.5, y: 0.2))],
+        end_time: 0.4,
+        outputs: (frame_interval: 0.1, keyframe_interval: 0.15))"#;
+    same_log_with_terms("push", text, common::parse(text), 0.6, &push_term());
 }
 
 fn scene_text(file: &str) -> String {

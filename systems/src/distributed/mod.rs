@@ -32,7 +32,9 @@
 //! them ([`rows::Renumbering`]); columns merge as every rank finds from all ranks' own
 //! choices in global order.
 //!
-//! Not yet distributed: custom source terms ([`supported`]).
+//! A program's own plugins and source terms run on every rank, over its own columns and
+//! its halo copies, as the built-in ones do; those that keep state of their own are
+//! refused (`run::run_scene_on_ranks`).
 
 pub mod in_process;
 #[cfg(feature = "mpi")]
@@ -62,7 +64,7 @@ use swesph_engine::decomposition::{
 use swesph_engine::grid::{NeighbourGrid, list_radius, median, median_stride};
 use swesph_engine::record::ParticleFrame;
 use swesph_engine::resources::{SafeguardCount, Safeguards, StepStats};
-use swesph_engine::scene::{Scene, SourceTerm, spawn_fluid_columns};
+use swesph_engine::scene::{Scene, spawn_fluid_columns};
 use swesph_engine::schedule::{EvaluateForces, ForceStage};
 
 use swesph_engine::tables::one_table;
@@ -396,17 +398,6 @@ fn report(lead: f64, message: &str) -> Vec<f64> {
 /// The message of a [`report`].
 fn text_of(report: &[f64]) -> String {
     String::from_utf8(report[1..].iter().map(|&b| b as u8).collect()).expect("UTF-8 sent")
-}
-
-/// Whether the scene can run on several ranks yet: a one-line reason where not.
-pub fn supported(scene: &Scene) -> Result<(), String> {
-    match (scene.source_terms.iter()).any(|t| matches!(t, SourceTerm::Custom { .. })) {
-        true => Err(format!(
-            "{}: custom source terms do not run on several ranks yet (method E15); run it on one",
-            scene.name
-        )),
-        false => Ok(()),
-    }
 }
 
 /// A local column's state as sent, its global row first.
@@ -757,7 +748,6 @@ pub fn split_among_ranks(
     sim: &mut Simulation,
     transport: Arc<dyn Transport>,
 ) -> Result<(), String> {
-    supported(&sim.scene)?;
     let world = &mut sim.world;
     let columns = world
         .query_filtered::<(), With<FluidColumn>>()

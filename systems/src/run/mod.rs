@@ -21,7 +21,7 @@ mod part;
 
 pub use capacity::{available_disk, available_memory, check_capacity, describe};
 
-use crate::distributed::{Transport, first_error, supported};
+use crate::distributed::{Transport, first_error};
 use crate::inundation::Inundation;
 use crate::open_boundaries::OpenBoundaries;
 use crate::refinement::Refinements;
@@ -576,7 +576,7 @@ fn agreed<T>(transport: Option<&Arc<dyn Transport>>, result: Result<T>) -> Resul
 /// scene's support there too.
 fn checked(scene: Scene, options: &RunOptions, ranks: bool) -> Result<Scene> {
     let scene = apply_overrides(scene, options.dx, options.until)?;
-    (options.source_terms.plugins_for(&scene))
+    let terms = (options.source_terms.plugins_for(&scene))
         .map_err(|e| anyhow::anyhow!("scene {}: {e}", scene.name))?;
     if let Some(every) = options.checkpoint_every {
         ensure!(
@@ -588,9 +588,8 @@ fn checked(scene: Scene, options: &RunOptions, ranks: bool) -> Result<Scene> {
         swesph_engine::parallel::check_threads(n).map_err(anyhow::Error::msg)?;
     }
     if ranks {
-        supported(&scene).map_err(anyhow::Error::msg)?;
         // Rank 0's whole run would keep such a plugin's state as it was built (E15).
-        if let Some(p) = options.plugins.iter().find(|p| p.state().is_some()) {
+        if let Some(p) = (options.plugins.iter().chain(&terms)).find(|p| p.state().is_some()) {
             bail!(
                 "the program's plugin {} keeps state of its own, which does not run on several ranks yet; run it on one",
                 p.name()
