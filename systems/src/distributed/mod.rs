@@ -171,6 +171,13 @@ impl Ranks {
         self.transport.any(yes)
     }
 
+    /// Whether any rank says so, of each, in one reduction.
+    pub fn any_of<const N: usize>(&self, yes: [bool; N]) -> [bool; N] {
+        let mut counts = yes.map(u64::from);
+        self.transport.sum(&mut counts);
+        counts.map(|c| c > 0)
+    }
+
     /// The columns of all ranks.
     pub fn columns(&self) -> usize {
         self.columns as usize

@@ -211,6 +211,21 @@ impl Buffer {
         self.moved_at = t;
     }
 
+    /// How far buffer particle `e` lies inside the domain, where the buffer has moved to.
+    fn inward_of(&self, world: &World, e: Entity) -> f64 {
+        let rest = world.get::<WallAnchor>(e).map_or(DVec2::ZERO, |a| a.rest);
+        self.frame
+            .coordinates(rest + self.offset * self.frame.normal)
+            .0
+    }
+
+    /// Whether a column at x lies behind the segment, in the buffer: it joins it.
+    fn takes(&self, x: DVec2) -> bool {
+        let (inward, along) = self.frame.coordinates(x);
+        let behind = inward < -LINE_TOLERANCE * self.h0 && inward >= -self.frame.buffer;
+        behind && self.frame.spans(along)
+    }
+
     /// Sets the imposed state for time t from the interior state beside the segment.
     fn impose(&mut self, t: f64, interior: WaterState, gravity: f64) {
         let (depth, normal_velocity) = buffer_state(
@@ -532,6 +547,14 @@ fn take_state(world: &mut World, e: Entity) -> (DVec2, DVec2, f64, f64, f64) {
     state
 }
 
+/// Whether a buffer particle enters the domain or a column here joins a buffer this step.
+fn columns_come_or_go(world: &mut World) -> bool {
+    let mut columns = world.query_filtered::<&Position, With<FluidColumn>>();
+    let boundaries = world.resource::<OpenBoundaries>();
+    let enters = |b: &Buffer| b.particles.iter().any(|&e| b.inward_of(world, e) >= 0.0);
+    (boundaries.buffers.iter()).any(|b| enters(b) || columns.iter(world).any(|x| b.takes(x.0)))
+}
+
 /// After a step: buffer particles inside the domain become fluid columns with their mass,
 /// columns behind a segment join its buffer, buffer particles behind the buffer's depth
 /// go, and the ground opened behind a buffer moving in is filled.
@@ -542,19 +565,29 @@ pub fn exchange_particles(world: &mut World) {
     let mut budget = *world.resource::<MassBudget>();
     let mut changed = false;
     let mut columns = world.query_filtered::<(Entity, &Position), With<FluidColumn>>();
-    // On several ranks, the global rows as one process's change (E15).
-    let mut rows = Renumbering::of(world);
+    let mut boundaries = world.resource_mut::<OpenBoundaries>();
+    for buffer in &mut boundaries.buffers {
+        buffer.advance(time);
+    }
+    // On several ranks, the global rows as one process's change, in a step where
+    // columns come or go on any rank (E15).
+    let renumbered = world.contains_resource::<Ranks>() && {
+        let here = columns_come_or_go(world);
+        world.resource::<Ranks>().any(here)
+    };
+    let mut rows = renumbered.then(|| Renumbering::of(world)).flatten();
     world.resource_scope(|world, mut boundaries: Mut<OpenBoundaries>| {
         for buffer in &mut boundaries.buffers {
-            buffer.advance(time);
             // Where each buffer particle is at the step's end: in the domain, in the
             // buffer, or behind it.
             let (mut entering, mut behind) = (Vec::new(), Vec::new());
-            let (frame, shift) = (buffer.frame, buffer.offset * buffer.frame.normal);
+            let inward: Vec<f64> = (buffer.particles.iter())
+                .map(|&e| buffer.inward_of(world, e))
+                .collect();
+            let (mut inward, depth) = (inward.into_iter(), buffer.frame.buffer);
             buffer.particles.retain(|&e| {
-                let rest = world.get::<WallAnchor>(e).map_or(DVec2::ZERO, |a| a.rest);
-                let (inward, _) = frame.coordinates(rest + shift);
-                let (enters, stays) = (inward >= 0.0, inward >= -frame.buffer);
+                let inward = inward.next().expect("one a particle");
+                let (enters, stays) = (inward >= 0.0, inward >= -depth);
                 if enters {
                     entering.push(e);
                 } else if !stays {
@@ -581,12 +614,7 @@ pub fn exchange_particles(world: &mut World) {
                 }
             }
             let leaving: Vec<Entity> = (columns.iter(world))
-                .filter(|(_, x)| {
-                    let (inward, along) = buffer.frame.coordinates(x.0);
-                    let behind =
-                        inward < -LINE_TOLERANCE * buffer.h0 && inward >= -buffer.frame.buffer;
-                    behind && buffer.frame.spans(along)
-                })
+                .filter(|(_, x)| buffer.takes(x.0))
                 .map(|(e, _)| e)
                 .collect();
             let gone: Vec<_> = (leaving.into_iter())

@@ -716,10 +716,11 @@ struct Recording<'a> {
 impl Recording<'_> {
     fn steps(&mut self, sim: &mut Simulation) -> Result<Ending> {
         let mut last_keyframe = Instant::now();
+        // A checkpoint: a keyframe the wall clock asks for (on any rank: all take it).
+        let mut checkpoint = false;
         loop {
             let mut due = sim.due_outputs();
-            // A checkpoint: a keyframe the wall clock asks for (on any rank: all take it).
-            due.keyframe |= (self.part).any(sim, last_keyframe.elapsed() >= self.checkpoint_every);
+            due.keyframe |= checkpoint;
             if due.keyframe {
                 last_keyframe = Instant::now();
             }
@@ -749,8 +750,11 @@ impl Recording<'_> {
                 return Ok(Ending::Unstable(message));
             }
             self.observe(sim);
-            let stop = (self.options.stop.as_ref()).is_some_and(|f| f.load(Ordering::SeqCst));
-            if self.part.any(sim, stop) {
+            let asked = (self.options.stop.as_ref()).is_some_and(|f| f.load(Ordering::SeqCst));
+            let late = last_keyframe.elapsed() >= self.checkpoint_every;
+            let stop;
+            [stop, checkpoint] = self.part.any(sim, [asked, late]);
+            if stop {
                 // A frame and a keyframe, so that the run can be resumed from here.
                 let last = Due {
                     frame: true,
@@ -806,7 +810,7 @@ impl Recording<'_> {
             (Some(view), Some(recorder)) => write(recorder, view, &self.inundation),
             _ => Ok(()),
         };
-        let failed = self.part.any(sim, written.is_err());
+        let [failed] = self.part.any(sim, [written.is_err()]);
         self.recording_seconds += started.elapsed().as_secs_f64();
         match failed {
             true if written.is_ok() => {

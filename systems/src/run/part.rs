@@ -40,11 +40,11 @@ impl Part {
         matches!(self, Self::One | Self::Ranks { whole: Some(_) })
     }
 
-    /// Whether any rank says so (this process, without ranks).
-    pub(super) fn any(&self, sim: &Simulation, yes: bool) -> bool {
+    /// Whether any rank says so, of each, in one reduction (this process, without ranks).
+    pub(super) fn any<const N: usize>(&self, sim: &Simulation, yes: [bool; N]) -> [bool; N] {
         match self {
             Self::One => yes,
-            Self::Ranks { .. } => sim.world.resource::<Ranks>().any(yes),
+            Self::Ranks { .. } => sim.world.resource::<Ranks>().any_of(yes),
         }
     }
 
