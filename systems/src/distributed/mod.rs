@@ -550,10 +550,15 @@ fn distribute(
     walls: &[(DVec2, f64)],
 ) {
     let (me, count) = (ranks.transport.rank(), ranks.transport.ranks());
-    // Each column to the rank whose region holds it.
+    // Each column to the rank whose region holds it, those that stay kept as they are
+    // (copying every row through the exchange took 20-30 ms at 82k columns).
     let mut send = vec![Vec::new(); count];
-    for r in &rows {
-        send[ranks.regions.owner(DVec2::new(r[1], r[2]))].extend_from_slice(r);
+    let mut own = Vec::with_capacity(rows.len());
+    for r in rows {
+        match ranks.regions.owner(DVec2::new(r[1], r[2])) {
+            q if q == me => own.push(r),
+            q => send[q].extend_from_slice(&r),
+        }
     }
     ranks.traffic.redistributions += 1;
     let to_others = |buffers: &[Vec<f64>]| {
@@ -563,13 +568,11 @@ fn distribute(
             .sum::<usize>()
     };
     let mut sent = to_others(&send);
-    let mut own: Vec<[f64; ROW]> = ranks
-        .transport
-        .exchange(send)
-        .concat()
-        .chunks_exact(ROW)
-        .map(|r| r.try_into().expect("a whole row"))
-        .collect();
+    let came = ranks.transport.exchange(send);
+    own.extend(
+        (came.iter().flat_map(|b| b.chunks_exact(ROW)))
+            .map(|r| -> [f64; ROW] { r.try_into().expect("a whole row") }),
+    );
     own.sort_unstable_by_key(|r| r[0] as u64);
     // The halo of the new ownership, for lists at the positions and h they are built at.
     ranks.global = own.iter().map(|r| r[0] as u64).collect();
