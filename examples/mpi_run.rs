@@ -7,14 +7,14 @@
 //!     mpirun -np 3 target/release/examples/mpi_run scenes/radial_dam_break.ron 0.02
 //!
 //! (arguments: the scene, its particle spacing in m and, if given, the time to run to in
-//! s).
+//! s and the load past which the regions are cut anew, `inf` for never; 1.1 by default).
 
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
-use swesph::distributed::{Timed, run_on_ranks};
+use swesph::distributed::{REBALANCE_ABOVE, Timed, run_on_ranks_rebalanced};
 use swesph::run::apply_overrides;
 use swesph::simulation::Simulation;
 use swesph_engine::scene::load_scene;
@@ -30,18 +30,20 @@ fn run() -> Result<(), String> {
     let (_universe, transport) = swesph::distributed::mpi::join()?;
     let (rank, ranks) = (transport.rank(), transport.ranks());
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let (path, dx, until) = match args.as_slice() {
-        [path, dx] => (path, dx, None),
-        [path, dx, until] => (path, dx, Some(until)),
-        _ => return Err("usage: mpi_run SCENE DX [UNTIL]".into()),
+    let (path, dx, until, above) = match args.as_slice() {
+        [path, dx] => (path, dx, None, None),
+        [path, dx, until] => (path, dx, Some(until), None),
+        [path, dx, until, above] => (path, dx, Some(until), Some(above)),
+        _ => return Err("usage: mpi_run SCENE DX [UNTIL [REBALANCE_ABOVE]]".into()),
     };
     let number = |s: &str| s.parse::<f64>().map_err(|e| format!("{s:?}: {e}"));
     let (dx, until) = (number(dx)?, until.map(|t| number(t)).transpose()?);
+    let above = above.map_or(Ok(REBALANCE_ABOVE), |a| number(a))?;
     let (scene, _) = load_scene(Path::new(path)).map_err(|e| e.to_string())?;
     let scene = apply_overrides(scene, Some(dx), until).map_err(|e| e.to_string())?;
     let started = Instant::now();
     let timed = Arc::new(Timed::new(transport.clone()));
-    let run = run_on_ranks(scene.clone(), timed.clone())?;
+    let run = run_on_ranks_rebalanced(scene.clone(), timed.clone(), above)?;
     let seconds = started.elapsed().as_secs_f64();
     let traffic = &run.traffic;
     let figures = vec![

@@ -8,7 +8,7 @@ mod common;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use glam::DVec2;
-use swesph::distributed::{RankRun, run_on_ranks};
+use swesph::distributed::{RankRun, run_on_ranks, run_on_ranks_rebalanced};
 use swesph_engine::decomposition::imbalance;
 use swesph_engine::geometry::Shape;
 use swesph_engine::resources::{Safeguards, StepStats};
@@ -91,6 +91,29 @@ fn the_radial_dam_break_ends_in_the_same_bytes_on_any_number_of_ranks() {
     // The front's h grows past the lists' skin, and the solve's rebuilds reach beyond the
     // halo sent at the last redistribution.
     assert!(widenings > 0, "no widening tested");
+}
+
+#[test]
+fn regions_kept_from_the_start_drift_and_cutting_them_anew_holds_the_load() {
+    // The radial dam break on 3 ranks: its load drifts to 1.30 with the regions of the
+    // start; cut anew past 1.1 (the default), it ends at 1.08 (method E15).
+    let scene = common::with(common::scene("radial_dam_break.ron"), Some(0.02), None);
+    let mut loads = Vec::new();
+    for above in [f64::INFINITY, swesph::distributed::REBALANCE_ABOVE] {
+        let runs: Vec<RankRun> = common::on_thread_ranks(3, |transport| {
+            run_on_ranks_rebalanced(scene.clone(), transport, above).unwrap()
+        });
+        let counts: Vec<usize> = runs.iter().map(|r| r.own_columns).collect();
+        let rebalances = runs[0].traffic.rebalances;
+        println!(
+            "regions cut anew past {above}: {rebalances} rebalances, final load {:.3} ({counts:?})",
+            imbalance(&counts)
+        );
+        loads.push((rebalances, imbalance(&counts)));
+    }
+    assert_eq!(loads[0].0, 0);
+    assert!(loads[0].1 > 1.2, "{loads:?}");
+    assert!(loads[1].0 > 0 && loads[1].1 < 1.15, "{loads:?}");
 }
 
 #[test]

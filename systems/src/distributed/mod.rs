@@ -98,9 +98,10 @@ pub trait Transport: Collective + Send + Sync {
 const ROW: usize = 20;
 
 /// The regions are cut anew at a redistribution where the most loaded rank holds more
-/// than this times the mean count: the radial dam break on 3 ranks drifted to 1.30
-/// (851, 558 and 562 of 1,971 columns) with the regions of the start.
-const REBALANCE_ABOVE: f64 = 1.1;
+/// than this times the mean count, by default ([`Ranks::rebalance_above`]): the radial
+/// dam break on 3 ranks drifted to 1.30 (851, 558 and 562 of 1,971 columns) with the
+/// regions of the start.
+pub const REBALANCE_ABOVE: f64 = 1.1;
 
 /// A tile as sent: its cell, its bounds' corners, its radius.
 const TILE: usize = 7;
@@ -135,6 +136,8 @@ pub struct Ranks {
     pub traffic: Traffic,
     /// The global row of the first column the stability check found faulty here.
     fault: Option<u64>,
+    /// The load past which the regions are cut anew ([`REBALANCE_ABOVE`]).
+    rebalance_above: f64,
 }
 
 /// What a rank sent the others.
@@ -169,6 +172,12 @@ impl Ranks {
     /// Whether any rank says so.
     pub fn any(&self, yes: bool) -> bool {
         self.transport.any(yes)
+    }
+
+    /// Cuts the regions anew at a redistribution where the most loaded rank holds more
+    /// than `ratio` times the mean count (infinity: never); every rank sets the same.
+    pub fn rebalance_above(&mut self, ratio: f64) {
+        self.rebalance_above = ratio;
     }
 
     /// Whether any rank says so, of each, in one reduction.
@@ -677,14 +686,15 @@ fn wall_places(world: &mut World) -> Vec<(DVec2, f64)> {
 }
 
 /// Cuts the regions anew from the columns' places when the most loaded rank holds more
-/// than [`REBALANCE_ABOVE`] times the mean (E15); `rows` are this rank's own columns.
+/// than [`Ranks::rebalance_above`] times the mean (E15); `rows` are this rank's own
+/// columns.
 fn rebalance(ranks: &mut Ranks, rows: &[[f64; ROW]]) {
     let (me, count) = (ranks.transport.rank(), ranks.transport.ranks());
     let mut counts = vec![0u64; count];
     counts[me] = rows.len() as u64;
     ranks.transport.sum(&mut counts);
     let counts: Vec<usize> = counts.iter().map(|&c| c as usize).collect();
-    if imbalance(&counts) <= REBALANCE_ABOVE {
+    if imbalance(&counts) <= ranks.rebalance_above {
         return;
     }
     let points: Vec<DVec2> = rows.iter().map(|r| DVec2::new(r[1], r[2])).collect();
@@ -787,6 +797,7 @@ pub fn split_among_ranks(
         rebuild: false,
         traffic: Traffic::default(),
         fault: None,
+        rebalance_above: REBALANCE_ABOVE,
     };
     let h_ref = grid.h_ref();
     // The walls where the single process's lists were built (a resumed run's moving
@@ -881,9 +892,20 @@ pub struct RankRun {
 /// Steps `scene` to its end on the ranks of `transport`; all ranks stop together where
 /// one goes unstable, each with the message one process gives.
 pub fn run_on_ranks(scene: Scene, transport: Arc<dyn Transport>) -> Result<RankRun, String> {
+    run_on_ranks_rebalanced(scene, transport, REBALANCE_ABOVE)
+}
+
+/// [`run_on_ranks`], the regions cut anew past a load of `rebalance_above` times the
+/// mean ([`Ranks::rebalance_above`]).
+pub fn run_on_ranks_rebalanced(
+    scene: Scene,
+    transport: Arc<dyn Transport>,
+    rebalance_above: f64,
+) -> Result<RankRun, String> {
     let mut whole = (transport.rank() == 0).then(|| Simulation::new(scene.clone()));
     let mut sim = Simulation::new(scene);
     split_among_ranks(&mut sim, transport)?;
+    (sim.world.resource_mut::<Ranks>()).rebalance_above(rebalance_above);
     let started = std::time::Instant::now();
     while !sim.finished() {
         sim.due_outputs();
