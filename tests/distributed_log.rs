@@ -7,14 +7,10 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use glam::DVec2;
-use swesph::bevy_ecs::prelude::*;
 use swesph::distributed::Transport;
 use swesph::run::{RunOptions, Summary, resume, resume_on_ranks, run_scene, run_scene_on_ranks};
-use swesph::source_terms::{CustomTerms, SceneSourceTerm};
-use swesph_engine::components::{Acceleration, FluidColumn};
+use swesph::source_terms::CustomTerms;
 use swesph_engine::scene::Scene;
-use swesph_engine::schedule::EvaluateForces;
 
 fn options(out: &Path) -> RunOptions {
     RunOptions {
@@ -194,29 +190,6 @@ fn split_and_merged_columns_log_the_same_bytes_on_any_number_of_ranks() {
     assert!(refined.merges > 0);
 }
 
-/// A push of the test's own, which a scene names: a uniform acceleration.
-#[derive(Resource, Clone, Copy, serde::Deserialize)]
-struct Push {
-    x: f64,
-    y: f64,
-}
-
-fn add_push(push: Res<Push>, mut fluid: Query<&mut Acceleration, With<FluidColumn>>) {
-    let a = DVec2::new(push.x, push.y);
-    fluid.par_iter_mut().for_each(|mut acc| acc.0 += a);
-}
-
-fn push_term() -> CustomTerms {
-    let mut terms = CustomTerms::default();
-    terms.register("push", |p: Push, set: SceneSourceTerm| {
-        Ok(move |world: &mut World| {
-            world.insert_resource(p);
-            swesph_engine::schedule::add_systems(world, EvaluateForces, add_push.in_set(set));
-        })
-    });
-    terms
-}
-
 #[test]
 fn a_custom_source_term_logs_the_same_bytes_on_any_number_of_ranks() {
     // A dam break in a closed box, pushed sideways by the program's own term.
@@ -230,7 +203,8 @@ fn a_custom_source_term_logs_the_same_bytes_on_any_number_of_ranks() {
         source_terms: [LinearFriction(k: 0.1), Custom(name: "push", params: (x: 0.5, y: 0.2))],
         end_time: 0.4,
         outputs: (frame_interval: 0.1, keyframe_interval: 0.15))"#;
-    same_log_with_terms("push", text, common::parse(text), 0.6, &push_term());
+    let terms = common::push_term(|_| {});
+    same_log_with_terms("push", text, common::parse(text), 0.6, &terms);
 }
 
 fn scene_text(file: &str) -> String {

@@ -197,25 +197,12 @@ fn linear_drag_decays_the_momentum_exponentially() {
     assert!(momentum.y.abs() < 1e-9 * exact);
 }
 
-/// A push of the program's own, which a scene names: a uniform acceleration from its
-/// parameters, in the set its place in the scene's list gives it.
-#[derive(Resource, Clone, Copy, serde::Deserialize)]
-struct Push {
-    x: f64,
-    y: f64,
-}
-
-fn add_push(push: Res<Push>, mut fluid: Query<&mut Acceleration, With<FluidColumn>>) {
-    let a = DVec2::new(push.x, push.y);
-    fluid.par_iter_mut().for_each(|mut acc| acc.0 += a);
-}
-
 /// A custom term runs in its place among the scene's built-in ones: drag, then a push,
 /// on a free patch, whose momentum then follows dP/dt = M a - k P exactly,
 /// P = M (u0 e^{-kt} + a (1 - e^{-kt}) / k); an unregistered name builds nothing.
 #[test]
 fn a_custom_term_takes_its_place_among_the_scenes_terms() {
-    use swesph::source_terms::{CustomTerms, SceneSourceTerm};
+    use swesph::source_terms::SceneSourceTerm;
     let (k, u0, end) = (0.5, 0.05, 2.0f64);
     let push = DVec2::new(0.02, -0.01);
     let text = format!(
@@ -235,13 +222,8 @@ fn a_custom_term_takes_its_place_among_the_scenes_terms() {
             .is_some_and(|e| e.starts_with("source_terms[1]: \"push\" is no built-in source term")),
         "{refused:?}"
     );
-    let mut terms = CustomTerms::default();
-    terms.register("push", |p: Push, set: SceneSourceTerm| {
+    let terms = common::push_term(|set| {
         assert_eq!(set, SceneSourceTerm(1), "the second kind the scene names");
-        Ok(move |world: &mut World| {
-            world.insert_resource(p);
-            swesph_engine::schedule::add_systems(world, EvaluateForces, add_push.in_set(set));
-        })
     });
     let mut sim = Simulation::builder(scene).custom_terms(terms).build();
     let names = system_names(&mut sim.world, EvaluateForces);

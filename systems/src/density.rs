@@ -16,7 +16,7 @@ use swesph_engine::components::{
     Alpha, Density, FluidColumn, Mass, Position, Safeguarded, SmoothingLaw, SmoothingLength,
     WallParticle, tally,
 };
-use swesph_engine::grid::{NeighbourGrid, list_radius};
+use swesph_engine::grid::NeighbourGrid;
 use swesph_engine::kernel::{KernelAt, sum_lanes};
 use swesph_engine::parallel::MIN_PARALLEL_LEN;
 use swesph_engine::resources::{Numerics, Physics, Safeguards, StepStats};
@@ -276,14 +276,15 @@ pub struct Kept {
 
 /// What the density solve keeps between its calls: each column's last solve, and the h
 /// its lists are rebuilt for. On several ranks a rebuild the solve forces may need
-/// columns beyond the halo: the solve then stops short, and resumes once the halo is
-/// widened and the lists rebuilt ([`crate::distributed::widen_halo_for_density`]).
+/// columns beyond the halo: the solve stops there, and resumes once the lists are
+/// rebuilt, the halo widened first where they need it
+/// ([`crate::distributed::widen_halo_for_density`]).
 #[derive(Resource, Default)]
 pub struct DensitySolve {
     kept: Vec<Kept>,
     reach: Vec<SmoothingLength>,
-    /// The solve stopped short: its rebuild needs columns beyond the halo (E15).
-    pub(crate) halo_short: bool,
+    /// The solve stopped for a rebuild of the lists on several ranks (E15).
+    pub(crate) rebuild_on_ranks: bool,
     /// The lists were rebuilt for `reach`: the next call repeats the outgrown solves.
     resumes: bool,
 }
@@ -322,7 +323,7 @@ impl DensitySolve {
             })
             .unzip();
         (self.kept, self.reach) = (kept, reach);
-        (self.halo_short, self.resumes) = (false, true);
+        (self.rebuild_on_ranks, self.resumes) = (false, true);
     }
 }
 
@@ -373,8 +374,8 @@ fn count_safeguards(
 /// their results stand. Lists rebuilt for the solved h alone did not hold a column whose
 /// first trial h (from its warm start) lay further above it than the lists' skin: the
 /// repeat outgrew them again, without end (a random scene of a 7 m column beside a 1 mm
-/// film hung in its first 0.05 s). On several ranks the solve stops short where the
-/// rebuild needs columns beyond the halo ([`DensitySolve`]).
+/// film hung in its first 0.05 s). On several ranks the solve stops for the rebuild,
+/// which may need columns beyond the halo ([`DensitySolve`]).
 pub fn solve_density(
     settings: Settings,
     mut grid: ResMut<NeighbourGrid>,
@@ -400,7 +401,7 @@ pub fn solve_density(
     let DensitySolve {
         kept,
         reach,
-        halo_short,
+        rebuild_on_ranks,
         ..
     } = &mut *solve;
     kept.resize(x.len(), Kept::default());
@@ -511,20 +512,11 @@ pub fn solve_density(
                 h.0
             })
         }));
-        match &ranks {
-            None => grid.rebuild(x, reach, wx, wh),
-            Some(ranks) => {
-                let h_ref = ranks.median_h(|i| reach[i].0);
-                let (skin, points) = (grid.skin(), x.iter().map(|p| p.0).collect::<Vec<_>>());
-                let radius = |i: usize| list_radius(skin, h_ref, reach[i].0);
-                let walls: Vec<_> = wx.iter().zip(wh).map(|(x, h)| (x.0, h.0)).collect();
-                if !ranks.halo_holds(&points, radius, &walls, h_ref) {
-                    *halo_short = true;
-                    return;
-                }
-                grid.rebuild_about(h_ref, x, reach, wx, wh);
-            }
+        if ranks.is_some() {
+            *rebuild_on_ranks = true;
+            return;
         }
+        grid.rebuild(x, reach, wx, wh);
         repeat = true;
     }
 }

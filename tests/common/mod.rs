@@ -126,3 +126,35 @@ pub fn on_thread_ranks<T: Send>(
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     })
 }
+
+/// A push of a test's own, which a scene names (`Custom(name: "push", params: (x, y))`):
+/// a uniform acceleration from its parameters, in the set its place in the scene's list
+/// gives it. `check(set)` sees that set.
+pub fn push_term(
+    check: impl Fn(swesph::source_terms::SceneSourceTerm) + Send + Sync + 'static,
+) -> swesph::source_terms::CustomTerms {
+    use bevy_ecs::prelude::*;
+    use swesph_engine::components::{Acceleration, FluidColumn};
+
+    #[derive(Resource, Clone, Copy, serde::Deserialize)]
+    struct Push {
+        x: f64,
+        y: f64,
+    }
+
+    fn add_push(push: Res<Push>, mut fluid: Query<&mut Acceleration, With<FluidColumn>>) {
+        let a = glam::DVec2::new(push.x, push.y);
+        fluid.par_iter_mut().for_each(|mut acc| acc.0 += a);
+    }
+
+    let mut terms = swesph::source_terms::CustomTerms::default();
+    terms.register("push", move |p: Push, set| {
+        check(set);
+        Ok(move |world: &mut World| {
+            world.insert_resource(p);
+            let evaluate = swesph_engine::schedule::EvaluateForces;
+            swesph_engine::schedule::add_systems(world, evaluate, add_push.in_set(set));
+        })
+    });
+    terms
+}

@@ -351,21 +351,6 @@ impl Ranks {
             .collect()
     }
 
-    /// Whether every rank's halo holds what lists of radii `radius(i)` at positions `x`
-    /// need, with the wall particles at `walls` (place and h): a rebuild the density
-    /// solve forces takes larger radii than the halo was sent for. The same answer on
-    /// every rank.
-    pub fn halo_holds(
-        &self,
-        x: &[DVec2],
-        radius: impl Fn(usize) -> f64,
-        walls: &[(DVec2, f64)],
-        h_ref: f64,
-    ) -> bool {
-        let missing = self.missing_from_halos(x, radius, walls, h_ref);
-        !self.any(missing.iter().any(|rows| !rows.is_empty()))
-    }
-
     /// For each rank, the local rows of this rank's own columns that lists of radii
     /// `radius(i)` at positions `x` pair with its columns or wall particles but its halo
     /// lacks, ascending.

@@ -1,4 +1,4 @@
-//! The halo widened mid-solve (E15): a rebuild of the lists that the density solve forces
+//! The lists rebuilt mid-solve on several ranks (E15): a rebuild the density solve forces
 //! at larger h, after the columns have moved since the halo was sent, may pair a rank's
 //! columns with others' beyond it. The owners then send the copies each rank lacks, every
 //! rank holds them in global order among its own, and the lists are rebuilt there as one
@@ -7,7 +7,7 @@
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 use std::sync::atomic::Ordering;
-use swesph_engine::components::{Position, SmoothingLength};
+use swesph_engine::components::{FluidColumn, Position, SmoothingLength};
 use swesph_engine::grid::{NeighbourGrid, list_radius};
 
 use super::{ROW, Ranks, local_rows, respawn, wall_places};
@@ -17,14 +17,14 @@ use crate::density::{DensitySolve, solve_density};
 /// ([`DensitySolve::copy_of`]).
 const WIDENED: usize = ROW + 4;
 
-/// Where the density solve stopped short, its rebuild needing columns beyond the halo:
-/// sends each rank the copies it lacks, rebuilds the lists over what it then holds and
-/// resumes the solve, as often as the solve stops short.
+/// Where the density solve stopped for a rebuild of the lists: widens the halo where
+/// they need copies beyond it, rebuilds them over what the rank then holds and resumes
+/// the solve, as often as the solve stops.
 pub fn widen_halo_for_density(world: &mut World) {
-    while world.resource::<DensitySolve>().halo_short {
+    while world.resource::<DensitySolve>().rebuild_on_ranks {
         world.resource_scope(|world, mut ranks: Mut<Ranks>| {
             world.resource_scope(|world, mut solve: Mut<DensitySolve>| {
-                widen_halo(world, &mut ranks, &mut solve);
+                rebuild_lists(world, &mut ranks, &mut solve);
             });
         });
         world
@@ -33,9 +33,9 @@ pub fn widen_halo_for_density(world: &mut World) {
     }
 }
 
-/// Sends every rank the copies its lists at the solve's reach need, places them among
-/// its columns by global row and rebuilds the lists for that reach.
-fn widen_halo(world: &mut World, ranks: &mut Ranks, solve: &mut DensitySolve) {
+/// Rebuilds the lists for the solve's reach, the halo widened first where any rank's
+/// lists need copies it lacks.
+fn rebuild_lists(world: &mut World, ranks: &mut Ranks, solve: &mut DensitySolve) {
     let rows = local_rows(world, &ranks.global);
     let x: Vec<DVec2> = rows.iter().map(|r| DVec2::new(r[1], r[2])).collect();
     let reach = solve.reach();
@@ -44,6 +44,29 @@ fn widen_halo(world: &mut World, ranks: &mut Ranks, solve: &mut DensitySolve) {
     let walls = wall_places(world);
     let radius = |i: usize| list_radius(skin, h_ref, reach[i].0);
     let missing = ranks.missing_from_halos(&x, radius, &walls, h_ref);
+    if ranks.any(missing.iter().any(|rows| !rows.is_empty())) {
+        widen_halo(world, ranks, solve, rows, &missing);
+    } else {
+        solve.resume_with((0..rows.len()).map(Ok));
+    }
+    let mut fluid = world.query_filtered::<&Position, With<FluidColumn>>();
+    let x: Vec<Position> = fluid.iter(world).copied().collect();
+    let (wall_x, wall_h): (Vec<Position>, Vec<SmoothingLength>) = (walls.iter())
+        .map(|&(x, h)| (Position(x), SmoothingLength(h)))
+        .unzip();
+    let mut grid = world.resource_mut::<NeighbourGrid>();
+    grid.rebuild_about(h_ref, &x, solve.reach(), &wall_x, &wall_h);
+}
+
+/// Sends every rank the copies it lacks (`missing`, by rank: this rank's local `rows`
+/// each lacks) and places them among its columns by global row.
+fn widen_halo(
+    world: &mut World,
+    ranks: &mut Ranks,
+    solve: &mut DensitySolve,
+    rows: Vec<[f64; ROW]>,
+    missing: &[Vec<u32>],
+) {
     let send: Vec<Vec<f64>> = (missing.iter())
         .map(|sent| {
             (sent.iter())
@@ -89,7 +112,7 @@ fn widen_halo(world: &mut World, ranks: &mut Ranks, solve: &mut DensitySolve) {
             .collect::<Vec<_>>()
     };
     for ((receive, send), (anew, sent)) in
-        (ranks.receive.iter_mut().zip(&mut ranks.send)).zip(receive_anew.into_iter().zip(&missing))
+        (ranks.receive.iter_mut().zip(&mut ranks.send)).zip(receive_anew.into_iter().zip(missing))
     {
         *receive = renumbered(receive);
         receive.extend(anew);
@@ -105,13 +128,4 @@ fn widen_halo(world: &mut World, ranks: &mut Ranks, solve: &mut DensitySolve) {
         _ => Err(copy(q, k)[ROW..].try_into().expect("what the solve keeps")),
     }));
     respawn(world, &state);
-    let x: Vec<Position> = state
-        .iter()
-        .map(|r| Position(DVec2::new(r[1], r[2])))
-        .collect();
-    let (wall_x, wall_h): (Vec<Position>, Vec<SmoothingLength>) = (walls.iter())
-        .map(|&(x, h)| (Position(x), SmoothingLength(h)))
-        .unzip();
-    let mut grid = world.resource_mut::<NeighbourGrid>();
-    grid.rebuild_about(h_ref, &x, solve.reach(), &wall_x, &wall_h);
 }
