@@ -548,6 +548,7 @@ pub fn grade_smoothing_laws(
         ),
         With<FluidColumn>,
     >,
+    mut spacing: Local<Vec<f64>>,
 ) {
     let Some((x, m, rho, h, mut law)) =
         one_table(fluid.contiguous_iter_mut().expect("dense query"))
@@ -560,6 +561,12 @@ pub fn grade_smoothing_laws(
         target.lattice_sum,
     );
     let lists = &grid.fluid_fluid;
+    // Each column's eta times its spacing, once rather than for every pair.
+    spacing.clear();
+    (m.par_iter().zip(rho))
+        .with_min_len(MIN_PARALLEL_LEN)
+        .map(|(m, rho)| eta * (m.0 * sum / rho.0).powf(inv_d))
+        .collect_into_vec(&mut spacing);
     (law.bypass_change_detection().par_iter_mut())
         .with_min_len(MIN_PARALLEL_LEN)
         .enumerate()
@@ -571,7 +578,7 @@ pub fn grade_smoothing_laws(
             let graded = inside.fold(0.0f64, |g, j| {
                 let g = g.max(h[j].0 / H_GRADIENT);
                 if m[j].0 > COARSER_MASS * m[i].0 {
-                    g.max(eta * (m[j].0 * sum / rho[j].0).powf(inv_d))
+                    g.max(spacing[j])
                 } else {
                     g
                 }
