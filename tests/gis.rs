@@ -215,6 +215,80 @@ fn flood_maps_open_in_rasterio_on_the_dems_grid_and_crs() {
     }
 }
 
+/// Maps that look at the fluid every `map_settings.interval` rather than after every
+/// step: the flood of the DEM basin's first 0.5 s, its maps against every step's cell by
+/// cell. A look comes at most one interval late, so a cell's arrival comes as late at
+/// most, its greatest depth at most what every step saw, and the last look is at the end.
+#[test]
+fn maps_taken_every_interval_stay_close_to_every_steps() {
+    let dir = scratch("gis_map_interval");
+    let scene = Path::new("scenes/dem_example.ron");
+    let interval = 0.05;
+    let runs = [None, Some(interval)].map(|every| {
+        let out = dir.join(format!("every_{every:?}"));
+        let mut args = vec!["run", scene.to_str().unwrap(), "--until", "0.5", "--force"];
+        let set = every.map(|t| format!("outputs.map_settings.interval={t}"));
+        if let Some(set) = &set {
+            args.extend(["--set", set]);
+        }
+        args.extend(["--out", out.to_str().unwrap()]);
+        ok(swesph(&args));
+        out
+    });
+    let read = |run: &Path, name: &str| Raster::read(&run.join(format!("{name}.tif"))).unwrap();
+    let summary = |run: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap()).unwrap()
+    };
+    let observing = runs
+        .each_ref()
+        .map(|r| summary(r)["observing_seconds"].as_f64().unwrap());
+    let steps = summary(&runs[0])["steps"].as_u64().unwrap();
+    let (depth, arrival, duration) = (
+        runs.each_ref().map(|r| read(r, "max_depth")),
+        runs.each_ref().map(|r| read(r, "arrival_time")),
+        runs.each_ref().map(|r| read(r, "duration")),
+    );
+    let (mut wet, mut deepest_gap, mut latest) = (0, 0.0f64, 0.0f64);
+    for row in 0..depth[0].nrows {
+        for col in 0..depth[0].ncols {
+            let [every, sampled] = depth.each_ref().map(|m| m.value(col, row));
+            if every.is_nan() {
+                assert!(sampled.is_nan(), "({col}, {row}) wet only when sampled");
+                continue;
+            }
+            wet += 1;
+            if sampled.is_nan() {
+                continue;
+            }
+            // Written as f32.
+            assert!(
+                sampled <= every + 1e-6,
+                "({col}, {row}): {sampled} > {every}"
+            );
+            deepest_gap = deepest_gap.max(every - sampled);
+            let [a0, a1] = arrival.each_ref().map(|m| m.value(col, row));
+            if !a0.is_nan() && !a1.is_nan() {
+                latest = latest.max(a1 - a0);
+                assert!(a1 >= a0 - 1e-6, "({col}, {row}): arrival {a1} before {a0}");
+            }
+        }
+    }
+    let reservoir = duration.each_ref().map(|m| m.value(10, 20));
+    println!(
+        "maps every {interval} s against every step's ({steps} steps, 0.5 s): {wet} wet cells, depth at most {deepest_gap:.2e} m below, arrival at most {latest:.3} s later; reservoir wet for {reservoir:?} s; observing {observing:?} s"
+    );
+    assert!(wet > 1000, "{wet}");
+    assert!(latest <= interval + 0.01, "{latest}");
+    assert!(latest > 0.0, "the interval makes no difference");
+    // Measured: 9.3 mm below, at the dam-break front (12 steps a look).
+    assert!(deepest_gap < 0.02, "{deepest_gap}");
+    assert_eq!(
+        reservoir,
+        [0.5, 0.5].map(|d| d as f32 as f64),
+        "the last look at the end"
+    );
+}
+
 /// GeoTIFFs that cannot be a bed, written by rasterio: each is a one-line error naming
 /// the file and what to do.
 #[test]

@@ -310,11 +310,14 @@ impl Inundation {
         Ok(())
     }
 
-    /// Takes the state after a step into every maximum.
+    /// Takes the state after a step into every maximum: the run-up's after every step,
+    /// the maps' where they are due ([`FloodMaps::due`]).
     pub fn observe(&mut self, sim: &mut Simulation) {
         sim.observe_runup(&mut self.runup);
         sim.observe_reach(&mut self.reach, false);
-        if let Some(maps) = &mut self.maps {
+        if let Some(maps) = &mut self.maps
+            && maps.due(sim.clock().time, sim.end_time())
+        {
             sim.observe_maps(maps);
         }
     }

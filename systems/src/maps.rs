@@ -144,6 +144,8 @@ pub struct FloodMaps {
     cells: Vec<Cell>,
     /// When the maps last took the fluid in (s).
     last: Option<f64>,
+    /// The least simulated time between two looks (s); 0: every step.
+    interval: f64,
 }
 
 impl FloodMaps {
@@ -161,7 +163,15 @@ impl FloodMaps {
             wet_depth: outputs.map_settings.wet_depth,
             esri_ascii: outputs.map_settings.esri_ascii,
             last: None,
+            interval: outputs.map_settings.interval.unwrap_or(0.0),
         })
+    }
+
+    /// Whether the maps look at the fluid at `time`: at their first look, once
+    /// `map_settings.interval` has passed since their last, and at the run's `end`.
+    pub fn due(&self, time: f64, end: f64) -> bool {
+        self.last
+            .is_none_or(|last| time - last >= self.interval || time >= end)
     }
 
     /// What the cells have seen, in the grid's order, and when they last looked.

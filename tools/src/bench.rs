@@ -17,6 +17,7 @@ use swesph::engine::parallel::in_worker_pool;
 use swesph::engine::resources::{Safeguards, StepStats};
 use swesph::engine::scene::{Scene, load_scene_with, parse_scene};
 use swesph::engine::timing::{STAGES, StageTimes, install_stage_timers};
+use swesph::inundation::Inundation;
 use swesph::neighbours::refresh_neighbour_lists;
 use swesph::refinement::Refinements;
 use swesph::run::{apply_overrides, create_recorder, write_due_outputs};
@@ -67,7 +68,8 @@ pub fn radial_scene(particles: usize) -> Result<Scene> {
 
 /// Runs `steps` steps of `scene` after its set-up, or fewer where the scene ends first,
 /// writing its outputs as `swesph run` does to a log in the temporary folder (removed
-/// after), and times them, stage by stage, the writing as the stage "recording".
+/// after) and taking its run-up and flood maps as it does, and times them, stage by
+/// stage, the writing as the stage "recording" and the run-up and maps as "observing".
 pub fn bench_scene(scene: Scene, steps: u64, threads: Option<usize>) -> Result<BenchResult> {
     in_worker_pool(threads, || {
         let mut sim = Simulation::new(scene);
@@ -77,7 +79,8 @@ pub fn bench_scene(scene: Scene, steps: u64, threads: Option<usize>) -> Result<B
         let mut recorder = create_recorder(&log.0, &sim, &text, Path::new("."), "swesph bench")?;
         let builds_before = sim.world.resource::<NeighbourGrid>().builds;
         let stats_before = *sim.world.resource::<StepStats>();
-        let mut recording = 0.0;
+        let mut inundation = Inundation::of(&sim);
+        let (mut recording, mut observing) = (0.0, 0.0);
         let started = Instant::now();
         let refined_before = sim.world.get_resource::<Refinements>().copied();
         let (mut taken, mut particle_steps) = (0, 0);
@@ -92,6 +95,11 @@ pub fn bench_scene(scene: Scene, steps: u64, threads: Option<usize>) -> Result<B
             particle_steps += sim.fluid_count() as u64;
             sim.step().map_err(anyhow::Error::msg)?;
             taken += 1;
+            if inundation.watches() {
+                let looking = Instant::now();
+                inundation.observe(&mut sim);
+                observing += looking.elapsed().as_secs_f64();
+            }
         }
         let steps = taken;
         let closing = Instant::now();
@@ -119,7 +127,10 @@ pub fn bench_scene(scene: Scene, steps: u64, threads: Option<usize>) -> Result<B
             stage_seconds: (STAGES.iter())
                 .zip(sim.world.resource::<StageTimes>().seconds)
                 .map(|(name, s)| (name.to_string(), s))
-                .chain([("recording".to_string(), recording)])
+                .chain([
+                    ("recording".to_string(), recording),
+                    ("observing".to_string(), observing),
+                ])
                 .collect(),
             list_builds,
             forced_builds: stats.forced_rebuilds - stats_before.forced_rebuilds,

@@ -242,6 +242,19 @@ mod tests {
     }
 
     #[test]
+    fn a_map_interval_of_zero_names_the_field() {
+        let bad = GOOD.replace(
+            "end_time",
+            "outputs: (frame_interval: 0.1, maps: [MaxDepth], map_settings: (interval: 0.0)), end_time",
+        );
+        let e = parse_scene(&bad, "t.ron").unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "t.ron: outputs.map_settings.interval: must be a positive number, got 0"
+        );
+    }
+
+    #[test]
     fn a_path_that_goes_back_in_time_names_the_point() {
         let bad = GOOD.replace(
             "end_time",

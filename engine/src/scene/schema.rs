@@ -808,8 +808,9 @@ pub struct Outputs {
     /// the run in `summary.json`.
     #[serde(default)]
     pub runup_lines: Vec<RunupLine>,
-    /// Flood maps, each taken over every step of the run and written as a GeoTIFF
-    /// (`max_depth.tif`, ...) on the map grid of `map_settings`.
+    /// Flood maps, each taken over the run (after every step, or every
+    /// `map_settings.interval`) and written as a GeoTIFF (`max_depth.tif`, ...) on the
+    /// map grid of `map_settings`.
     #[serde(default)]
     pub maps: Vec<MapField>,
     /// The map grid, the depth that counts as flooded, and the formats.
@@ -926,6 +927,11 @@ pub struct MapSettings {
     /// coordinate system is known.
     #[serde(default)]
     pub esri_ascii: bool,
+    /// The simulated time between the maps' looks at the fluid (s): each looks at the
+    /// end of the first step at least this long after its last look, and at the end of
+    /// the run. Default: after every step.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interval: Option<f64>,
 }
 
 fn default_wet_depth() -> f64 {
@@ -938,6 +944,7 @@ impl Default for MapSettings {
             wet_depth: default_wet_depth(),
             grid: None,
             esri_ascii: false,
+            interval: None,
         }
     }
 }

@@ -343,6 +343,9 @@ impl Scene {
         }
         let settings = &o.map_settings;
         positive(settings.wet_depth, "outputs.map_settings.wet_depth")?;
+        if let Some(interval) = settings.interval {
+            positive(interval, "outputs.map_settings.interval")?;
+        }
         if let Some(g) = settings.grid {
             finite2(g.min, "outputs.map_settings.grid.min")?;
             finite2(g.max, "outputs.map_settings.grid.max")?;

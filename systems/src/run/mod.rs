@@ -250,6 +250,10 @@ pub struct Summary {
     /// keyframes (on ranks: with gathering them to rank 0) (s).
     #[serde(default)]
     pub recording_seconds: f64,
+    /// Of the wall time too, the time the run-up zones and lines and the flood maps spent
+    /// taking in the state after the steps (on ranks: with gathering it to rank 0) (s).
+    #[serde(default)]
+    pub observing_seconds: f64,
     /// The fluid columns of each step, summed over this run's steps.
     #[serde(default)]
     pub particle_steps: u64,
@@ -711,6 +715,8 @@ struct Recording<'a> {
     columns: Vec<(f64, usize)>,
     /// Wall time spent writing the outputs, on ranks with gathering them (s).
     recording_seconds: f64,
+    /// Wall time spent taking the state into the run-up and the maps (s).
+    observing_seconds: f64,
 }
 
 impl Recording<'_> {
@@ -789,9 +795,11 @@ impl Recording<'_> {
         if !self.inundation.watches() {
             return;
         }
+        let started = Instant::now();
         if let Some(whole) = self.part.view(sim, Due::default()) {
             self.inundation.observe(whole);
         }
+        self.observing_seconds += started.elapsed().as_secs_f64();
     }
 
     /// Writes what `write` writes of the whole run where outputs are `due`, on ranks
@@ -908,6 +916,7 @@ fn run_in_pool(
         start,
         columns: Vec::new(),
         recording_seconds: 0.0,
+        observing_seconds: 0.0,
     };
     if !seen {
         recording.observe(&mut sim);
@@ -920,6 +929,7 @@ fn run_in_pool(
         particle_steps,
         columns,
         recording_seconds,
+        observing_seconds,
         ..
     } = recording;
     let lost = |e: anyhow::Error, clock: SimClock| {
@@ -974,6 +984,7 @@ fn run_in_pool(
         end_time: sim.scene.end_time,
         wall_seconds,
         recording_seconds,
+        observing_seconds,
         particle_steps,
         particle_steps_per_second: particle_steps as f64 / wall_seconds,
         mass_initial,
