@@ -126,6 +126,39 @@ fn ritter_logs_the_same_bytes_on_any_number_of_ranks() {
     same_log_on_any_number_of_ranks("ritter", &scene_text("dam_break_dry_1d.ron"), scene, 1.5);
 }
 
+/// The case: a run made on 4 ranks resumes on 2 to one process's bytes, and on
+/// one process.
+#[test]
+fn a_run_made_on_four_ranks_resumes_on_two() {
+    let mut scene = common::with(common::scene("dam_break_dry_1d.ron"), Some(0.02), Some(1.0));
+    scene.outputs.keyframe_interval = Some(0.4);
+    let text = scene_text("dam_break_dry_1d.ron");
+    let dir = scratch("distributed_log_four_to_two");
+    let (one, four) = (dir.join("one"), dir.join("ranks4"));
+    run_scene(scene.clone(), &text, &options(&one)).unwrap();
+    let opts = options(&four);
+    on_ranks(4, |t| run_scene_on_ranks(scene.clone(), &text, &opts, t));
+    common::same_logs(&one.join("run.mcap"), &four.join("run.mcap"));
+    let mut later = options(&dir.join("resumed_one"));
+    later.until = Some(1.5);
+    let resumed = resume(&four.join("run.mcap"), &later).unwrap();
+    later.out = dir.join("resumed_ranks2");
+    let on = on_ranks(2, |t| resume_on_ranks(&four.join("run.mcap"), &later, t));
+    let counts = common::same_logs(
+        &dir.join("resumed_one").join("run.mcap"),
+        &later.out.join("run.mcap"),
+    );
+    println!(
+        "Ritter on 4 ranks, its keyframe at t = {} s resumed to 1.5 s on 2 ranks and on one process: the same {} frames and {} keyframes, {} steps",
+        on.resumed_from.unwrap().time,
+        counts[0],
+        counts[3],
+        on.steps
+    );
+    assert!(counts[0] > 1 && on.steps > 0);
+    assert_eq!(on.steps, resumed.steps);
+}
+
 #[test]
 fn the_raster_scene_logs_the_same_bytes_on_any_number_of_ranks() {
     let mut scene = common::with(common::scene("dem_example.ron"), Some(0.05), Some(0.3));
