@@ -112,7 +112,9 @@ const TILE: usize = 7;
 pub struct Ranks {
     transport: Arc<dyn Transport>,
     regions: Decomposition,
-    /// The global row of each local column, ascending.
+    /// The global row of each local column, in table order: ascending after a
+    /// redistribution, not always once columns have been split or exchanged at an open
+    /// boundary since (the tests' split and open-boundary scenes find it out of order).
     global: Vec<u64>,
     /// Whether this rank owns each local column.
     owned: Vec<bool>,
@@ -563,11 +565,18 @@ fn distribute(
     };
     let mut sent = to_others(&send);
     let came = ranks.transport.exchange(send);
-    own.extend(
-        (came.iter().flat_map(|b| b.chunks_exact(ROW)))
-            .map(|r| -> [f64; ROW] { r.try_into().expect("a whole row") }),
-    );
-    own.sort_unstable_by_key(|r| r[0] as u64);
+    // The columns that stay are in global order but where columns were split, merged or
+    // exchanged at an open boundary since the last redistribution: then they are sorted;
+    // else only those that came are, and merged in (sorting every row again cost about
+    // 14 ms a redistribution at 81k columns a rank).
+    if !own.is_sorted_by_key(|r| r[0] as u64) {
+        own.sort_unstable_by_key(|r| r[0] as u64);
+    }
+    let mut came: Vec<[f64; ROW]> = (came.iter().flat_map(|b| b.chunks_exact(ROW)))
+        .map(|r| -> [f64; ROW] { r.try_into().expect("a whole row") })
+        .collect();
+    came.sort_unstable_by_key(|r| r[0] as u64);
+    let own = merged(own, came, |r| r[0] as u64);
     // The halo of the new ownership, for lists at the positions and h they are built at.
     ranks.global = own.iter().map(|r| r[0] as u64).collect();
     ranks.owned = vec![true; own.len()];
@@ -602,13 +611,13 @@ fn distribute(
     (ranks.traffic.redistribution_bytes).fetch_add(8 * sent as u64, Ordering::Relaxed);
     let received = ranks.transport.exchange(halo);
     // What the rank holds, in global order: its own and the copies, by global row.
-    let mut held: Vec<(u64, usize, usize)> = (0..own.len())
-        .map(|i| (ranks.global[i], usize::MAX, i))
-        .collect();
+    let own_rows = (0..own.len()).map(|i| (ranks.global[i], usize::MAX, i));
+    let mut copies: Vec<(u64, usize, usize)> = Vec::new();
     for (q, values) in received.iter().enumerate() {
-        held.extend((values.chunks_exact(ROW).enumerate()).map(|(k, r)| (r[0] as u64, q, k)));
+        copies.extend((values.chunks_exact(ROW).enumerate()).map(|(k, r)| (r[0] as u64, q, k)));
     }
-    held.sort_unstable_by_key(|&(g, _, _)| g);
+    copies.sort_unstable_by_key(|&(g, _, _)| g);
+    let held = merged(own_rows.collect(), copies, |&(g, _, _)| g);
     let mut local_of_own = vec![0u32; own.len()];
     let mut receive = vec![Vec::new(); count];
     let mut state = Vec::with_capacity(held.len());
@@ -642,6 +651,18 @@ fn distribute(
         .unzip();
     let mut grid = world.resource_mut::<NeighbourGrid>();
     grid.rebuild_about(h_ref, &built_x, &built_h, &wall_x, &wall_h);
+}
+
+/// `a` and `b`, each ascending by `key`, as one ascending sequence.
+fn merged<T>(a: Vec<T>, b: Vec<T>, key: impl Fn(&T) -> u64) -> Vec<T> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut a, mut b) = (a.into_iter().peekable(), b.into_iter().peekable());
+    while let (Some(x), Some(y)) = (a.peek(), b.peek()) {
+        let next = if key(x) <= key(y) { a.next() } else { b.next() };
+        out.extend(next);
+    }
+    out.extend(a.chain(b));
+    out
 }
 
 /// Where the lists no longer hold (`refresh_neighbour_lists` found so on all ranks
