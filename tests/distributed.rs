@@ -217,6 +217,19 @@ fn columns_merge_into_the_same_bytes_on_any_number_of_ranks() {
     // The shore's light columns merge into their neighbours in 2-D (3 merges by 1 s).
     let slope = common::with(common::scene("solitary_wave_slope_2d.ron"), None, Some(2.0));
     same_bytes_on_any_number_of_ranks("the solitary wave up a slope, merging, to 2 s", slope);
+    // Splits and merges in one run: a split leaves the local rows out of global order
+    // until the next redistribution, which merging's look-up of rows must survive.
+    let both = common::parse(&common::film(
+        "resolution: (split_above: 1.5, merge_below: 0.5),",
+    ));
+    let (sim, _) = common::run_to_end(both.clone());
+    let made = *sim.world.resource::<swesph::refinement::Refinements>();
+    println!("splitting and merging: {made:?}");
+    assert!(made.splits > 0 && made.merges > 0, "{made:?}");
+    same_bytes_on_any_number_of_ranks(
+        "a bore over a 0.5 mm film, splitting and merging, to 1 s",
+        both,
+    );
 }
 
 #[test]
