@@ -101,22 +101,32 @@ fn same_log_with_terms(
         );
     }
     let log = dir.join("ranks3").join("run.mcap");
-    let mut later = options(&dir.join("resumed_one"));
-    later.until = Some(resume_to);
-    let resumed = resume(&log, &later).unwrap();
-    later.out = dir.join("resumed_ranks2");
-    let on = on_ranks(2, |t| resume_on_ranks(&log, &later, t));
-    let counts = common::same_logs(
-        &dir.join("resumed_one").join("run.mcap"),
-        &later.out.join("run.mcap"),
-    );
+    let (on, counts) = resumed_alike(&dir, &log, options(&dir.join("resumed_one")), resume_to);
     println!(
         "{name}: the 3 ranks' keyframe at t = {} s resumed to {resume_to} s on 2 ranks and on one process: the same {} frames",
         on.resumed_from.unwrap().time,
         counts[0]
     );
-    assert_eq!(on.steps, resumed.steps);
     summary
+}
+
+/// Resumes `log` to `until` on one process (into `later.out`) and on 2 ranks (into
+/// `dir`/resumed_ranks2), checks that both logs are the same bytes and take the same
+/// steps, and gives the ranks' summary and the logs' counts ([`common::same_logs`]).
+fn resumed_alike(
+    dir: &Path,
+    log: &Path,
+    mut later: RunOptions,
+    until: f64,
+) -> (Summary, [usize; 4]) {
+    later.until = Some(until);
+    let one = later.out.join("run.mcap");
+    let resumed = resume(log, &later).unwrap();
+    later.out = dir.join("resumed_ranks2");
+    let on = on_ranks(2, |t| resume_on_ranks(log, &later, t));
+    let counts = common::same_logs(&one, &later.out.join("run.mcap"));
+    assert_eq!(on.steps, resumed.steps);
+    (on, counts)
 }
 
 #[test]
@@ -139,15 +149,8 @@ fn a_run_made_on_four_ranks_resumes_on_two() {
     let opts = options(&four);
     on_ranks(4, |t| run_scene_on_ranks(scene.clone(), &text, &opts, t));
     common::same_logs(&one.join("run.mcap"), &four.join("run.mcap"));
-    let mut later = options(&dir.join("resumed_one"));
-    later.until = Some(1.5);
-    let resumed = resume(&four.join("run.mcap"), &later).unwrap();
-    later.out = dir.join("resumed_ranks2");
-    let on = on_ranks(2, |t| resume_on_ranks(&four.join("run.mcap"), &later, t));
-    let counts = common::same_logs(
-        &dir.join("resumed_one").join("run.mcap"),
-        &later.out.join("run.mcap"),
-    );
+    let log = four.join("run.mcap");
+    let (on, counts) = resumed_alike(&dir, &log, options(&dir.join("resumed_one")), 1.5);
     println!(
         "Ritter on 4 ranks, its keyframe at t = {} s resumed to 1.5 s on 2 ranks and on one process: the same {} frames and {} keyframes, {} steps",
         on.resumed_from.unwrap().time,
@@ -156,7 +159,6 @@ fn a_run_made_on_four_ranks_resumes_on_two() {
         on.steps
     );
     assert!(counts[0] > 1 && on.steps > 0);
-    assert_eq!(on.steps, resumed.steps);
 }
 
 #[test]
