@@ -60,13 +60,15 @@ fn the_monai_tsunami_follows_the_measured_gauges_and_runs_up_the_gully() {
     let scores = score(&log, &measured, &scoring).unwrap();
     print!("{}", table(&scores));
     assert_eq!(scores.len(), 3);
-    // Measured at dx = 0.04 m (gauge, A_s, P_s, peak error); Vacondio's SWE-SPH scores
-    // P_s 0.28-0.33 at these gauges. Each bound is the figure plus a small margin, so
-    // that a change for the worse fails and one for the better passes.
+    // Measured at dx = 0.04 m with the scene's light shore columns merged (gauge, A_s,
+    // P_s, peak error; without merging 0.327 / 0.299 / 0.342 and a run-up of 0.071 m);
+    // Vacondio's SWE-SPH scores P_s 0.28-0.33 at these gauges. Each bound is the figure
+    // plus a small margin, so that a change for the worse fails and one for the better
+    // passes.
     let measured = [
-        ("g5", 1.121, 0.327, 0.010),
-        ("g7", 1.141, 0.299, 0.047),
-        ("g9", 1.271, 0.342, 0.002),
+        ("g5", 1.126, 0.332, 0.002),
+        ("g7", 1.154, 0.305, 0.044),
+        ("g9", 1.272, 0.347, 0.027),
     ];
     for (s, (gauge, a_s, p_s, peak)) in scores.iter().zip(measured) {
         assert_eq!(s.gauge, gauge);
@@ -89,7 +91,8 @@ fn the_monai_tsunami_follows_the_measured_gauges_and_runs_up_the_gully() {
         "run-up in the {}: {:.4} m at ({:.3}, {:.3}) m, t = {:.2} s; measured 0.08-0.10 m near (5.158, 1.880)",
         runup.zone, reached.elevation, reached.x, reached.y, reached.time
     );
-    assert!((0.06..=0.12).contains(&reached.elevation), "{reached:?}");
+    // The lab's 0.08-0.10 m with 5 mm either side (0.094 m measured).
+    assert!((0.075..=0.105).contains(&reached.elevation), "{reached:?}");
     let edge = summary.reach[0].reached.expect("the wave runs up the line");
     println!(
         "furthest reach along the gully's line: {:.3} m from its start, at x = {:.3} m, bed {:.4} m, t = {:.2} s",
